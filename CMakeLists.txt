@@ -1,0 +1,60 @@
+cmake_minimum_required(VERSION 3.16)
+project(gtri VERSION 0.1.0 LANGUAGES CXX)
+
+set(CMAKE_CXX_STANDARD 17)
+set(CMAKE_CXX_STANDARD_REQUIRED ON)
+set(CMAKE_CXX_EXTENSIONS OFF)
+set(CMAKE_POSITION_INDEPENDENT_CODE ON)
+if(NOT CMAKE_BUILD_TYPE AND NOT CMAKE_CONFIGURATION_TYPES)
+  set(CMAKE_BUILD_TYPE Release CACHE STRING "Build type" FORCE)
+endif()
+
+option(GTRI_BUILD_TESTS "Build the tests" ON)
+option(GTRI_BUILD_PLUGIN "Build the OpenImageIO plugin" ON)
+option(GTRI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer" OFF)
+option(GTRI_FUZZ "Build libFuzzer targets (clang only)" OFF)
+
+add_compile_options(-Wall -Wextra)
+if(GTRI_SANITIZE)
+  add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  add_link_options(-fsanitize=address,undefined)
+endif()
+
+find_package(Eigen3 3.3 REQUIRED NO_MODULE)
+find_package(CGAL REQUIRED)
+find_package(Threads REQUIRED)
+
+add_subdirectory(core)
+
+if(GTRI_BUILD_PLUGIN)
+  find_package(OpenImageIO CONFIG REQUIRED)
+  find_package(Imath CONFIG REQUIRED)
+  find_package(OpenEXR CONFIG REQUIRED)
+  # Debian 12 bug: the imported target lists /usr/include/opencv4 even when
+  # OpenCV is absent, and CMake refuses non-existent include paths. Keep only
+  # the directories that exist.
+  foreach(_tgt OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+    if(TARGET ${_tgt})
+      get_target_property(_incs ${_tgt} INTERFACE_INCLUDE_DIRECTORIES)
+      if(_incs)
+        set(_kept "")
+        foreach(_d IN LISTS _incs)
+          if(EXISTS "${_d}" OR _d MATCHES "^\\$<")
+            list(APPEND _kept "${_d}")
+          endif()
+        endforeach()
+        set_target_properties(${_tgt} PROPERTIES INTERFACE_INCLUDE_DIRECTORIES "${_kept}")
+      endif()
+    endif()
+  endforeach()
+  add_subdirectory(plugin)
+endif()
+
+if(GTRI_BUILD_TESTS)
+  enable_testing()
+  add_subdirectory(tests)
+endif()
+
+if(GTRI_FUZZ)
+  add_subdirectory(tests/fuzz)
+endif()

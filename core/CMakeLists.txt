@@ -1,0 +1,26 @@
+add_library(gtri STATIC
+  src/coefficient_coder.cpp
+  src/container.cpp
+  src/crc32.cpp
+  src/decoder.cpp
+  src/delaunay.cpp
+  src/encoder.cpp
+  src/fast_marching.cpp
+  src/flip_coder.cpp
+  src/mesh.cpp
+  src/metric.cpp
+  src/payload.cpp
+  src/planes.cpp
+  src/position_coder.cpp
+  src/range_coder.cpp
+  src/raster.cpp
+  src/sampling.cpp
+  src/selling.cpp
+  src/spline_fit.cpp
+)
+target_include_directories(gtri PUBLIC include PRIVATE src)
+target_link_libraries(gtri PUBLIC Eigen3::Eigen CGAL::CGAL Threads::Threads)
+# Tests reach the stages directly.
+target_include_directories(gtri INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)
+# Linked into the plugin: keep its symbols out of the plugin's export table.
+set_target_properties(gtri PROPERTIES CXX_VISIBILITY_PRESET hidden VISIBILITY_INLINES_HIDDEN ON)

@@ -1,0 +1,112 @@
+// gtri — image codec on anisotropic geodesic triangulations.
+// Public entry points of libgtri. Nothing here throws: every call reports
+// failure through Status. Pixels are planar float; nominal range [0,1] per
+// channel (uint8/uint16 data are normalised by the caller, float/half data
+// are passed as they are).
+#pragma once
+
+#include <array>
+#include <cstddef>
+#include <cstdint>
+#include <string>
+#include <vector>
+
+namespace gtri {
+
+enum class PixelType : uint8_t { UInt8 = 0, UInt16 = 1, Half = 2, Float = 3 };
+
+struct Status {
+    bool ok = true;
+    std::string message;
+    static Status success() { return {}; }
+    static Status failure(std::string m) { return {false, std::move(m)}; }
+    explicit operator bool() const { return ok; }
+};
+
+// Planar float image: sample (x, y) of channel c is data[(c*height + y)*width + x].
+struct Image {
+    int width = 0, height = 0, channels = 0;
+    std::vector<float> data;
+    void resize(int w, int h, int c) {
+        width = w; height = h; channels = c;
+        data.assign(size_t(w) * size_t(h) * size_t(c), 0.0f);
+    }
+    float* plane(int c) { return data.data() + size_t(c) * width * height; }
+    const float* plane(int c) const { return data.data() + size_t(c) * width * height; }
+};
+
+// One image attribute carried through the file untouched (OIIO attributes,
+// ICC profile, ...). The core does not interpret it.
+enum class MetaType : uint8_t { Int32 = 1, Float32 = 2, String = 3, Bytes = 4 };
+struct MetaItem {
+    std::string name;
+    std::string type_hint;              // the writer's type name (e.g. OIIO's "matrix"), may be empty
+    MetaType type = MetaType::String;
+    std::vector<int32_t> ints;          // Int32
+    std::vector<float> floats;          // Float32
+    std::vector<std::string> strings;   // String
+    std::vector<uint8_t> bytes;         // Bytes
+    bool operator==(const MetaItem& o) const {
+        return name == o.name && type_hint == o.type_hint && type == o.type && ints == o.ints &&
+               floats == o.floats && strings == o.strings && bytes == o.bytes;
+    }
+};
+
+// A triangulation with integer vertex positions (pixel-centre coordinates).
+struct Mesh {
+    std::vector<std::array<int32_t, 2>> vertices;   // (x, y)
+    std::vector<std::array<int32_t, 3>> triangles;  // counter-clockwise in (x right, y down)
+};
+
+// What the header and the payload prefix say, without decoding pixels.
+struct FileInfo {
+    int width = 0, height = 0, channels = 0;
+    PixelType pixel_type = PixelType::UInt8;
+    std::vector<std::string> channel_names;
+    int alpha_channel = -1;
+    std::vector<MetaItem> metadata;
+    uint32_t vertices = 0, triangles = 0, flips = 0;
+    size_t file_bytes = 0;
+    int version = 0;
+};
+
+enum class MeshMode : uint8_t { Geodesic = 0, Delaunay = 1 };
+
+struct EncodeParams {
+    int quality = -1;          // 1..100, higher is better; -1: default
+    double target_bpp = 0.0;   // > 0: the file never exceeds bpp*w*h/8 bytes
+    int vertices = 0;          // > 0: exact vertex count
+    double anisotropy = 0.75;  // alpha of the paper's eq. 5; 0 = isotropic
+    MeshMode mesh = MeshMode::Geodesic;
+    int threads = 0;           // 0: all hardware threads
+};
+
+struct EncodeStats {
+    uint32_t vertices = 0, triangles = 0, flips = 0;
+    size_t bytes = 0;
+    size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0;
+    double psnr = 0.0;  // of the decoded result against the input, peak 1
+    Mesh mesh;          // the coded triangulation, as the decoder rebuilds it
+};
+
+struct EncodeInput {
+    const Image* image = nullptr;
+    PixelType pixel_type = PixelType::UInt8;   // the original type, remembered in the file
+    std::vector<std::string> channel_names;    // empty: standard names
+    int alpha_channel = -1;
+    std::vector<MetaItem> metadata;
+};
+
+Status encode(const EncodeInput& in, const EncodeParams& params,
+              std::vector<uint8_t>& out, EncodeStats* stats = nullptr);
+
+// Parses the header and the chunk directory only (cheap).
+Status read_info(const uint8_t* data, size_t size, FileInfo& info);
+
+// Full decode. `mesh` (optional) receives the rebuilt triangulation.
+Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info,
+              Mesh* mesh = nullptr);
+
+const char* version_string();
+
+}  // namespace gtri

@@ -1,0 +1,61 @@
+// The .gtri container: header, chunks, CRCs and the metadata chunk.
+// docs/FORMAT.md is the byte-by-byte description; keep the two in step.
+#pragma once
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "gtri/codec.h"
+
+namespace gtri {
+
+constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
+constexpr uint8_t kVersion = 1;
+
+// Hard limits a file must respect, checked before any allocation.
+constexpr uint32_t kMaxDimension = 1u << 16;        // width and height
+constexpr uint64_t kMaxPixels = uint64_t(1) << 28;  // 16384 x 16384
+constexpr int kMaxChannels = 4;
+constexpr size_t kMaxMetaItems = 4096;
+constexpr size_t kMaxNameLength = 1024;
+
+// Header flag bits.
+enum HeaderFlags : uint8_t {
+    kFlagCustomNames = 1 << 0,  // an 'N' chunk carries the channel names
+    kFlagAlpha = 1 << 1,        // the last channel is alpha
+    kFlagYCoCg = 1 << 2,        // channels 0..2 are coded as Y, Co, Cg
+    kFlagLogTransfer = 1 << 3,  // float data coded in a logarithmic domain
+};
+
+struct Header {
+    uint32_t width = 0, height = 0;
+    uint8_t channels = 0;
+    PixelType pixel_type = PixelType::UInt8;
+    uint8_t flags = 0;
+    uint8_t version = kVersion;
+};
+
+struct Container {
+    Header header;
+    std::vector<std::string> channel_names;  // always filled on parse
+    std::vector<MetaItem> metadata;
+    const uint8_t* payload = nullptr;  // 'P' chunk body, pointing into the file
+    size_t payload_size = 0;
+};
+
+std::vector<std::string> standard_channel_names(int channels);
+
+// Appends a whole file: header, optional 'N' and 'M' chunks, the payload.
+void write_container(const Header& h, const std::vector<std::string>& names,
+                     const std::vector<MetaItem>& metadata,
+                     const std::vector<uint8_t>& payload, std::vector<uint8_t>& out);
+
+// Parses and checks (magic, version, limits, every CRC). On failure the
+// message says what is wrong.
+Status parse_container(const uint8_t* data, size_t size, Container& c);
+
+// The metadata chunk body alone (exposed for tests).
+void write_metadata(const std::vector<MetaItem>& items, std::vector<uint8_t>& out);
+Status parse_metadata(const uint8_t* data, size_t size, std::vector<MetaItem>& items);
+
+}  // namespace gtri

@@ -1,0 +1,86 @@
+// The decoder: container, payload, Delaunay + flips, rasterisation.
+#include <new>
+
+#include "container.h"
+#include "gtri/codec.h"
+#include "payload.h"
+#include "planes.h"
+#include "raster.h"
+
+namespace gtri {
+
+static void fill_info(const Container& c, const uint8_t* data, size_t size, FileInfo& info) {
+    info.width = int(c.header.width);
+    info.height = int(c.header.height);
+    info.channels = c.header.channels;
+    info.pixel_type = c.header.pixel_type;
+    info.channel_names = c.channel_names;
+    info.alpha_channel = (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1;
+    info.metadata = c.metadata;
+    info.file_bytes = size;
+    info.version = c.header.version;
+    (void)data;
+}
+
+static PlaneLayout layout_of(const Container& c) {
+    PlaneLayout L = plan_layout(int(c.header.width), int(c.header.height), c.header.channels,
+                                (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1);
+    L.ycocg = (c.header.flags & kFlagYCoCg) != 0;
+    return L;
+}
+
+Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
+    try {
+        Container c;
+        Status s = parse_container(data, size, c);
+        if (!s) return s;
+        if ((c.header.flags & kFlagYCoCg) && c.header.channels < 3)
+            return Status::failure("corrupt gtri file: colour transform on fewer than 3 channels");
+        fill_info(c, data, size, info);
+        PlaneLayout L = layout_of(c);
+        PayloadPrefix prefix;
+        s = read_payload_prefix(c.payload, c.payload_size, L.grid_w, L.grid_h, L.channels, prefix);
+        if (!s) return s;
+        info.vertices = uint32_t(prefix.vertices);
+        info.flips = uint32_t(prefix.flips);
+        info.triangles = uint32_t(2 * prefix.vertices - prefix.boundary - 2);
+        return Status::success();
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while reading the header");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: ") + e.what());
+    }
+}
+
+Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh* mesh_out) {
+    try {
+        Status s = read_info(data, size, info);
+        if (!s) return s;
+        Container c;
+        parse_container(data, size, c);
+        PlaneLayout L = layout_of(c);
+        Payload p;
+        TriMesh mesh;
+        s = read_payload(c.payload, c.payload_size, L.grid_w, L.grid_h, L.channels, p, mesh);
+        if (!s) return s;
+        const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
+        std::vector<float> coded(gn * size_t(L.channels));
+        std::vector<float> vals(p.vertices.size());
+        for (int ch = 0; ch < L.channels; ++ch) {
+            double step = step_from_index(p.step_index[size_t(ch)]);
+            for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[size_t(ch)][i] * step);
+            render_plane(mesh, vals.data(), L.grid_w, L.grid_h, coded.data() + size_t(ch) * gn);
+        }
+        from_coded_planes(coded, L, out);
+        if (mesh_out) *mesh_out = mesh.to_mesh();
+        return Status::success();
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while decoding");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: decoder error: ") + e.what());
+    }
+}
+
+const char* version_string() { return "gtri 0.1.0"; }
+
+}  // namespace gtri

@@ -1,0 +1,69 @@
+#include "delaunay.h"
+
+#include <CGAL/Delaunay_triangulation_2.h>
+#include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+namespace gtri {
+
+namespace {
+using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
+using Vb = CGAL::Triangulation_vertex_base_with_info_2<int32_t, Kernel>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb>;
+using DT = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
+}  // namespace
+
+bool delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh) {
+    mesh.vertices = points;
+    mesh.tris.clear();
+    if (points.size() < 3) return false;
+    std::vector<std::pair<DT::Point, int32_t>> input;
+    input.reserve(points.size());
+    for (size_t i = 0; i < points.size(); ++i)
+        input.push_back({DT::Point(points[i][0], points[i][1]), int32_t(i)});
+    DT dt;
+    dt.insert(input.begin(), input.end());
+    if (dt.dimension() < 2 || dt.number_of_vertices() != points.size()) return false;
+    mesh.tris.reserve(dt.number_of_faces());
+    for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f)
+        mesh.tris.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
+    if (!mesh.build_adjacency()) return false;
+    lawson_to_delaunay(mesh);
+    return true;
+}
+
+bool is_locally_delaunay(const TriMesh& mesh, int t, int i) {
+    int u = mesh.nbr[t][i];
+    if (u < 0) return true;
+    const auto& T = mesh.tris[t];
+    int j = 0;
+    while (j < 3 && mesh.nbr[u][j] != t) ++j;
+    int a = T[0], b = T[1], c = T[2], d = mesh.tris[u][j];
+    const auto& V = mesh.vertices;
+    return !incircle_perturbed(V[a], a, V[b], b, V[c], c, V[d], d);
+}
+
+size_t lawson_to_delaunay(TriMesh& mesh, std::vector<std::array<int32_t, 2>>* flipped) {
+    // Edge stack; an edge is re-examined whenever a flip changes its quad.
+    std::vector<std::pair<int32_t, int32_t>> stack;
+    stack.reserve(mesh.tris.size() * 3);
+    for (size_t t = 0; t < mesh.tris.size(); ++t)
+        for (int i = 0; i < 3; ++i) stack.push_back({int32_t(t), int32_t(i)});
+    size_t flips = 0;
+    while (!stack.empty()) {
+        auto [t, i] = stack.back();
+        stack.pop_back();
+        if (is_locally_delaunay(mesh, t, i) || !mesh.can_flip(t, i)) continue;
+        int u = mesh.nbr[t][i];
+        mesh.flip(t, i);
+        ++flips;
+        if (flipped) flipped->push_back({mesh.tris[t][0], mesh.tris[t][2]});  // new diagonal (a, d)
+        for (int k = 0; k < 3; ++k) {
+            stack.push_back({t, k});
+            stack.push_back({u, k});
+        }
+    }
+    return flips;
+}
+
+}  // namespace gtri

@@ -1,0 +1,272 @@
+// The encoder: sampling, triangulation, fit, quantisation and the
+// rate-distortion search over vertex count and quantiser step.
+#include <algorithm>
+#include <cmath>
+#include <map>
+#include <memory>
+#include <new>
+
+#include "container.h"
+#include "delaunay.h"
+#include "fast_marching.h"
+#include "gtri/codec.h"
+#include "metric.h"
+#include "payload.h"
+#include "planes.h"
+#include "position_coder.h"
+#include "raster.h"
+#include "sampling.h"
+#include "spline_fit.h"
+
+namespace gtri {
+
+namespace {
+
+constexpr int kDefaultQuality = 60;
+
+// Quality 1..100 -> target bits per pixel, doubling every 20 steps
+// (Q 50 ~ 0.11 bpp, Q 100 ~ 0.64 bpp).
+double bpp_for_quality(int q) { return 0.02 * std::exp2(double(q) / 20.0); }
+
+// Quality -> luma step index when the vertex count is fixed by the caller.
+uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
+
+struct Fit {
+    TriMesh dt;        // Delaunay triangulation of the vertices (decoder's start)
+    TriMesh mesh;      // the coded mesh
+    std::vector<std::array<int32_t, 2>> flips;
+    std::vector<std::vector<double>> coefficients;
+};
+
+struct Trial {
+    std::vector<uint8_t> file;
+    double sse = 0;
+    int vertices = 0;
+    uint8_t q = 0;
+    PayloadBits bits;
+    std::shared_ptr<Fit> fit;
+};
+
+class Encoder {
+public:
+    Encoder(const EncodeInput& in, const EncodeParams& p) : in_(in), params_(p) {
+        const Image& img = *in.image;
+        L_ = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
+        coded_ = to_coded_planes(img, L_);
+        const size_t gn = size_t(L_.grid_w) * size_t(L_.grid_h);
+        for (int c = 0; c < L_.channels; ++c) planes_.push_back(coded_.data() + size_t(c) * gn);
+        header_.width = uint32_t(img.width);
+        header_.height = uint32_t(img.height);
+        header_.channels = uint8_t(img.channels);
+        header_.pixel_type = in.pixel_type;
+        header_.flags = 0;
+        if (L_.alpha >= 0) header_.flags |= kFlagAlpha;
+        if (L_.ycocg) header_.flags |= kFlagYCoCg;
+        names_ = in.channel_names;
+        if (!names_.empty() && names_ != standard_channel_names(img.channels)) header_.flags |= kFlagCustomNames;
+    }
+
+    // Farthest point samples, corners first, up to `count`.
+    void sample(int count) {
+        MetricParams mp;
+        mp.alpha = params_.anisotropy;
+        MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, mp);
+        GeodesicEngine engine(metric);
+        const int gw = L_.grid_w, gh = L_.grid_h;
+        std::vector<int32_t> corners = {0, gw - 1, (gh - 1) * gw, gh * gw - 1};
+        seeds_ = farthest_point_sampling(engine, corners, count);
+    }
+    int max_vertices() const { return int(seeds_.size()); }
+
+    std::shared_ptr<Fit> fit_for(int m) {
+        auto it = fits_.find(m);
+        if (it != fits_.end()) return it->second;
+        auto f = std::make_shared<Fit>();
+        std::vector<Point> pts;
+        pts.reserve(size_t(m));
+        for (int i = 0; i < m; ++i) pts.push_back({seeds_[size_t(i)] % L_.grid_w, seeds_[size_t(i)] / L_.grid_w});
+        sort_canonical(pts);
+        if (!delaunay_triangulate(pts, f->dt)) return nullptr;
+        f->mesh = f->dt;
+        if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
+        fits_[m] = f;
+        return f;
+    }
+
+    std::vector<uint8_t> step_indices(uint8_t qy) const {
+        std::vector<uint8_t> s(size_t(L_.channels), qy);
+        if (L_.ycocg) s[1] = s[2] = uint8_t(std::min(255, qy + 16));
+        return s;
+    }
+
+    bool run(int m, uint8_t qy, bool measure, Trial& t) {
+        std::shared_ptr<Fit> f = fit_for(m);
+        if (!f) return false;
+        Payload p;
+        p.grid_w = L_.grid_w;
+        p.grid_h = L_.grid_h;
+        p.vertices = f->dt.vertices;
+        p.flips = f->flips;
+        p.boundary_vertices = uint32_t(f->mesh.boundary_vertex_count());
+        p.step_index = step_indices(qy);
+        p.values.resize(size_t(L_.channels));
+        for (int c = 0; c < L_.channels; ++c) {
+            double step = step_from_index(p.step_index[size_t(c)]);
+            auto& v = p.values[size_t(c)];
+            v.resize(f->coefficients[size_t(c)].size());
+            for (size_t i = 0; i < v.size(); ++i) {
+                double q = std::round(f->coefficients[size_t(c)][i] / step);
+                v[i] = int32_t(std::clamp(q, -536870912.0, 536870912.0));
+            }
+        }
+        std::vector<uint8_t> payload;
+        TriMesh work = f->dt;
+        if (!write_payload(p, work, payload, &t.bits)) return false;
+        t.file.clear();
+        write_container(header_, names_, in_.metadata, payload, t.file);
+        t.vertices = m;
+        t.q = qy;
+        t.fit = f;
+        if (measure) {
+            const size_t gn = size_t(L_.grid_w) * size_t(L_.grid_h);
+            std::vector<float> rendered(gn * size_t(L_.channels));
+            std::vector<float> vals(p.vertices.size());
+            for (int c = 0; c < L_.channels; ++c) {
+                double step = step_from_index(p.step_index[size_t(c)]);
+                for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[size_t(c)][i] * step);
+                render_plane(f->mesh, vals.data(), L_.grid_w, L_.grid_h, rendered.data() + size_t(c) * gn);
+            }
+            t.sse = squared_error(rendered, L_, *in_.image);
+        }
+        return true;
+    }
+
+    // Largest vertex count whose file fits `budget` bytes at step qy.
+    bool fit_budget(size_t budget, uint8_t qy, Trial& best) {
+        Trial t;
+        int lo = 4, hi = max_vertices();
+        if (!run(lo, qy, false, t) || t.file.size() > budget) return false;
+        if (run(hi, qy, false, t) && t.file.size() <= budget) {
+            lo = hi;
+        } else {
+            while (hi - lo > std::max(1, lo / 200)) {
+                int mid = lo + (hi - lo) / 2;
+                if (!run(mid, qy, false, t)) return false;
+                if (t.file.size() <= budget) lo = mid;
+                else hi = mid;
+            }
+        }
+        return run(lo, qy, true, best);
+    }
+
+    Status encode_to_budget(size_t budget, Trial& best) {
+        // Hill-climb on the step index; each step's vertex count fills the budget.
+        std::map<int, Trial> tried;
+        auto eval = [&](int q) -> const Trial* {
+            q = std::clamp(q, 0, 255);
+            auto it = tried.find(q);
+            if (it != tried.end()) return it->second.file.empty() ? nullptr : &it->second;
+            Trial t;
+            if (!fit_budget(budget, uint8_t(q), t)) t.file.clear();
+            auto& slot = tried[q] = std::move(t);
+            return slot.file.empty() ? nullptr : &slot;
+        };
+        int q = 144;
+        const Trial* cur = eval(q);
+        while (!cur && q < 255) cur = eval(q = std::min(255, q + 16));
+        if (!cur) return Status::failure("gtri: the requested rate is below the smallest file this image can have");
+        for (int stride : {16, 8, 4}) {
+            bool moved = true;
+            while (moved) {
+                moved = false;
+                for (int d : {-stride, stride}) {
+                    const Trial* t = eval(q + d);
+                    if (t && t->sse < cur->sse) {
+                        cur = t;
+                        q = std::clamp(q + d, 0, 255);
+                        moved = true;
+                        break;
+                    }
+                }
+            }
+        }
+        best = *cur;
+        return Status::success();
+    }
+
+    Status encode(std::vector<uint8_t>& out, EncodeStats* stats) {
+        const int64_t pixels = int64_t(L_.grid_w) * L_.grid_h;
+        Trial best;
+        if (params_.vertices > 0) {
+            int m = int(std::clamp<int64_t>(params_.vertices, 4, pixels));
+            sample(m);
+            int q = params_.quality > 0 ? params_.quality : -1;
+            uint8_t qy = q > 0 ? step_index_for_quality(q) : uint8_t(128);
+            if (!run(max_vertices(), qy, true, best)) return Status::failure("gtri: triangulation failed");
+        } else {
+            double bpp = params_.target_bpp > 0 ? params_.target_bpp
+                                                : bpp_for_quality(params_.quality > 0 ? params_.quality : kDefaultQuality);
+            double bits = bpp * double(L_.width) * double(L_.height);
+            size_t budget = size_t(std::floor(bits / 8.0));
+            int cap = int(std::clamp<double>(bits / 3.0 + 16.0, 4.0, double(pixels)));
+            sample(cap);
+            Status s = encode_to_budget(budget, best);
+            if (!s) return s;
+        }
+        out = best.file;
+        if (stats) {
+            stats->vertices = uint32_t(best.vertices);
+            stats->triangles = uint32_t(best.fit->mesh.tris.size());
+            stats->flips = uint32_t(best.fit->flips.size());
+            stats->bytes = out.size();
+            stats->position_bits = best.bits.positions;
+            stats->connectivity_bits = best.bits.connectivity;
+            stats->coefficient_bits = best.bits.coefficients;
+            double n = double(L_.width) * L_.height * L_.channels;
+            double mse = best.sse / n;
+            stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
+            stats->mesh = best.fit->mesh.to_mesh();
+        }
+        return Status::success();
+    }
+
+private:
+    const EncodeInput& in_;
+    EncodeParams params_;
+    PlaneLayout L_;
+    std::vector<float> coded_;
+    std::vector<const float*> planes_;
+    Header header_;
+    std::vector<std::string> names_;
+    std::vector<int32_t> seeds_;
+    std::map<int, std::shared_ptr<Fit>> fits_;
+};
+
+}  // namespace
+
+Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uint8_t>& out, EncodeStats* stats) {
+    if (!in.image) return Status::failure("gtri: no image given");
+    const Image& img = *in.image;
+    if (img.width <= 0 || img.height <= 0) return Status::failure("gtri: cannot encode an empty (zero-size) image");
+    if (img.channels < 1 || img.channels > kMaxChannels)
+        return Status::failure("gtri: supports 1 to 4 channels, not " + std::to_string(img.channels));
+    if (uint32_t(img.width) > kMaxDimension || uint32_t(img.height) > kMaxDimension ||
+        uint64_t(img.width) * uint64_t(img.height) > kMaxPixels)
+        return Status::failure("gtri: image exceeds the size limit (65536 per side, 2^28 pixels)");
+    if (img.data.size() != size_t(img.width) * img.height * img.channels)
+        return Status::failure("gtri: pixel buffer does not match the image size");
+    if (!in.channel_names.empty() && int(in.channel_names.size()) != img.channels)
+        return Status::failure("gtri: channel name count does not match the channel count");
+    if (params.target_bpp < 0 || !std::isfinite(params.target_bpp))
+        return Status::failure("gtri: the target bpp must be a positive number");
+    try {
+        Encoder enc(in, params);
+        return enc.encode(out, stats);
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while encoding");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: encoder error: ") + e.what());
+    }
+}
+
+}  // namespace gtri

@@ -1,0 +1,220 @@
+#include "mesh.h"
+
+#include <algorithm>
+
+namespace gtri {
+
+static inline uint64_t edge_key(int32_t a, int32_t b) {
+    return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
+}
+
+bool TriMesh::build_adjacency() {
+    const size_t nt = tris.size();
+    nbr.assign(nt, {-1, -1, -1});
+    // Directed half-edges (a -> b) with their owner; twins are (b -> a).
+    std::vector<std::pair<uint64_t, int32_t>> half;
+    half.reserve(nt * 3);
+    for (size_t t = 0; t < nt; ++t)
+        for (int i = 0; i < 3; ++i) {
+            int32_t a = tris[t][(i + 1) % 3], b = tris[t][(i + 2) % 3];
+            half.push_back({edge_key(a, b), int32_t(t * 3 + i)});
+        }
+    std::sort(half.begin(), half.end());
+    for (size_t k = 1; k < half.size(); ++k)
+        if (half[k].first == half[k - 1].first) return false;  // same direction twice
+    for (const auto& h : half) {
+        int32_t t = h.second / 3, i = h.second % 3;
+        uint32_t a = uint32_t(h.first >> 32), b = uint32_t(h.first);
+        auto it = std::lower_bound(half.begin(), half.end(), std::make_pair(edge_key(int32_t(b), int32_t(a)), INT32_MIN));
+        if (it != half.end() && it->first == edge_key(int32_t(b), int32_t(a))) nbr[t][i] = it->second / 3;
+    }
+    vtri.assign(vertices.size(), -1);
+    for (size_t t = 0; t < nt; ++t)
+        for (int v : tris[t])
+            if (v >= 0 && size_t(v) < vtri.size()) vtri[size_t(v)] = int32_t(t);
+    return true;
+}
+
+bool TriMesh::can_flip(int t, int i) const {
+    int u = nbr[t][i];
+    if (u < 0) return false;
+    const auto& T = tris[t];
+    int a = T[i], b = T[(i + 1) % 3], c = T[(i + 2) % 3];
+    int j = 0;
+    while (j < 3 && nbr[u][j] != t) ++j;
+    if (j == 3) return false;
+    int d = tris[u][j];
+    // Quad a, b, d, c: the new diagonal (a, d) must leave both triangles positive.
+    return orient(vertices[a], vertices[b], vertices[d]) > 0 &&
+           orient(vertices[a], vertices[d], vertices[c]) > 0;
+}
+
+void TriMesh::flip(int t, int i) {
+    int u = nbr[t][i];
+    auto T = tris[t];
+    int a = T[i], b = T[(i + 1) % 3], c = T[(i + 2) % 3];
+    int j = 0;
+    while (nbr[u][j] != t) ++j;
+    int d = tris[u][j];
+    // Neighbours across the outer edges, before the flip.
+    int n_ab = nbr[t][(i + 2) % 3];   // edge (a, b) is opposite c
+    int n_ca = nbr[t][(i + 1) % 3];   // edge (c, a) is opposite b
+    // In u = (d, c, b) order starting at d: edge (d,c) opp b, edge (b,d) opp c.
+    int bu = -1, cu = -1;
+    for (int k = 0; k < 3; ++k) {
+        if (tris[u][k] == b) bu = k;
+        if (tris[u][k] == c) cu = k;
+    }
+    int n_dc = nbr[u][bu];  // edge (d, c) is opposite b in u
+    int n_bd = nbr[u][cu];  // edge (b, d) is opposite c in u
+    tris[t] = {a, b, d};
+    tris[u] = {a, d, c};
+    // t = (a, b, d): opp a = (b, d) -> n_bd; opp b = (d, a) -> u; opp d = (a, b) -> n_ab
+    nbr[t] = {n_bd, u, n_ab};
+    // u = (a, d, c): opp a = (d, c) -> n_dc; opp d = (c, a) -> n_ca; opp c = (a, d) -> t
+    nbr[u] = {n_dc, n_ca, t};
+    auto relink = [&](int n, int from, int to) {
+        if (n < 0) return;
+        for (int k = 0; k < 3; ++k)
+            if (nbr[n][k] == from) { nbr[n][k] = to; return; }
+    };
+    relink(n_bd, u, t);
+    relink(n_ca, t, u);
+    vtri[size_t(a)] = t;
+    vtri[size_t(b)] = t;
+    vtri[size_t(d)] = t;
+    vtri[size_t(c)] = u;
+}
+
+// Walks the fan of v: calls f(triangle, index of v in it) for each incident
+// triangle, turning one way until the start or the border, then the other.
+template <class F>
+static void for_each_fan_triangle(const TriMesh& m, int v, F&& f) {
+    int start = m.vtri[size_t(v)];
+    if (start < 0) return;
+    auto index_of = [&](int t) {
+        for (int k = 0; k < 3; ++k)
+            if (m.tris[size_t(t)][k] == v) return k;
+        return -1;
+    };
+    int t = start;
+    // Bounded by the triangle count, so a corrupt mesh cannot loop forever.
+    for (size_t guard = 0; guard <= m.tris.size(); ++guard) {
+        int k = index_of(t);
+        if (k < 0) return;
+        f(t, k);
+        int next = m.nbr[size_t(t)][(k + 1) % 3];  // across edge (c, v)
+        if (next == start) return;
+        if (next < 0) break;
+        t = next;
+    }
+    t = start;
+    for (size_t guard = 0; guard <= m.tris.size(); ++guard) {
+        int k = index_of(t);
+        if (k < 0) return;
+        int prev = m.nbr[size_t(t)][(k + 2) % 3];  // across edge (v, b)
+        if (prev < 0 || prev == start) return;
+        t = prev;
+        int kp = index_of(t);
+        if (kp < 0) return;
+        f(t, kp);
+    }
+}
+
+bool TriMesh::find_edge(int a, int b, int& t, int& i) const {
+    if (a < 0 || size_t(a) >= vtri.size()) return false;
+    bool found = false;
+    for_each_fan_triangle(*this, a, [&](int tt, int k) {
+        if (found) return;
+        const auto& T = tris[size_t(tt)];
+        if (T[(k + 1) % 3] == b) { t = tt; i = (k + 2) % 3; found = true; }
+        else if (T[(k + 2) % 3] == b) { t = tt; i = (k + 1) % 3; found = true; }
+    });
+    return found;
+}
+
+void TriMesh::neighbors(int v, std::vector<int32_t>& out) const {
+    out.clear();
+    if (v < 0 || size_t(v) >= vtri.size()) return;
+    for_each_fan_triangle(*this, v, [&](int t, int k) {
+        out.push_back(tris[size_t(t)][(k + 1) % 3]);
+        out.push_back(tris[size_t(t)][(k + 2) % 3]);
+    });
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+}
+
+std::vector<std::array<int32_t, 3>> TriMesh::canonical_triangles() const {
+    std::vector<std::array<int32_t, 3>> out = tris;
+    for (auto& t : out) {
+        while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
+    }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+Mesh TriMesh::to_mesh() const {
+    Mesh m;
+    m.vertices = vertices;
+    m.triangles = canonical_triangles();
+    return m;
+}
+
+int TriMesh::boundary_vertex_count() const {
+    int n = 0;
+    for (size_t t = 0; t < tris.size(); ++t)
+        for (int i = 0; i < 3; ++i)
+            if (nbr[t][i] < 0) ++n;  // boundary edges = boundary vertices on a disc
+    return n;
+}
+
+bool TriMesh::is_valid_rectangle_triangulation(int w, int h) const {
+    if (vertices.size() < 4 || tris.empty()) return false;
+    TriMesh copy = *this;
+    if (!copy.build_adjacency()) return false;
+    std::vector<char> used(vertices.size(), 0);
+    size_t edges2 = 0, boundary = 0;
+    for (size_t t = 0; t < tris.size(); ++t) {
+        const auto& T = tris[t];
+        for (int i = 0; i < 3; ++i) {
+            if (T[i] < 0 || size_t(T[i]) >= vertices.size()) return false;
+            used[size_t(T[i])] = 1;
+        }
+        if (orient(vertices[T[0]], vertices[T[1]], vertices[T[2]]) <= 0) return false;
+        for (int i = 0; i < 3; ++i) {
+            if (copy.nbr[t][i] < 0) {
+                ++boundary;
+                const Point& p = vertices[T[(i + 1) % 3]];
+                const Point& q = vertices[T[(i + 2) % 3]];
+                bool on_side = (p[0] == q[0] && (p[0] == 0 || p[0] == w - 1)) ||
+                               (p[1] == q[1] && (p[1] == 0 || p[1] == h - 1));
+                if (!on_side) return false;
+            }
+            edges2 += copy.nbr[t][i] < 0 ? 2 : 1;
+        }
+    }
+    for (const Point& p : vertices)
+        if (p[0] < 0 || p[1] < 0 || p[0] >= w || p[1] >= h) return false;
+    for (char u : used)
+        if (!u) return false;
+    long V = long(vertices.size()), E = long(edges2 / 2), F = long(tris.size());
+    if (V - E + F != 1) return false;
+    // Total area must be the rectangle's: no overlaps given positive orientation
+    // and a manifold disc with the rectangle as boundary.
+    int64_t area2 = 0;
+    for (const auto& T : tris) area2 += orient(vertices[T[0]], vertices[T[1]], vertices[T[2]]);
+    return area2 == int64_t(2) * (w - 1) * (h - 1) && boundary > 0;
+}
+
+void TriMesh::vertex_fans(std::vector<int32_t>& start, std::vector<int32_t>& list) const {
+    start.assign(vertices.size() + 1, 0);
+    for (const auto& T : tris)
+        for (int v : T) ++start[size_t(v) + 1];
+    for (size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
+    list.assign(size_t(start.back()), 0);
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (size_t t = 0; t < tris.size(); ++t)
+        for (int v : tris[t]) list[size_t(fill[size_t(v)]++)] = int32_t(t);
+}
+
+}  // namespace gtri

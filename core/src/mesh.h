@@ -1,0 +1,48 @@
+// Triangle mesh with adjacency: the working representation of a triangulation
+// of the pixel-centre rectangle. Triangles have positive orientation in (x, y)
+// (counter-clockwise with y up; clockwise on screen, where y points down).
+#pragma once
+#include <array>
+#include <cstdint>
+#include <vector>
+
+#include "geometry.h"
+#include "gtri/codec.h"
+
+namespace gtri {
+
+struct TriMesh {
+    std::vector<Point> vertices;
+    std::vector<std::array<int32_t, 3>> tris;
+    // nbr[t][i]: triangle across the edge opposite tris[t][i], -1 on the boundary.
+    std::vector<std::array<int32_t, 3>> nbr;
+    // vtri[v]: one triangle incident to v (kept up to date by flip()).
+    std::vector<int32_t> vtri;
+
+    // Rebuilds nbr from tris. Returns false if an edge is shared by more than
+    // two triangles or twice in the same direction (not a manifold mesh).
+    bool build_adjacency();
+    // Edge (t, i) is the edge opposite vertex tris[t][i]. Flips it to the other
+    // diagonal of its quadrilateral; requires a strictly convex quadrilateral.
+    bool can_flip(int t, int i) const;
+    void flip(int t, int i);
+    // Finds the edge (a, b): triangle t and index i of the vertex opposite it.
+    bool find_edge(int a, int b, int& t, int& i) const;
+    // The vertices joined to v by an edge, in increasing index order.
+    void neighbors(int v, std::vector<int32_t>& out) const;
+
+    // Canonical form: each triangle rotated to start at its smallest vertex,
+    // the list sorted. Equal meshes have equal canonical lists.
+    std::vector<std::array<int32_t, 3>> canonical_triangles() const;
+    Mesh to_mesh() const;
+
+    // Validity of a triangulation of the rectangle [0,w-1]x[0,h-1]: positive
+    // area, manifold, Euler V - E + F = 1, boundary = rectangle, every vertex used.
+    bool is_valid_rectangle_triangulation(int w, int h) const;
+    int boundary_vertex_count() const;
+
+    // Vertex -> incident triangles (CSR), rebuilt on demand by callers.
+    void vertex_fans(std::vector<int32_t>& start, std::vector<int32_t>& list) const;
+};
+
+}  // namespace gtri

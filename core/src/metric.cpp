@@ -1,0 +1,113 @@
+#include "metric.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gtri {
+
+void eigen_split(const Tensor2& T, double& mu1, double& mu2, double& e1x, double& e1y) {
+    const double tr = T.xx + T.yy;
+    const double diff = T.xx - T.yy;
+    const double disc = std::sqrt(diff * diff + 4.0 * T.xy * T.xy);
+    mu1 = 0.5 * (tr - disc);
+    mu2 = 0.5 * (tr + disc);
+    // Eigenvector of mu1: (xy, mu1 - xx) or (mu1 - yy, xy), whichever is larger.
+    double ax = T.xy, ay = mu1 - T.xx;
+    double bx = mu1 - T.yy, by = T.xy;
+    double na = ax * ax + ay * ay, nb = bx * bx + by * by;
+    if (na < nb) { ax = bx; ay = by; na = nb; }
+    if (na <= 1e-300) { e1x = 1.0; e1y = 0.0; return; }
+    double inv = 1.0 / std::sqrt(na);
+    e1x = ax * inv;
+    e1y = ay * inv;
+}
+
+// Separable Gaussian blur of a double plane, clamped borders.
+static void gaussian_blur(std::vector<double>& v, int w, int h, double sigma) {
+    if (sigma <= 0) return;
+    int r = int(std::ceil(3.0 * sigma));
+    std::vector<double> k(size_t(2 * r + 1));
+    double s = 0;
+    for (int i = -r; i <= r; ++i) s += k[size_t(i + r)] = std::exp(-0.5 * i * i / (sigma * sigma));
+    for (double& x : k) x /= s;
+    std::vector<double> tmp(v.size());
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            double acc = 0;
+            for (int i = -r; i <= r; ++i) {
+                int xx = std::clamp(x + i, 0, w - 1);
+                acc += k[size_t(i + r)] * v[size_t(y) * w + xx];
+            }
+            tmp[size_t(y) * w + x] = acc;
+        }
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            double acc = 0;
+            for (int i = -r; i <= r; ++i) {
+                int yy = std::clamp(y + i, 0, h - 1);
+                acc += k[size_t(i + r)] * tmp[size_t(yy) * w + x];
+            }
+            v[size_t(y) * w + x] = acc;
+        }
+}
+
+std::vector<Tensor2> structure_tensor(const std::vector<const float*>& planes, int w, int h,
+                                      double sigma_pixels) {
+    const size_t n = size_t(w) * size_t(h);
+    const double scale = double(std::max(w, h));  // d/dx in unit-square units
+    std::vector<double> txx(n, 0.0), txy(n, 0.0), tyy(n, 0.0);
+    for (const float* f : planes) {
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                int x0 = std::max(x - 1, 0), x1 = std::min(x + 1, w - 1);
+                int y0 = std::max(y - 1, 0), y1 = std::min(y + 1, h - 1);
+                double gx = x1 > x0 ? (f[size_t(y) * w + x1] - f[size_t(y) * w + x0]) / (x1 - x0) : 0.0;
+                double gy = y1 > y0 ? (f[size_t(y1) * w + x] - f[size_t(y0) * w + x]) / (y1 - y0) : 0.0;
+                gx *= scale;
+                gy *= scale;
+                size_t i = size_t(y) * w + x;
+                txx[i] += gx * gx;
+                txy[i] += gx * gy;
+                tyy[i] += gy * gy;
+            }
+    }
+    gaussian_blur(txx, w, h, sigma_pixels);
+    gaussian_blur(txy, w, h, sigma_pixels);
+    gaussian_blur(tyy, w, h, sigma_pixels);
+    std::vector<Tensor2> T(n);
+    for (size_t i = 0; i < n; ++i) T[i] = {txx[i], txy[i], tyy[i]};
+    return T;
+}
+
+MetricField make_metric(const std::vector<const float*>& planes, int w, int h, const MetricParams& p) {
+    MetricField m;
+    m.width = w;
+    m.height = h;
+    m.pixel = 1.0 / double(std::max(w, h));
+    std::vector<Tensor2> T = structure_tensor(planes, w, h, p.sigma_pixels);
+    m.H.resize(T.size());
+    for (size_t i = 0; i < T.size(); ++i) {
+        double mu1, mu2, ex, ey;
+        eigen_split(T[i], mu1, mu2, ex, ey);
+        mu1 = std::max(mu1, 0.0);
+        mu2 = std::max(mu2, mu1);
+        double l1 = std::pow(p.epsilon + mu1, p.alpha);
+        double l2 = std::pow(p.epsilon + mu2, p.alpha);
+        l1 = std::max(l1, l2 / p.max_anisotropy);
+        // H = l1 e1 e1^T + l2 e2 e2^T with e2 = e1 rotated by 90 degrees.
+        double d = l1 - l2;
+        m.H[i] = {l2 + d * ex * ex, d * ex * ey, l2 + d * ey * ey};
+    }
+    return m;
+}
+
+MetricField constant_metric(int w, int h, const Tensor2& H, double pixel) {
+    MetricField m;
+    m.width = w;
+    m.height = h;
+    m.pixel = pixel;
+    m.H.assign(size_t(w) * size_t(h), H);
+    return m;
+}
+
+}  // namespace gtri

@@ -1,0 +1,119 @@
+#include "payload.h"
+
+#include <algorithm>
+
+#include "byte_io.h"
+#include "coefficient_coder.h"
+#include "delaunay.h"
+#include "flip_coder.h"
+#include "position_coder.h"
+
+namespace gtri {
+
+static VertexGraph vertex_graph(const TriMesh& m) {
+    VertexGraph g;
+    const size_t nv = m.vertices.size();
+    std::vector<std::vector<int32_t>> adj(nv);
+    for (const auto& T : m.tris)
+        for (int i = 0; i < 3; ++i) {
+            adj[size_t(T[i])].push_back(T[(i + 1) % 3]);
+            adj[size_t(T[(i + 1) % 3])].push_back(T[i]);
+        }
+    g.start.assign(nv + 1, 0);
+    for (size_t v = 0; v < nv; ++v) {
+        auto& a = adj[v];
+        std::sort(a.begin(), a.end());
+        a.erase(std::unique(a.begin(), a.end()), a.end());
+        g.start[v + 1] = g.start[v] + int32_t(a.size());
+    }
+    g.list.reserve(size_t(g.start[nv]));
+    for (auto& a : adj) g.list.insert(g.list.end(), a.begin(), a.end());
+    return g;
+}
+
+bool write_payload(const Payload& p, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits) {
+    ByteWriter w(out);
+    w.varint(p.vertices.size());
+    w.varint(p.flips.size());
+    w.varint(p.boundary_vertices);
+    for (uint8_t q : p.step_index) w.u8(q);
+    size_t stream_start = out.size();
+    RangeEncoder rc(out);
+    encode_positions(rc, p.vertices, p.grid_w, p.grid_h);
+    size_t after_pos = rc.bytes_so_far();
+    if (!encode_flips(rc, dt, p.flips)) return false;
+    size_t after_flips = rc.bytes_so_far();
+    VertexGraph g = vertex_graph(dt);
+    for (const auto& ch : p.values) encode_coefficients(rc, g, ch);
+    rc.finish();
+    if (bits) {
+        bits->positions = after_pos * 8;
+        bits->connectivity = (after_flips - after_pos) * 8;
+        size_t total = out.size() - stream_start;
+        bits->coefficients = total > after_flips ? (total - after_flips) * 8 : 0;
+    }
+    return true;
+}
+
+Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
+                           PayloadPrefix& prefix) {
+    ByteReader r(data, size);
+    prefix.vertices = r.varint();
+    prefix.flips = r.varint();
+    prefix.boundary = r.varint();
+    if (!r.ok || r.remaining() < size_t(channels)) return Status::failure("truncated gtri payload");
+    const uint64_t pixels = uint64_t(grid_w) * uint64_t(grid_h);
+    if (prefix.vertices < 4 || prefix.vertices > pixels)
+        return Status::failure("corrupt gtri payload: vertex count out of range");
+    if (prefix.boundary < 4 || prefix.boundary > prefix.vertices)
+        return Status::failure("corrupt gtri payload: boundary count out of range");
+    if (prefix.flips > 64 * prefix.vertices) return Status::failure("corrupt gtri payload: flip count out of range");
+    // Every vertex costs at least one coded decision per channel; a single
+    // byte cannot carry more than ~730 of the most skewed decisions. This
+    // bounds the work a tiny hostile file can ask for.
+    const uint64_t stream = r.remaining() - size_t(channels);
+    if (prefix.vertices > (stream + 8) * 8 * 1024) return Status::failure("corrupt gtri payload: too many vertices for its size");
+    return Status::success();
+}
+
+Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
+                    Payload& p, TriMesh& mesh) {
+    PayloadPrefix prefix;
+    Status s = read_payload_prefix(data, size, grid_w, grid_h, channels, prefix);
+    if (!s) return s;
+    ByteReader r(data, size);
+    r.varint();
+    r.varint();
+    r.varint();
+    p.step_index.resize(size_t(channels));
+    for (int c = 0; c < channels; ++c) p.step_index[size_t(c)] = uint8_t(r.u8());
+    p.boundary_vertices = uint32_t(prefix.boundary);
+    p.grid_w = grid_w;
+    p.grid_h = grid_h;
+    RangeDecoder rc(data + r.pos, r.remaining());
+    if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, p.vertices))
+        return Status::failure("corrupt gtri payload: vertex positions");
+    // The four corners must be there or the mesh cannot cover the image.
+    bool corners[4] = {false, false, false, false};
+    for (const Point& v : p.vertices) {
+        if (v[0] == 0 && v[1] == 0) corners[0] = true;
+        if (v[0] == grid_w - 1 && v[1] == 0) corners[1] = true;
+        if (v[0] == 0 && v[1] == grid_h - 1) corners[2] = true;
+        if (v[0] == grid_w - 1 && v[1] == grid_h - 1) corners[3] = true;
+    }
+    if (!(corners[0] && corners[1] && corners[2] && corners[3]))
+        return Status::failure("corrupt gtri payload: image corners are not vertices");
+    if (!delaunay_triangulate(p.vertices, mesh)) return Status::failure("corrupt gtri payload: degenerate vertex set");
+    if (!decode_flips(rc, mesh, size_t(prefix.flips))) return Status::failure("corrupt gtri payload: connectivity");
+    if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
+        return Status::failure("corrupt gtri payload: boundary count mismatch");
+    VertexGraph g = vertex_graph(mesh);
+    p.values.resize(size_t(channels));
+    for (int c = 0; c < channels; ++c)
+        if (!decode_coefficients(rc, g, p.vertices.size(), p.values[size_t(c)]))
+            return Status::failure("corrupt gtri payload: coefficients");
+    if (rc.overrun()) return Status::failure("truncated gtri payload");
+    return Status::success();
+}
+
+}  // namespace gtri

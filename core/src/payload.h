@@ -1,0 +1,47 @@
+// The 'P' chunk: what the decoder needs to rebuild mesh and coefficients.
+//   varint V, varint K, varint B, u8 step index per coded channel,
+//   then one range-coded stream: positions, flips, coefficients.
+#pragma once
+#include <array>
+#include <cmath>
+#include <cstdint>
+#include <vector>
+
+#include "gtri/codec.h"
+#include "mesh.h"
+
+namespace gtri {
+
+struct Payload {
+    int grid_w = 0, grid_h = 0;                   // the coded domain (>= 2 x 2)
+    std::vector<Point> vertices;                  // canonical (Morton) order
+    std::vector<std::array<int32_t, 2>> flips;    // decoder order
+    uint32_t boundary_vertices = 0;
+    std::vector<uint8_t> step_index;              // per coded channel
+    std::vector<std::vector<int32_t>> values;     // [channel][vertex]
+};
+
+struct PayloadPrefix {
+    uint64_t vertices = 0, flips = 0, boundary = 0;
+};
+
+inline double step_from_index(uint8_t q) { return std::exp2(double(q) / 16.0 - 16.0); }
+
+// Coded sizes in bits of the three sections (estimates from the coder state).
+struct PayloadBits {
+    size_t positions = 0, connectivity = 0, coefficients = 0;
+};
+
+// `dt` is the Delaunay triangulation of payload.vertices; it ends as the
+// coded mesh. Returns false if a flip is not applicable (a bug upstream).
+bool write_payload(const Payload& p, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits = nullptr);
+
+Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
+                           PayloadPrefix& prefix);
+// Full parse: positions, Delaunay, flips, coefficients. `mesh` receives the
+// coded triangulation.
+Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
+                    Payload& p, TriMesh& mesh);
+
+
+}  // namespace gtri

@@ -1,0 +1,30 @@
+// From the caller's image to the planes the codec fits, and back: sanitising
+// (NaN -> 0, +-Inf -> +-65504, the largest half), padding 1-pixel-wide images
+// to the 2-pixel minimum a triangulation needs, and the YCoCg colour transform.
+#pragma once
+#include <vector>
+
+#include "gtri/codec.h"
+
+namespace gtri {
+
+struct PlaneLayout {
+    int width = 0, height = 0;      // the image
+    int grid_w = 0, grid_h = 0;     // the coded domain
+    int channels = 0;
+    bool ycocg = false;             // channels 0..2 coded as Y, Co, Cg
+    int alpha = -1;                 // index of the alpha channel, if any
+};
+
+PlaneLayout plan_layout(int w, int h, int channels, int alpha_channel);
+
+// Planar grid_w x grid_h coded planes.
+std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L);
+// Back to a width x height image.
+void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Image& out);
+
+// Sum of squared errors against `ref`, in the image domain (after the
+// inverse transform), over the image's own pixels.
+double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref);
+
+}  // namespace gtri

@@ -1,0 +1,23 @@
+// Vertex positions as a quadtree occupancy code: from the root square down to
+// single pixels, each child of an occupied node says whether it holds a vertex
+// (context: depth, child slot, occupied siblings so far; the last child of a
+// node whose other children are empty is implied). The traversal order is the
+// Morton (Z) order, which is also the canonical vertex order of the file.
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "geometry.h"
+#include "range_coder.h"
+
+namespace gtri {
+
+uint64_t morton_key(const Point& p);
+// Sorts points into the canonical (Morton) order; removes duplicates.
+void sort_canonical(std::vector<Point>& pts);
+
+void encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h);
+// Decodes exactly `count` positions; false if the stream disagrees.
+bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, std::vector<Point>& out);
+
+}  // namespace gtri

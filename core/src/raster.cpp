@@ -1,0 +1,26 @@
+#include "raster.h"
+
+namespace gtri {
+
+std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<uint8_t>* hits) {
+    std::vector<int32_t> owner(size_t(w) * size_t(h), -1);
+    if (hits) hits->assign(owner.size(), 0);
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        raster_triangle(m, int(t), w, [&](size_t p, double, double, double) {
+            owner[p] = int32_t(t);
+            if (hits && (*hits)[p] < 255) ++(*hits)[p];
+        });
+    return owner;
+}
+
+void render_plane(const TriMesh& m, const float* values, int w, int /*h*/, float* plane) {
+    for (size_t t = 0; t < m.tris.size(); ++t) {
+        const auto& T = m.tris[t];
+        const double v0 = values[T[0]], v1 = values[T[1]], v2 = values[T[2]];
+        raster_triangle(m, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+            plane[p] = float(b0 * v0 + b1 * v1 + b2 * v2);
+        });
+    }
+}
+
+}  // namespace gtri

@@ -1,0 +1,99 @@
+// Scan conversion of a triangulation over the pixel-centre grid. Vertex and
+// pixel coordinates are integers, so inside tests are exact: every pixel centre
+// of the rectangle lands in exactly one triangle (a pixel on an edge shared by
+// two triangles goes to one of them by a top-left style rule; edges on the
+// image border are inclusive).
+#pragma once
+#include <algorithm>
+#include <cstdint>
+#include <vector>
+
+#include "mesh.h"
+
+namespace gtri {
+
+// Calls visit(pixel_index, w0, w1, w2) for every pixel centre inside triangle t,
+// with barycentric weights of the triangle's vertices 0, 1, 2 (sum 1).
+template <class Visit>
+void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit);
+
+// Every pixel of a w x h image -> its triangle (for tests and diagnostics).
+std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<uint8_t>* hits = nullptr);
+
+// Renders the piecewise-linear spline with vertex values `values` (one per
+// vertex) into `plane` (w x h).
+void render_plane(const TriMesh& m, const float* values, int w, int h, float* plane);
+
+// ---- implementation ----
+namespace detail {
+inline int64_t floor_div(int64_t a, int64_t b) {  // b > 0
+    int64_t q = a / b;
+    if ((a % b != 0) && (a < 0)) --q;
+    return q;
+}
+inline int64_t ceil_div(int64_t a, int64_t b) { return -floor_div(-a, b); }
+// Edge p -> q owns the pixels lying on it when it points "down-ish": exactly
+// one of the two directions of a shared edge does.
+inline bool owns_edge(const Point& p, const Point& q) {
+    int dy = q[1] - p[1], dx = q[0] - p[0];
+    return dy > 0 || (dy == 0 && dx > 0);
+}
+}  // namespace detail
+
+template <class Visit>
+void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
+    const auto& T = m.tris[size_t(t)];
+    const Point& A = m.vertices[size_t(T[0])];
+    const Point& B = m.vertices[size_t(T[1])];
+    const Point& C = m.vertices[size_t(T[2])];
+    const int64_t area2 = orient(A, B, C);
+    if (area2 <= 0) return;
+    // Edge k is opposite vertex k: e0 = B->C, e1 = C->A, e2 = A->B.
+    // E_k(x, y) = orient(P, Q, (x, y)) = ax*x + by*y + c, positive inside.
+    const Point* P[3] = {&B, &C, &A};
+    const Point* Q[3] = {&C, &A, &B};
+    int64_t ea[3], eb[3], ec[3];
+    bool inclusive[3];
+    for (int k = 0; k < 3; ++k) {
+        const Point& p = *P[k];
+        const Point& q = *Q[k];
+        // orient(p, q, r) = (qx-px)(ry-py) - (qy-py)(rx-px)
+        ea[k] = -(int64_t(q[1]) - p[1]);
+        eb[k] = int64_t(q[0]) - p[0];
+        ec[k] = -(ea[k] * p[0] + eb[k] * p[1]);
+        inclusive[k] = m.nbr[size_t(t)][k] < 0 || detail::owns_edge(p, q);
+    }
+    const int ymin = std::min({A[1], B[1], C[1]}), ymax = std::max({A[1], B[1], C[1]});
+    const int xmin = std::min({A[0], B[0], C[0]}), xmax = std::max({A[0], B[0], C[0]});
+    const double inv = 1.0 / double(area2);
+    for (int y = ymin; y <= ymax; ++y) {
+        int64_t lo = xmin, hi = xmax;
+        for (int k = 0; k < 3; ++k) {
+            // ea*x + (eb*y + ec) > 0  (>= 0 when inclusive)
+            const int64_t a = ea[k], b = eb[k] * y + ec[k];
+            if (a == 0) {
+                if (b < 0 || (b == 0 && !inclusive[k])) { lo = 1; hi = 0; }
+            } else if (a > 0) {
+                // x > -b/a  or x >= -b/a
+                int64_t bound = inclusive[k] ? detail::ceil_div(-b, a) : detail::floor_div(-b, a) + 1;
+                lo = std::max(lo, bound);
+            } else {
+                // x < b/(-a)  or x <= b/(-a)
+                int64_t bound = inclusive[k] ? detail::floor_div(b, -a) : detail::ceil_div(b, -a) - 1;
+                hi = std::min(hi, bound);
+            }
+        }
+        if (lo > hi) continue;
+        int64_t w0 = ea[0] * lo + eb[0] * y + ec[0];
+        int64_t w1 = ea[1] * lo + eb[1] * y + ec[1];
+        const size_t row = size_t(y) * size_t(width);
+        for (int64_t x = lo; x <= hi; ++x) {
+            double b0 = double(w0) * inv, b1 = double(w1) * inv;
+            visit(row + size_t(x), b0, b1, 1.0 - b0 - b1);
+            w0 += ea[0];
+            w1 += ea[1];
+        }
+    }
+}
+
+}  // namespace gtri

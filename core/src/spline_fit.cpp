@@ -1,0 +1,51 @@
+#include "spline_fit.h"
+
+#include <Eigen/Sparse>
+#include <Eigen/SparseCholesky>
+
+#include "raster.h"
+
+namespace gtri {
+
+bool fit_spline(const TriMesh& mesh, int w, int /*h*/, const std::vector<const float*>& planes,
+                std::vector<std::vector<double>>& coefficients) {
+    const int nv = int(mesh.vertices.size());
+    const int nc = int(planes.size());
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(mesh.tris.size() * 9);
+    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(nv, nc);
+    for (size_t t = 0; t < mesh.tris.size(); ++t) {
+        double M[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+        double L[3][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+        raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+            const double b[3] = {b0, b1, b2};
+            for (int i = 0; i < 3; ++i) {
+                for (int j = i; j < 3; ++j) M[i][j] += b[i] * b[j];
+                for (int c = 0; c < nc; ++c) L[i][c] += b[i] * planes[size_t(c)][p];
+            }
+        });
+        const auto& T = mesh.tris[t];
+        for (int i = 0; i < 3; ++i) {
+            for (int j = 0; j < 3; ++j) {
+                double v = i <= j ? M[i][j] : M[j][i];
+                if (v != 0.0) trip.emplace_back(T[i], T[j], v);
+            }
+            for (int c = 0; c < nc; ++c) F(T[i], c) += L[i][c];
+        }
+    }
+    // A whisper of ridge keeps the factorisation safe on vertices whose hat
+    // function only touches their own pixel.
+    for (int i = 0; i < nv; ++i) trip.emplace_back(i, i, 1e-9);
+    Eigen::SparseMatrix<double> Phi(nv, nv);
+    Phi.setFromTriplets(trip.begin(), trip.end());
+    Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Phi);
+    if (solver.info() != Eigen::Success) return false;
+    Eigen::MatrixXd a = solver.solve(F);
+    if (solver.info() != Eigen::Success) return false;
+    coefficients.assign(size_t(nc), std::vector<double>(size_t(nv)));
+    for (int c = 0; c < nc; ++c)
+        for (int i = 0; i < nv; ++i) coefficients[size_t(c)][size_t(i)] = a(i, c);
+    return true;
+}
+
+}  // namespace gtri

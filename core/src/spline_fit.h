@@ -1,0 +1,19 @@
+// Linear-spline L2 fit on a triangulation (the paper's eq. 2): the discrete
+// inner product over pixel centres, so the fit minimises the pixel MSE.
+// Phi_ij = sum_p phi_i(p) phi_j(p), F_i = sum_p f(p) phi_i(p), Phi a = F.
+// Phi is positive definite because every vertex sits on a pixel centre where
+// its own hat function is 1 (a spline vanishing on all pixels vanishes at all
+// vertices).
+#pragma once
+#include <vector>
+
+#include "mesh.h"
+
+namespace gtri {
+
+// planes[c] points at a w x h plane. Returns coefficients [c][vertex].
+// Returns false if the factorisation fails (should not happen on a valid mesh).
+bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float*>& planes,
+                std::vector<std::vector<double>>& coefficients);
+
+}  // namespace gtri

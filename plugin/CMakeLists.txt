@@ -1,0 +1,16 @@
+add_library(gtri_imageio MODULE
+  gtri_input.cpp
+  gtri_output.cpp
+  gtri_plugin.cpp
+  metadata_bridge.cpp
+  pixel_convert.cpp
+)
+target_link_libraries(gtri_imageio PRIVATE gtri OpenImageIO::OpenImageIO Imath::Imath)
+set_target_properties(gtri_imageio PROPERTIES
+  PREFIX ""
+  OUTPUT_NAME "gtri.imageio"
+  CXX_VISIBILITY_PRESET hidden
+  VISIBILITY_INLINES_HIDDEN ON
+  LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
+# Installed where the README tells OIIO to look (OIIO_LIBRARY_PATH).
+install(TARGETS gtri_imageio LIBRARY DESTINATION "lib/OpenImageIO/plugins" COMPONENT plugin)

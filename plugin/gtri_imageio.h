@@ -1,0 +1,56 @@
+// The OIIO adapter: ImageInput / ImageOutput for .gtri. Nothing here knows
+// the codec's internals; it converts between OIIO specs/pixels and libgtri.
+#pragma once
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/imageio.h>
+
+#include <memory>
+#include <vector>
+
+#include "gtri/codec.h"
+
+OIIO_NAMESPACE_BEGIN
+
+class GtriInput final : public ImageInput {
+public:
+    GtriInput() = default;  // cheap: OIIO builds one of every format to catalogue them
+    ~GtriInput() override { close(); }
+    const char* format_name() const override { return "gtri"; }
+    int supports(string_view feature) const override;
+    bool valid_file(const std::string& filename) const override;
+    bool open(const std::string& name, ImageSpec& newspec) override;
+    bool open(const std::string& name, ImageSpec& newspec, const ImageSpec& config) override;
+    bool close() override;
+    bool read_native_scanline(int subimage, int miplevel, int y, int z, void* data) override;
+    bool read_native_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, void* data) override;
+
+private:
+    bool decode_once();  // called with the lock held
+    std::vector<uint8_t> m_file;
+    gtri::FileInfo m_info;
+    std::vector<uint8_t> m_pixels;  // native interleaved, filled on first read
+    bool m_decoded = false;
+    bool m_decode_failed = false;
+};
+
+class GtriOutput final : public ImageOutput {
+public:
+    GtriOutput() = default;
+    ~GtriOutput() override { close(); }
+    const char* format_name() const override { return "gtri"; }
+    int supports(string_view feature) const override;
+    bool open(const std::string& name, const ImageSpec& spec, OpenMode mode = Create) override;
+    bool close() override;
+    bool write_scanline(int y, int z, TypeDesc format, const void* data, stride_t xstride) override;
+    bool write_tile(int x, int y, int z, TypeDesc format, const void* data, stride_t xstride,
+                    stride_t ystride, stride_t zstride) override;
+
+private:
+    bool encode_and_write();
+    std::string m_filename;
+    std::vector<uint8_t> m_pixels;  // native interleaved, whole image
+    std::vector<uint8_t> m_scratch;
+    bool m_open = false;
+};
+
+OIIO_NAMESPACE_END

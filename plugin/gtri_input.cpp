@@ -1,0 +1,132 @@
+#include <OpenImageIO/filesystem.h>
+#include <OpenImageIO/strutil.h>
+
+#include <cstring>
+
+#include "gtri_imageio.h"
+#include "metadata_bridge.h"
+#include "pixel_convert.h"
+
+OIIO_NAMESPACE_BEGIN
+
+// Files larger than this are not .gtri files we wrote (the container's
+// dimension limits keep real files far smaller).
+static constexpr int64_t kMaxFileBytes = int64_t(1) << 31;
+
+int GtriInput::supports(string_view feature) const {
+    return feature == "ioproxy" || feature == "arbitrary_metadata" || feature == "exif" ||
+           feature == "iptc";
+}
+
+bool GtriInput::valid_file(const std::string& filename) const {
+    Filesystem::IOFile f(filename, Filesystem::IOProxy::Read);
+    uint8_t magic[4] = {0, 0, 0, 0};
+    return f.opened() && f.read(magic, 4) == 4 && std::memcmp(magic, "GTRI", 4) == 0;
+}
+
+bool GtriInput::open(const std::string& name, ImageSpec& newspec) {
+    return open(name, newspec, ImageSpec());
+}
+
+bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpec& config) {
+    close();
+    ioproxy_retrieve_from_config(config);
+    if (!ioproxy_use_or_open(name)) return false;
+    Filesystem::IOProxy* io = ioproxy();
+    const int64_t size = int64_t(io->size());
+    if (size < 4) {
+        errorfmt("\"{}\" is not a gtri file (too short)", name);
+        close();
+        return false;
+    }
+    if (size > kMaxFileBytes) {
+        errorfmt("\"{}\" is too large to be a gtri file", name);
+        close();
+        return false;
+    }
+    // Magic first, so files of other formats are turned away fast.
+    uint8_t magic[4];
+    if (io->pread(magic, 4, 0) != 4 || std::memcmp(magic, "GTRI", 4) != 0) {
+        errorfmt("\"{}\" is not a gtri file (bad magic number)", name);
+        close();
+        return false;
+    }
+    m_file.resize(size_t(size));
+    if (io->pread(m_file.data(), size_t(size), 0) != size_t(size)) {
+        errorfmt("\"{}\": read error", name);
+        close();
+        return false;
+    }
+    gtri::Status s = gtri::read_info(m_file.data(), m_file.size(), m_info);
+    if (!s) {
+        errorfmt("\"{}\": {}", name, s.message);
+        close();
+        return false;
+    }
+    TypeDesc native = gtri_plugin::typedesc_of(m_info.pixel_type);
+    m_spec = ImageSpec(m_info.width, m_info.height, m_info.channels, native);
+    m_spec.channelnames = m_info.channel_names;
+    m_spec.alpha_channel = m_info.alpha_channel;
+    gtri_plugin::metadata_to_spec(m_info.metadata, m_spec);
+    m_spec.attribute("compression", "gtri");
+    m_spec.attribute("oiio:BitsPerSample", int(native.size() * 8));
+    m_spec.attribute("gtri:vertices", int(m_info.vertices));
+    m_spec.attribute("gtri:triangles", int(m_info.triangles));
+    m_spec.attribute("gtri:flips", int(m_info.flips));
+    m_spec.attribute("gtri:bpp", float(double(m_file.size()) * 8.0 / (double(m_info.width) * m_info.height)));
+    m_spec.attribute("gtri:version", m_info.version);
+    newspec = m_spec;
+    m_decoded = m_decode_failed = false;
+    return true;
+}
+
+bool GtriInput::close() {
+    m_file.clear();
+    m_file.shrink_to_fit();
+    m_pixels.clear();
+    m_pixels.shrink_to_fit();
+    m_decoded = m_decode_failed = false;
+    ioproxy_clear();
+    return true;
+}
+
+bool GtriInput::decode_once() {
+    if (m_decoded) return true;
+    if (m_decode_failed || m_file.empty()) {
+        errorfmt("gtri: no decodable image is open");
+        return false;
+    }
+    gtri::Image img;
+    gtri::FileInfo info;
+    gtri::Status s = gtri::decode(m_file.data(), m_file.size(), img, info);
+    if (!s) {
+        m_decode_failed = true;
+        errorfmt("{}", s.message);
+        return false;
+    }
+    gtri_plugin::planar_to_native(img, m_spec.format, m_pixels);
+    m_decoded = true;
+    return true;
+}
+
+bool GtriInput::read_native_scanline(int subimage, int miplevel, int y, int z, void* data) {
+    return read_native_scanlines(subimage, miplevel, y, y + 1, z, data);
+}
+
+bool GtriInput::read_native_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, void* data) {
+    lock_guard lock(*this);
+    if (subimage != 0 || miplevel != 0 || z != 0) {
+        errorfmt("gtri: no subimage {} / MIP level {}", subimage, miplevel);
+        return false;
+    }
+    if (ybegin < 0 || yend > m_spec.height || ybegin > yend) {
+        errorfmt("gtri: scanlines {}..{} out of range", ybegin, yend);
+        return false;
+    }
+    if (!decode_once()) return false;
+    const size_t row = m_spec.scanline_bytes(true);
+    std::memcpy(data, m_pixels.data() + size_t(ybegin) * row, size_t(yend - ybegin) * row);
+    return true;
+}
+
+OIIO_NAMESPACE_END
