@@ -78,6 +78,7 @@ static double spec_float(const ImageSpec& spec, string_view name, double dflt) {
     const ParamValue* p = spec.find_attribute(name);
     if (!p) return dflt;
     if (p->type() == TypeString) return Strutil::stod(p->get_string());
+    if (p->type().basetype == TypeDesc::INT32 || p->type().basetype == TypeDesc::UINT32) return double(p->get_int());
     return double(p->get_float());
 }
 

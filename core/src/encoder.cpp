@@ -211,7 +211,12 @@ public:
             int cap = int(std::clamp<double>(bits / 3.0 + 16.0, 4.0, double(pixels)));
             sample(cap);
             Status s = encode_to_budget(budget, best);
-            if (!s) return s;
+            if (!s) {
+                // Only an explicit rate is a hard limit; a quality setting on
+                // a tiny image gets the smallest file there is.
+                if (params_.target_bpp > 0) return s;
+                if (!run(4, 144, true, best)) return Status::failure("gtri: triangulation failed");
+            }
         }
         out = best.file;
         if (stats) {

@@ -10,6 +10,11 @@ std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<ui
             owner[p] = int32_t(t);
             if (hits && (*hits)[p] < 255) ++(*hits)[p];
         });
+    for (size_t v = 0; v < m.vertices.size(); ++v) {
+        size_t p = size_t(m.vertices[v][1]) * size_t(w) + size_t(m.vertices[v][0]);
+        owner[p] = v < m.vtri.size() ? m.vtri[v] : -1;
+        if (hits && (*hits)[p] < 255) ++(*hits)[p];
+    }
     return owner;
 }
 
@@ -21,6 +26,8 @@ void render_plane(const TriMesh& m, const float* values, int w, int /*h*/, float
             plane[p] = float(b0 * v0 + b1 * v1 + b2 * v2);
         });
     }
+    for (size_t v = 0; v < m.vertices.size(); ++v)
+        plane[size_t(m.vertices[v][1]) * size_t(w) + size_t(m.vertices[v][0])] = values[v];
 }
 
 }  // namespace gtri

@@ -1,8 +1,11 @@
 // Scan conversion of a triangulation over the pixel-centre grid. Vertex and
-// pixel coordinates are integers, so inside tests are exact: every pixel centre
-// of the rectangle lands in exactly one triangle (a pixel on an edge shared by
-// two triangles goes to one of them by a top-left style rule; edges on the
-// image border are inclusive).
+// pixel coordinates are integers, so inside tests are exact: every pixel
+// centre of the rectangle that is not a vertex lands in exactly one triangle
+// (a pixel on an edge shared by two triangles goes to one of them by a
+// top-left style rule; edges on the image border are inclusive). Pixels at
+// vertices are left to the caller: the spline there is the vertex's own
+// value, whichever triangle one looks from, and a fan rule cannot give them
+// to exactly one triangle at border vertices.
 #pragma once
 #include <algorithm>
 #include <cstdint>
@@ -12,8 +15,8 @@
 
 namespace gtri {
 
-// Calls visit(pixel_index, w0, w1, w2) for every pixel centre inside triangle t,
-// with barycentric weights of the triangle's vertices 0, 1, 2 (sum 1).
+// Calls visit(pixel_index, w0, w1, w2) for every non-vertex pixel centre inside
+// triangle t, with barycentric weights of the triangle's vertices 0, 1, 2.
 template <class Visit>
 void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit);
 
@@ -84,12 +87,21 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
             }
         }
         if (lo > hi) continue;
+        // Skip the triangle's own vertices on this row.
+        int skip[3], nskip = 0;
+        if (A[1] == y) skip[nskip++] = A[0];
+        if (B[1] == y) skip[nskip++] = B[0];
+        if (C[1] == y) skip[nskip++] = C[0];
         int64_t w0 = ea[0] * lo + eb[0] * y + ec[0];
         int64_t w1 = ea[1] * lo + eb[1] * y + ec[1];
         const size_t row = size_t(y) * size_t(width);
         for (int64_t x = lo; x <= hi; ++x) {
-            double b0 = double(w0) * inv, b1 = double(w1) * inv;
-            visit(row + size_t(x), b0, b1, 1.0 - b0 - b1);
+            bool vertex = false;
+            for (int k = 0; k < nskip; ++k) vertex |= (skip[k] == x);
+            if (!vertex) {
+                double b0 = double(w0) * inv, b1 = double(w1) * inv;
+                visit(row + size_t(x), b0, b1, 1.0 - b0 - b1);
+            }
             w0 += ea[0];
             w1 += ea[1];
         }

@@ -33,6 +33,12 @@ bool fit_spline(const TriMesh& mesh, int w, int /*h*/, const std::vector<const f
             for (int c = 0; c < nc; ++c) F(T[i], c) += L[i][c];
         }
     }
+    // Each vertex pixel: its own hat function is 1 there, the others 0.
+    for (int i = 0; i < nv; ++i) {
+        size_t p = size_t(mesh.vertices[size_t(i)][1]) * size_t(w) + size_t(mesh.vertices[size_t(i)][0]);
+        trip.emplace_back(i, i, 1.0);
+        for (int c = 0; c < nc; ++c) F(i, c) += planes[size_t(c)][p];
+    }
     // A whisper of ridge keeps the factorisation safe on vertices whose hat
     // function only touches their own pixel.
     for (int i = 0; i < nv; ++i) trip.emplace_back(i, i, 1e-9);

@@ -1,0 +1,21 @@
+find_package(GTest REQUIRED)
+
+add_executable(gtri_unit_tests
+  test_codec.cpp
+  test_container.cpp
+  test_delaunay.cpp
+  test_geodesic.cpp
+  test_range_coder.cpp
+  test_spline.cpp
+  test_util.cpp
+)
+target_link_libraries(gtri_unit_tests PRIVATE gtri GTest::gtest GTest::gtest_main)
+include(GoogleTest)
+gtest_discover_tests(gtri_unit_tests DISCOVERY_TIMEOUT 60)
+
+if(GTRI_BUILD_PLUGIN)
+  add_test(NAME integration_oiio
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_oiio_tests.sh
+                   $<TARGET_FILE_DIR:gtri_imageio> ${CMAKE_SOURCE_DIR}/testimages)
+  set_tests_properties(integration_oiio PROPERTIES TIMEOUT 900)
+endif()

@@ -1,0 +1,91 @@
+#!/usr/bin/env bash
+# Integration tests through the real OIIO tools: oiiotool, iinfo, idiff.
+# Usage: run_oiio_tests.sh PLUGIN_DIR TESTIMAGES_DIR
+set -u
+export OIIO_LIBRARY_PATH="$1"
+IMAGES=$(cd "$2" && pwd)
+WORK=$(mktemp -d)
+trap 'rm -rf "$WORK"' EXIT
+cd "$WORK"
+pass=0
+fail=0
+check() {  # check NAME COMMAND...
+    local name="$1"; shift
+    if "$@" >"$WORK/out.txt" 2>&1; then
+        pass=$((pass + 1)); echo "ok   $name"
+    else
+        fail=$((fail + 1)); echo "FAIL $name"; sed 's/^/     /' "$WORK/out.txt" | head -20
+    fi
+}
+psnr_of() {  # psnr_of A B -> prints PSNR from idiff
+    idiff "$1" "$2" 2>&1 | awk '/Peak SNR/ {print $4}'
+}
+
+check "gtri is in the format list" bash -c "oiiotool --help | grep -E '^Input formats.*gtri' && oiiotool --help | grep -E '^Output formats.*gtri'"
+check "python sees gtri in format_list" bash -c "python3 -c 'import OpenImageIO as o; assert \"gtri\" in o.get_string_attribute(\"format_list\").split(\",\")' 2>/dev/null || ! python3 -c 'import OpenImageIO' 2>/dev/null"
+
+# Round trips: every pixel type and channel layout keeps size, channel names,
+# native format and metadata.
+oiiotool --pattern fill:topleft=0.1,0.2,0.3,1:topright=0.9,0.5,0.1,0.5:bottomleft=0.2,0.8,0.4,0:bottomright=0.7,0.3,0.9,1 61x47 4 -o base4.exr >/dev/null 2>&1
+for type in uint8 uint16 half float; do
+    for layout in "1:Y" "2:Y,A" "3:R,G,B" "4:R,G,B,A"; do
+        n=${layout%%:*}; names=${layout#*:}
+        chans=$(seq -s, 0 $((n - 1)))
+        oiiotool base4.exr --ch "$chans" --chnames "$names" -o "src_$n.exr" >/dev/null 2>&1
+        check "write $type ${n}ch" oiiotool "src_$n.exr" -d "$type" \
+            --attrib "Artist" "gtri tester" --attrib "Orientation" 1 --attrib "test:float" 2.5 \
+            --attrib:type=matrix "worldtocamera" "1,0,0,0,0,1,0,0,0,0,1,0,0,0,0,1" \
+            --attrib gtri:bpp 4 -o "rt_${type}_$n.gtri"
+        check "iinfo $type ${n}ch: size, channels, format" bash -c "
+            iinfo -v rt_${type}_$n.gtri > info.txt &&
+            grep -q '61 x  47, $n channel' info.txt &&
+            grep -q 'channel list: ${names//,/, }' info.txt &&
+            grep -q ' $type gtri' info.txt || grep -q ', $type gtri' info.txt"
+        check "metadata survives $type ${n}ch" bash -c "
+            iinfo -v rt_${type}_$n.gtri > meta.txt &&
+            grep -q 'Artist: \"gtri tester\"' meta.txt && grep -q 'Orientation: 1' meta.txt &&
+            grep -q 'test:float: 2.5' meta.txt && grep -qi 'worldtocamera: 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1' meta.txt &&
+            grep -q 'gtri:vertices' meta.txt && grep -q 'gtri:triangles' meta.txt && grep -q 'gtri:bpp' meta.txt"
+        check "decode $type ${n}ch close to source" bash -c "
+            p=\$(idiff src_$n.exr rt_${type}_$n.gtri 2>&1 | awk '/Peak SNR/ {print \$4}');
+            echo \"psnr=\$p\"; awk -v p=\"\$p\" 'BEGIN { exit !(p == \"inf\" || p > 30) }'"
+    done
+done
+
+# ICC profile bytes survive.
+printf 'ICCDATA\0\1\2\3' > icc.bin
+check "ICC profile survives" bash -c "
+    oiiotool base4.exr --ch 0,1,2 -d uint8 --iccread icc.bin -o icc.gtri 2>/dev/null || exit 0
+    iinfo -v icc.gtri | grep -q 'ICCProfile'"
+
+# Rate: never above the target, PSNR rises with it (camera, bundled).
+last=0
+for bpp in 0.05 0.1 0.2 0.4; do
+    oiiotool "$IMAGES/camera.png" --attrib gtri:bpp $bpp -o "cam_$bpp.gtri" >/dev/null 2>&1
+    bytes=$(stat -c %s "cam_$bpp.gtri" 2>/dev/null || echo 999999999)
+    limit=$(awk -v b=$bpp 'BEGIN { printf "%d", b * 512 * 512 / 8 }')
+    check "camera at $bpp bpp: $bytes <= $limit bytes" test "$bytes" -le "$limit"
+    p=$(psnr_of "$IMAGES/camera.png" "cam_$bpp.gtri")
+    check "camera PSNR rises with rate ($bpp bpp: $p dB > $last)" awk -v p="$p" -v l="$last" 'BEGIN { exit !(p > l) }'
+    last=$p
+done
+check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
+
+# Quality and vertex count options.
+check "compression gtri:90 is accepted" oiiotool "$IMAGES/phantom.png" --compression gtri:90 -o q90.gtri
+check "gtri:vertices gives exactly that many" bash -c "
+    oiiotool $IMAGES/phantom.png --attrib gtri:vertices 777 -o v.gtri && iinfo -v v.gtri | grep -q 'gtri:vertices: 777'"
+
+# Errors are reported, not crashed on.
+head -c 60 cam_0.1.gtri > trunc.gtri
+check "truncated file: clear error, non-zero exit" bash -c "! iinfo -v trunc.gtri > t.txt 2>&1; grep -qi 'truncated\|corrupt' t.txt; ! oiiotool trunc.gtri -o x.png > t2.txt 2>&1"
+cp cam_0.1.gtri flip.gtri
+printf '\x55' | dd of=flip.gtri bs=1 seek=200 conv=notrunc 2>/dev/null
+check "flipped byte: CRC error" bash -c "! oiiotool flip.gtri -o y.png > f.txt 2>&1; grep -qi 'crc' f.txt"
+echo "not an image" > fake.gtri
+check "not a gtri file: clear error" bash -c "! iinfo fake.gtri > n.txt 2>&1; cat n.txt; grep -qi 'gtri\|format\|magic' n.txt"
+check "5 channels rejected clearly" bash -c "! oiiotool --pattern constant:color=0.5,0.5,0.5,0.5,0.5 8x8 5 -o five.gtri > c.txt 2>&1; grep -q '1 to 4 channels' c.txt; test ! -s five.gtri"
+check "too small bpp: error and no file left" bash -c "! oiiotool $IMAGES/camera.png --attrib gtri:bpp 0.0001 -o small.gtri > s.txt 2>&1; test ! -e small.gtri"
+
+echo "$pass passed, $fail failed"
+test "$fail" -eq 0

@@ -1,0 +1,142 @@
+#include <gtest/gtest.h>
+
+#include "container.h"
+#include "test_util.h"
+
+using namespace gtri;
+
+namespace {
+std::vector<uint8_t> encode_ok(const Image& img, EncodeParams p, EncodeStats* st = nullptr, int alpha = -1) {
+    EncodeInput in;
+    in.image = &img;
+    in.alpha_channel = alpha;
+    std::vector<uint8_t> file;
+    Status s = encode(in, p, file, st);
+    EXPECT_TRUE(s) << s.message;
+    return file;
+}
+}  // namespace
+
+TEST(Codec, DecoderRebuildsTheEncodersTriangulation) {
+    Image img = gtri_test::disc_image(96, 80);
+    EncodeParams p;
+    p.vertices = 300;
+    EncodeStats st;
+    auto file = encode_ok(img, p, &st);
+    Image out;
+    FileInfo info;
+    Mesh mesh;
+    ASSERT_TRUE(decode(file.data(), file.size(), out, info, &mesh));
+    EXPECT_EQ(mesh.vertices, st.mesh.vertices);
+    EXPECT_EQ(mesh.triangles, st.mesh.triangles);
+    EXPECT_EQ(info.vertices, 300u);
+    EXPECT_EQ(info.triangles, mesh.triangles.size());
+}
+
+TEST(Codec, CocircularGridImageDecodesToTheSameMesh) {
+    // A constant-metric image makes FPS pick a near-lattice of points.
+    Image img = gtri_test::make_image(65, 65, 1, [](int x, int y, int) { return float(((x / 8 + y / 8) % 2) * 0.5 + 0.25); });
+    EncodeParams p;
+    p.vertices = 81;
+    p.anisotropy = 0.0;
+    EncodeStats st;
+    auto file = encode_ok(img, p, &st);
+    Image out;
+    FileInfo info;
+    Mesh mesh;
+    ASSERT_TRUE(decode(file.data(), file.size(), out, info, &mesh));
+    EXPECT_EQ(mesh.triangles, st.mesh.triangles);
+}
+
+TEST(Codec, RateTargetIsNeverExceededAndPsnrRisesWithRate) {
+    Image img = gtri_test::disc_image(128, 128);
+    double last = 0;
+    for (double bpp : {0.1, 0.2, 0.4, 0.8}) {
+        EncodeParams p;
+        p.target_bpp = bpp;
+        auto file = encode_ok(img, p);
+        EXPECT_LE(file.size(), size_t(bpp * 128 * 128 / 8));
+        Image out;
+        FileInfo info;
+        ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+        double q = gtri_test::psnr(out, img);
+        EXPECT_GT(q, last) << "at " << bpp << " bpp";
+        last = q;
+    }
+}
+
+TEST(Codec, ColourAndAlphaRoundTrip) {
+    Image img = gtri_test::make_image(50, 40, 4, [](int x, int y, int c) {
+        if (c == 3) return float(x > 25 ? 1.0 : 0.0);
+        return float(0.2 + 0.15 * c + 0.01 * x * (c == 1) + 0.01 * y * (c == 2));
+    });
+    EncodeParams p;
+    p.target_bpp = 2.0;
+    auto file = encode_ok(img, p, nullptr, 3);
+    Image out;
+    FileInfo info;
+    ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+    EXPECT_EQ(out.channels, 4);
+    EXPECT_EQ(info.alpha_channel, 3);
+    EXPECT_GT(gtri_test::psnr(out, img), 30.0);
+}
+
+TEST(Codec, TinyAndDegenerateSizes) {
+    for (auto [w, h] : std::vector<std::pair<int, int>>{{1, 1}, {1, 17}, {23, 1}, {7, 3}, {2, 2}, {300, 2}}) {
+        Image img = gtri_test::make_image(w, h, 3, [](int x, int y, int c) { return float((x * 7 + y * 3 + c) % 5) / 4.0f; });
+        EncodeParams p;
+        p.quality = 90;
+        auto file = encode_ok(img, p);
+        Image out;
+        FileInfo info;
+        ASSERT_TRUE(decode(file.data(), file.size(), out, info)) << w << "x" << h;
+        EXPECT_EQ(out.width, w);
+        EXPECT_EQ(out.height, h);
+    }
+    Image empty;
+    empty.resize(0, 5, 1);
+    EncodeInput in;
+    in.image = &empty;
+    std::vector<uint8_t> file;
+    Status s = encode(in, EncodeParams(), file);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("zero-size"), std::string::npos);
+}
+
+TEST(Codec, NanAndInfInFloatInputAreHandled) {
+    Image img = gtri_test::make_image(40, 30, 1, [](int x, int y, int) {
+        if (x == 5 && y == 5) return std::numeric_limits<float>::quiet_NaN();
+        if (x == 6 && y == 5) return std::numeric_limits<float>::infinity();
+        if (x == 7 && y == 5) return -std::numeric_limits<float>::infinity();
+        return 0.5f;
+    });
+    EncodeParams p;
+    p.vertices = 50;
+    auto file = encode_ok(img, p);
+    Image out;
+    FileInfo info;
+    ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+    for (float v : out.data) EXPECT_TRUE(std::isfinite(v));
+}
+
+TEST(Codec, CorruptAndTruncatedFilesGiveClearErrors) {
+    Image img = gtri_test::disc_image(64, 64);
+    EncodeParams p;
+    p.vertices = 120;
+    auto file = encode_ok(img, p);
+    for (size_t n : {size_t(0), size_t(3), size_t(10), file.size() / 2, file.size() - 1}) {
+        Image out;
+        FileInfo info;
+        Status s = decode(file.data(), n, out, info);
+        EXPECT_FALSE(s) << "truncated to " << n;
+        EXPECT_FALSE(s.message.empty());
+    }
+    for (size_t i = 0; i < file.size(); i += 7) {
+        auto bad = file;
+        bad[i] ^= 0x01;
+        Image out;
+        FileInfo info;
+        Status s = decode(bad.data(), bad.size(), out, info);
+        EXPECT_FALSE(s) << "flipped byte " << i;
+    }
+}

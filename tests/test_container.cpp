@@ -1,0 +1,115 @@
+#include <gtest/gtest.h>
+
+#include "container.h"
+#include "crc32.h"
+
+using namespace gtri;
+
+static std::vector<MetaItem> sample_metadata() {
+    MetaItem s{"Software", "string", MetaType::String, {}, {}, {"gtri test"}, {}};
+    MetaItem i{"Orientation", "int", MetaType::Int32, {1}, {}, {}, {}};
+    MetaItem f{"worldtocamera", "matrix", MetaType::Float32, {}, std::vector<float>(16, 0.5f), {}, {}};
+    MetaItem icc{"ICCProfile", "uint8[5]", MetaType::Bytes, {}, {}, {}, {1, 2, 3, 250, 0}};
+    return {s, i, f, icc};
+}
+
+TEST(Crc32, KnownVector) {
+    const char* s = "123456789";
+    EXPECT_EQ(crc32(reinterpret_cast<const uint8_t*>(s), 9), 0xCBF43926u);
+}
+
+TEST(Container, RoundTripWithMetadataAndNames) {
+    Header h;
+    h.width = 640;
+    h.height = 3;
+    h.channels = 3;
+    h.pixel_type = PixelType::Half;
+    h.flags = kFlagCustomNames;
+    std::vector<std::string> names = {"X", "Y", "Z"};
+    std::vector<uint8_t> payload = {9, 8, 7, 6, 5};
+    std::vector<uint8_t> file;
+    write_container(h, names, sample_metadata(), payload, file);
+    Container c;
+    Status s = parse_container(file.data(), file.size(), c);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(c.header.width, 640u);
+    EXPECT_EQ(c.header.height, 3u);
+    EXPECT_EQ(c.header.channels, 3);
+    EXPECT_EQ(c.header.pixel_type, PixelType::Half);
+    EXPECT_EQ(c.channel_names, names);
+    EXPECT_EQ(c.metadata, sample_metadata());
+    ASSERT_EQ(c.payload_size, payload.size());
+    EXPECT_EQ(std::vector<uint8_t>(c.payload, c.payload + c.payload_size), payload);
+}
+
+TEST(Container, FixedOverheadIsSmall) {
+    Header h;
+    h.width = 512;
+    h.height = 512;
+    h.channels = 4;
+    std::vector<uint8_t> payload(1600, 0x55), file;
+    write_container(h, {}, {}, payload, file);
+    EXPECT_LE(file.size() - payload.size(), 40u);
+}
+
+TEST(Container, EveryFlippedByteIsCaught) {
+    Header h;
+    h.width = 17;
+    h.height = 9;
+    h.channels = 2;
+    std::vector<uint8_t> payload(40), file;
+    for (size_t i = 0; i < payload.size(); ++i) payload[i] = uint8_t(i * 13);
+    write_container(h, {}, sample_metadata(), payload, file);
+    for (size_t i = 0; i < file.size(); ++i) {
+        std::vector<uint8_t> bad = file;
+        bad[i] ^= 0x10;
+        Container c;
+        Status s = parse_container(bad.data(), bad.size(), c);
+        EXPECT_FALSE(s) << "flip at byte " << i << " not caught";
+        EXPECT_FALSE(s.message.empty());
+    }
+}
+
+TEST(Container, EveryTruncationIsReported) {
+    Header h;
+    h.width = 100;
+    h.height = 100;
+    h.channels = 1;
+    std::vector<uint8_t> payload(30, 1), file;
+    write_container(h, {}, sample_metadata(), payload, file);
+    for (size_t n = 0; n < file.size(); ++n) {
+        Container c;
+        Status s = parse_container(file.data(), n, c);
+        ASSERT_FALSE(s) << "truncation to " << n << " bytes accepted";
+        EXPECT_NE(s.message.find("gtri"), std::string::npos) << s.message;
+    }
+}
+
+TEST(Container, RejectsWrongMagicVersionAndHugeSizes) {
+    Header h;
+    h.width = 10;
+    h.height = 10;
+    h.channels = 1;
+    std::vector<uint8_t> file;
+    write_container(h, {}, {}, {1, 2, 3}, file);
+    Container c;
+    std::vector<uint8_t> bad = file;
+    bad[0] = 'X';
+    EXPECT_NE(parse_container(bad.data(), bad.size(), c).message.find("magic"), std::string::npos);
+    bad = file;
+    bad[4] = 99;
+    EXPECT_NE(parse_container(bad.data(), bad.size(), c).message.find("version"), std::string::npos);
+    h.width = 1u << 20;
+    file.clear();
+    write_container(h, {}, {}, {1}, file);
+    EXPECT_NE(parse_container(file.data(), file.size(), c).message.find("limit"), std::string::npos);
+}
+
+TEST(Container, HostileMetadataCountsAreRejectedBeforeAllocation) {
+    std::vector<uint8_t> body = {0xFF, 0xFF, 0xFF, 0xFF, 0x0F};  // 2^32-1 items
+    std::vector<MetaItem> items;
+    EXPECT_FALSE(parse_metadata(body.data(), body.size(), items));
+    // One item claiming a 2^40-element byte array.
+    std::vector<uint8_t> body2 = {1, 1, 'a', 0, 4, 0x80, 0x80, 0x80, 0x80, 0x80, 0x20};
+    EXPECT_FALSE(parse_metadata(body2.data(), body2.size(), items));
+}

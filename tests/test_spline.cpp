@@ -1,0 +1,74 @@
+#include <gtest/gtest.h>
+
+#include "delaunay.h"
+#include "raster.h"
+#include "spline_fit.h"
+#include "test_util.h"
+
+using namespace gtri;
+
+static TriMesh some_mesh(int w, int h, int n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<Point> pts = {{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}};
+    for (int i = 0; i < n; ++i) pts.push_back({int(rng() % unsigned(w)), int(rng() % unsigned(h))});
+    std::sort(pts.begin(), pts.end());
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    TriMesh m;
+    EXPECT_TRUE(delaunay_triangulate(pts, m));
+    return m;
+}
+
+TEST(Raster, EveryPixelCentreInExactlyOneTriangle) {
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+        const int w = 37 + int(seed) * 11, h = 23 + int(seed) * 7;
+        TriMesh m = some_mesh(w, h, 40 * int(seed), seed);
+        ASSERT_TRUE(m.is_valid_rectangle_triangulation(w, h));
+        std::vector<uint8_t> hits;
+        pixel_owners(m, w, h, &hits);
+        for (size_t i = 0; i < hits.size(); ++i) ASSERT_EQ(hits[i], 1) << "pixel " << i % w << "," << i / w;
+    }
+}
+
+TEST(Raster, GridMeshWithManyCollinearEdgesIsWatertight) {
+    // Points on a regular lattice: every pixel on some edge or vertex.
+    std::vector<Point> pts;
+    for (int y = 0; y <= 40; y += 8)
+        for (int x = 0; x <= 48; x += 6) pts.push_back({x, y});
+    TriMesh m;
+    ASSERT_TRUE(delaunay_triangulate(pts, m));
+    std::vector<uint8_t> hits;
+    pixel_owners(m, 49, 41, &hits);
+    for (uint8_t c : hits) ASSERT_EQ(c, 1);
+}
+
+TEST(Spline, ReproducesAnAffineImage) {
+    const int w = 64, h = 48;
+    auto f = [](int x, int y, int) { return float(0.1 + 0.004 * x + 0.007 * y); };
+    gtri::Image img = gtri_test::make_image(w, h, 1, f);
+    TriMesh m = some_mesh(w, h, 60, 3);
+    std::vector<std::vector<double>> a;
+    ASSERT_TRUE(fit_spline(m, w, h, {img.plane(0)}, a));
+    for (size_t v = 0; v < m.vertices.size(); ++v)
+        EXPECT_NEAR(a[0][v], f(m.vertices[v][0], m.vertices[v][1], 0), 1e-5);
+    std::vector<float> vals(a[0].begin(), a[0].end()), out(size_t(w * h));
+    render_plane(m, vals.data(), w, h, out.data());
+    for (size_t i = 0; i < out.size(); ++i) EXPECT_NEAR(out[i], img.plane(0)[i], 1e-5);
+}
+
+TEST(Spline, AffineImageSurvivesTheCodecUpToQuantisation) {
+    const int w = 80, h = 60;
+    gtri::Image img = gtri_test::make_image(w, h, 1, [](int x, int y, int) { return float(0.05 + 0.009 * x + 0.004 * y); });
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.vertices = 30;
+    p.quality = 100;  // finest step of the quality scale: 2^-12
+    std::vector<uint8_t> file;
+    ASSERT_TRUE(encode(in, p, file));
+    gtri::Image out;
+    FileInfo info;
+    ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+    double maxerr = 0;
+    for (size_t i = 0; i < out.data.size(); ++i) maxerr = std::max(maxerr, double(std::abs(out.data[i] - img.data[i])));
+    EXPECT_LE(maxerr, std::exp2(-12) * 0.5 + 1e-5);
+}

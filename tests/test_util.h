@@ -1,0 +1,25 @@
+// Small helpers shared by the unit tests: synthetic images and PSNR.
+#pragma once
+#include <cmath>
+#include <functional>
+#include <random>
+
+#include "gtri/codec.h"
+
+namespace gtri_test {
+
+inline gtri::Image make_image(int w, int h, int c, const std::function<float(int, int, int)>& f) {
+    gtri::Image img;
+    img.resize(w, h, c);
+    for (int ch = 0; ch < c; ++ch)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) img.plane(ch)[size_t(y) * w + x] = f(x, y, ch);
+    return img;
+}
+
+double psnr(const gtri::Image& a, const gtri::Image& b);  // peak 1
+
+gtri::Image disc_image(int w, int h);      // a bright disc with a smooth background
+gtri::Image oblique_edge_image(int w, int h, double angle_deg, double offset = 0.0);
+
+}  // namespace gtri_test
