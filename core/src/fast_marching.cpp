@@ -20,6 +20,8 @@ GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height)
     stencil_.resize(n);
     seed_metric_ = m.H;
     std::vector<int32_t> count(n + 1, 0);
+    border_band_.assign(n, 0);
+    auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < w_ && y < h_; };
     for (size_t i = 0; i < n; ++i) {
         const Tensor2& H = m.H[i];
         double det = H.xx * H.yy - H.xy * H.xy;
@@ -42,9 +44,14 @@ GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height)
             if (st.rho[k] <= 0) continue;
             for (int sgn = -1; sgn <= 1; sgn += 2) {
                 int nx = x + sgn * st.dx[k], ny = y + sgn * st.dy[k];
-                if (nx >= 0 && ny >= 0 && nx < w_ && ny < h_) ++count[size_t(ny) * w_ + nx + 1];
+                if (inside(nx, ny)) ++count[size_t(ny) * w_ + nx + 1];
+                else border_band_[i] = 1;
             }
         }
+        if (border_band_[i])
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if ((dx || dy) && inside(x + dx, y + dy)) ++count[size_t(y + dy) * w_ + x + dx + 1];
     }
     for (size_t i = 1; i <= n; ++i) count[i] += count[i - 1];
     rev_start_ = count;
@@ -56,9 +63,14 @@ GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height)
             if (st.rho[k] <= 0) continue;
             for (int sgn = -1; sgn <= 1; sgn += 2) {
                 int nx = x + sgn * st.dx[k], ny = y + sgn * st.dy[k];
-                if (nx >= 0 && ny >= 0 && nx < w_ && ny < h_) rev_[size_t(count[size_t(ny) * w_ + nx]++)] = int32_t(i);
+                if (inside(nx, ny)) rev_[size_t(count[size_t(ny) * w_ + nx]++)] = int32_t(i);
             }
         }
+        if (border_band_[i])
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if ((dx || dy) && inside(x + dx, y + dy))
+                        rev_[size_t(count[size_t(y + dy) * w_ + x + dx]++)] = int32_t(i);
     }
     clear();
 }
@@ -98,7 +110,26 @@ double GeodesicEngine::solve(int32_t i, int32_t& label) const {
             ++n;
         }
     }
-    if (n == 0) return kInf;
+    double fallback = kInf;
+    int32_t fallback_src = -1;
+    if (border_band_[size_t(i)]) {
+        const Tensor2& H = seed_metric_[size_t(i)];
+        for (int dy = -1; dy <= 1; ++dy)
+            for (int dx = -1; dx <= 1; ++dx) {
+                int nx = x + dx, ny = y + dy;
+                if ((!dx && !dy) || nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
+                int32_t j = ny * w_ + nx;
+                double d = U_[size_t(j)] + pixel_ * std::sqrt(H.xx * dx * dx + 2 * H.xy * dx * dy + H.yy * dy * dy);
+                if (d < fallback) {
+                    fallback = d;
+                    fallback_src = j;
+                }
+            }
+    }
+    if (n == 0) {
+        if (fallback_src >= 0) label = label_[size_t(fallback_src)];
+        return fallback;
+    }
     // Sort the active terms by value (at most 3).
     for (int a = 0; a < n; ++a)
         for (int b = a + 1; b < n; ++b)
@@ -117,6 +148,10 @@ double GeodesicEngine::solve(int32_t i, int32_t& label) const {
         double disc = B * B - A * C;
         u = (B + std::sqrt(std::max(disc, 0.0))) / A;
         if (k + 1 == n || u <= v[k + 1]) break;
+    }
+    if (fallback < u) {
+        label = label_[size_t(fallback_src)];
+        return fallback;
     }
     return u;
 }

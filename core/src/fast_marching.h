@@ -46,6 +46,9 @@ private:
     int w_ = 0, h_ = 0;
     double pixel_ = 1.0;
     std::vector<Stencil> stencil_;
+    // Pixels near the border whose stencil reaches outside the grid: they
+    // also take the 8-neighbour Dijkstra bound, so no pixel is unreachable.
+    std::vector<uint8_t> border_band_;
     std::vector<int32_t> rev_start_, rev_;  // reverse stencils (CSR)
     std::vector<Tensor2> seed_metric_;      // H, for the exact start near seeds
     std::vector<double> U_;
