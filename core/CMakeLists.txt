@@ -8,6 +8,7 @@ add_library(gtri STATIC
   src/fast_marching.cpp
   src/flip_coder.cpp
   src/mesh.cpp
+  src/meshing.cpp
   src/metric.cpp
   src/payload.cpp
   src/planes.cpp

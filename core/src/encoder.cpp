@@ -10,6 +10,7 @@
 #include "delaunay.h"
 #include "fast_marching.h"
 #include "gtri/codec.h"
+#include "meshing.h"
 #include "metric.h"
 #include "payload.h"
 #include "planes.h"
@@ -34,9 +35,32 @@ uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 
 struct Fit {
     TriMesh dt;        // Delaunay triangulation of the vertices (decoder's start)
     TriMesh mesh;      // the coded mesh
-    std::vector<std::array<int32_t, 2>> flips;
+    std::vector<std::array<int32_t, 2>> flips;  // decoder order: dt -> mesh
     std::vector<std::vector<double>> coefficients;
+    bool fallback = false;  // the meshing fell back (see meshing.h)
+    int repairs = 0;
 };
+
+// Puts a mesh on the canonical (Morton) vertex order the file uses.
+TriMesh to_canonical_order(const TriMesh& in) {
+    std::vector<int32_t> order(in.vertices.size());
+    for (size_t i = 0; i < order.size(); ++i) order[i] = int32_t(i);
+    std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+        return morton_key(in.vertices[size_t(a)]) < morton_key(in.vertices[size_t(b)]);
+    });
+    std::vector<int32_t> rank(order.size());
+    TriMesh out;
+    out.vertices.resize(order.size());
+    for (size_t i = 0; i < order.size(); ++i) {
+        rank[size_t(order[i])] = int32_t(i);
+        out.vertices[i] = in.vertices[size_t(order[i])];
+    }
+    out.tris = in.tris;
+    for (auto& t : out.tris)
+        for (auto& v : t) v = rank[size_t(v)];
+    out.build_adjacency();
+    return out;
+}
 
 struct Trial {
     std::vector<uint8_t> file;
@@ -66,30 +90,58 @@ public:
         if (!names_.empty() && names_ != standard_channel_names(img.channels)) header_.flags |= kFlagCustomNames;
     }
 
-    // Farthest point samples, corners first, up to `count`.
+    // Farthest point meshing samples, corners first, up to `count`.
     void sample(int count) {
         MetricParams mp;
         mp.alpha = params_.anisotropy;
         MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, mp);
-        GeodesicEngine engine(metric);
-        const int gw = L_.grid_w, gh = L_.grid_h;
-        std::vector<int32_t> corners = {0, gw - 1, (gh - 1) * gw, gh * gw - 1};
-        seeds_ = farthest_point_sampling(engine, corners, count);
+        mesher_ = std::make_unique<FarthestPointMesher>(metric);
+        mesher_->sample(count);
     }
-    int max_vertices() const { return int(seeds_.size()); }
+    int max_vertices() const { return int(mesher_->samples().size()); }
 
-    std::shared_ptr<Fit> fit_for(int m) {
-        auto it = fits_.find(m);
+    // Kinds of trial mesh: the Delaunay triangulation of the first m samples
+    // (cheap, for the rate search), the geodesic mesh of the first m samples
+    // (with repairs), or the geodesic mesh with exactly m vertices.
+    enum class Kind { SamplesDelaunay = 0, Geodesic = 1, GeodesicExact = 2 };
+
+    std::shared_ptr<Fit> fit_for(int m, Kind kind) {
+        const int64_t key = int64_t(m) * 4 + int64_t(kind);
+        auto it = fits_.find(key);
         if (it != fits_.end()) return it->second;
         auto f = std::make_shared<Fit>();
-        std::vector<Point> pts;
-        pts.reserve(size_t(m));
-        for (int i = 0; i < m; ++i) pts.push_back({seeds_[size_t(i)] % L_.grid_w, seeds_[size_t(i)] / L_.grid_w});
+        TriMesh target;
+        if (kind == Kind::SamplesDelaunay) {
+            std::vector<Point> pts;
+            const auto& S = mesher_->samples();
+            for (int i = 0; i < m; ++i) pts.push_back({S[size_t(i)] % L_.grid_w, S[size_t(i)] / L_.grid_w});
+            target.vertices = pts;
+        } else {
+            MeshingResult r = kind == Kind::GeodesicExact ? mesher_->mesh_exact(m) : mesher_->mesh(m);
+            target = std::move(r.mesh);
+            f->fallback = r.fallback;
+            f->repairs = r.repairs;
+        }
+        std::vector<Point> pts = target.vertices;
         sort_canonical(pts);
-        if (!delaunay_triangulate(pts, f->dt)) return nullptr;
+        if (pts.size() != target.vertices.size() || !delaunay_triangulate(pts, f->dt)) return nullptr;
         f->mesh = f->dt;
+        if (kind != Kind::SamplesDelaunay && params_.mesh == MeshMode::Geodesic) {
+            // Connectivity: Lawson flips from the geodesic mesh to the
+            // Delaunay triangulation, coded in reverse.
+            TriMesh g = to_canonical_order(target);
+            TriMesh walk = g;
+            std::vector<std::array<int32_t, 2>> created;
+            lawson_to_delaunay(walk, &created);
+            if (walk.canonical_triangles() == f->dt.canonical_triangles()) {
+                f->mesh = std::move(g);
+                f->flips.assign(created.rbegin(), created.rend());
+            } else {
+                f->fallback = true;  // cannot happen with exact predicates; never code a wrong mesh
+            }
+        }
         if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
-        fits_[m] = f;
+        fits_[key] = f;
         return f;
     }
 
@@ -99,8 +151,8 @@ public:
         return s;
     }
 
-    bool run(int m, uint8_t qy, bool measure, Trial& t) {
-        std::shared_ptr<Fit> f = fit_for(m);
+    bool run(int m, uint8_t qy, bool measure, Trial& t, Kind kind) {
+        std::shared_ptr<Fit> f = fit_for(m, kind);
         if (!f) return false;
         Payload p;
         p.grid_w = L_.grid_w;
@@ -108,6 +160,7 @@ public:
         p.vertices = f->dt.vertices;
         p.flips = f->flips;
         p.boundary_vertices = uint32_t(f->mesh.boundary_vertex_count());
+        t.vertices = int(p.vertices.size());
         p.step_index = step_indices(qy);
         p.values.resize(size_t(L_.channels));
         for (int c = 0; c < L_.channels; ++c) {
@@ -124,7 +177,6 @@ public:
         if (!write_payload(p, work, payload, &t.bits)) return false;
         t.file.clear();
         write_container(header_, names_, in_.metadata, payload, t.file);
-        t.vertices = m;
         t.q = qy;
         t.fit = f;
         if (measure) {
@@ -141,22 +193,30 @@ public:
         return true;
     }
 
-    // Largest vertex count whose file fits `budget` bytes at step qy.
-    bool fit_budget(size_t budget, uint8_t qy, Trial& best) {
+    // Largest sample count in [lo, hi] whose file fits `budget` bytes at
+    // step qy (sizes grow with the count).
+    bool fit_budget(size_t budget, uint8_t qy, Trial& best, Kind kind, int lo, int hi) {
         Trial t;
-        int lo = 4, hi = max_vertices();
-        if (!run(lo, qy, false, t) || t.file.size() > budget) return false;
-        if (run(hi, qy, false, t) && t.file.size() <= budget) {
+        hi = std::min(hi, max_vertices());
+        lo = std::clamp(lo, 4, hi);
+        if (!run(lo, qy, false, t, kind)) return false;
+        while (t.file.size() > budget && lo > 4) {
+            hi = lo;
+            lo = std::max(4, lo / 2);
+            if (!run(lo, qy, false, t, kind)) return false;
+        }
+        if (t.file.size() > budget) return false;
+        if (run(hi, qy, false, t, kind) && t.file.size() <= budget) {
             lo = hi;
         } else {
             while (hi - lo > std::max(1, lo / 200)) {
                 int mid = lo + (hi - lo) / 2;
-                if (!run(mid, qy, false, t)) return false;
+                if (!run(mid, qy, false, t, kind)) return false;
                 if (t.file.size() <= budget) lo = mid;
                 else hi = mid;
             }
         }
-        return run(lo, qy, true, best);
+        return run(lo, qy, true, best, kind);
     }
 
     Status encode_to_budget(size_t budget, Trial& best) {
@@ -167,7 +227,7 @@ public:
             auto it = tried.find(q);
             if (it != tried.end()) return it->second.file.empty() ? nullptr : &it->second;
             Trial t;
-            if (!fit_budget(budget, uint8_t(q), t)) t.file.clear();
+            if (!fit_budget(budget, uint8_t(q), t, Kind::SamplesDelaunay, 4, max_vertices())) t.file.clear();
             auto& slot = tried[q] = std::move(t);
             return slot.file.empty() ? nullptr : &slot;
         };
@@ -191,6 +251,14 @@ public:
             }
         }
         best = *cur;
+        {
+            // The search ran on the samples' Delaunay meshes (cheap). Now the
+            // meshing proper at the chosen step: repairs and flips cost bits,
+            // so the sample count can only come down.
+            Trial g;
+            const int m0 = std::min(best.vertices, max_vertices());
+            if (fit_budget(budget, best.q, g, Kind::Geodesic, m0 * 3 / 5, m0)) best = std::move(g);
+        }
         return Status::success();
     }
 
@@ -202,7 +270,8 @@ public:
             sample(m);
             int q = params_.quality > 0 ? params_.quality : -1;
             uint8_t qy = q > 0 ? step_index_for_quality(q) : uint8_t(128);
-            if (!run(max_vertices(), qy, true, best)) return Status::failure("gtri: triangulation failed");
+            if (!run(std::min(m, max_vertices()), qy, true, best, Kind::GeodesicExact))
+                return Status::failure("gtri: triangulation failed");
         } else {
             double bpp = params_.target_bpp > 0 ? params_.target_bpp
                                                 : bpp_for_quality(params_.quality > 0 ? params_.quality : kDefaultQuality);
@@ -215,7 +284,7 @@ public:
                 // Only an explicit rate is a hard limit; a quality setting on
                 // a tiny image gets the smallest file there is.
                 if (params_.target_bpp > 0) return s;
-                if (!run(4, 144, true, best)) return Status::failure("gtri: triangulation failed");
+                if (!run(4, 144, true, best, Kind::Geodesic)) return Status::failure("gtri: triangulation failed");
             }
         }
         out = best.file;
@@ -231,6 +300,8 @@ public:
             double mse = best.sse / n;
             stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
             stats->mesh = best.fit->mesh.to_mesh();
+            stats->mesh_fallback = best.fit->fallback;
+            stats->repairs = uint32_t(best.fit->repairs);
         }
         return Status::success();
     }
@@ -243,8 +314,8 @@ private:
     std::vector<const float*> planes_;
     Header header_;
     std::vector<std::string> names_;
-    std::vector<int32_t> seeds_;
-    std::map<int, std::shared_ptr<Fit>> fits_;
+    std::unique_ptr<FarthestPointMesher> mesher_;
+    std::map<int64_t, std::shared_ptr<Fit>> fits_;
 };
 
 }  // namespace

@@ -156,9 +156,22 @@ double GeodesicEngine::solve(int32_t i, int32_t& label) const {
     return u;
 }
 
+void GeodesicEngine::undo_last_wave() {
+    // Newest first, so each pixel ends with the value it had before the wave.
+    // last_wave() then lists the restored pixels.
+    wave_pixels_.clear();
+    for (size_t k = undo_.size(); k-- > 0;) {
+        U_[size_t(undo_[k].pixel)] = undo_[k].U;
+        label_[size_t(undo_[k].pixel)] = undo_[k].label;
+        wave_pixels_.push_back(undo_[k].pixel);
+    }
+    undo_.clear();
+}
+
 void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::vector<int32_t>& labels) {
     ++wave_;
     wave_pixels_.clear();
+    undo_.clear();
     using Item = std::pair<double, int32_t>;
     std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
     for (size_t s = 0; s < pixels.size(); ++s) {
@@ -173,6 +186,7 @@ void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::ve
                 double d = pixel_ * std::sqrt(std::max(q, 0.0));
                 int32_t j = y * w_ + x;
                 if (d < U_[size_t(j)]) {
+                    if (record_undo_) undo_.push_back({j, label_[size_t(j)], U_[size_t(j)]});
                     U_[size_t(j)] = d;
                     label_[size_t(j)] = labels[s];
                     heap.push({d, j});
@@ -192,6 +206,7 @@ void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::ve
             ++solves_;
             double u = solve(x, lab);
             if (u < U_[size_t(x)]) {
+                if (record_undo_) undo_.push_back({x, label_[size_t(x)], U_[size_t(x)]});
                 U_[size_t(x)] = u;
                 label_[size_t(x)] = lab;
                 heap.push({u, x});

@@ -29,6 +29,10 @@ public:
 
     const std::vector<double>& distance() const { return U_; }
     const std::vector<int32_t>& labels() const { return label_; }
+    // With undo recording on, the last wave can be taken back (a tentative
+    // insertion: the meshing looks at a seed's cell before keeping it).
+    void set_undo(bool on) { record_undo_ = on; }
+    void undo_last_wave();
     // Pixels whose distance the last wave lowered.
     const std::vector<int32_t>& last_wave() const { return wave_pixels_; }
     // Total local solves so far (a work counter for tests and benchmarks).
@@ -57,6 +61,12 @@ private:
     uint32_t wave_ = 0;
     std::vector<int32_t> wave_pixels_;
     uint64_t solves_ = 0;
+    bool record_undo_ = false;
+    struct Undo {
+        int32_t pixel, label;
+        double U;
+    };
+    std::vector<Undo> undo_;
     int max_offset_ = 0;
 };
 

@@ -86,14 +86,26 @@ MetricField make_metric(const std::vector<const float*>& planes, int w, int h, c
     m.pixel = 1.0 / double(std::max(w, h));
     std::vector<Tensor2> T = structure_tensor(planes, w, h, p.sigma_pixels);
     m.H.resize(T.size());
+    std::vector<double> L1(T.size()), L2(T.size()), EX(T.size()), EY(T.size());
     for (size_t i = 0; i < T.size(); ++i) {
-        double mu1, mu2, ex, ey;
-        eigen_split(T[i], mu1, mu2, ex, ey);
+        double mu1, mu2;
+        eigen_split(T[i], mu1, mu2, EX[i], EY[i]);
         mu1 = std::max(mu1, 0.0);
         mu2 = std::max(mu2, mu1);
-        double l1 = std::pow(p.epsilon + mu1, p.alpha);
-        double l2 = std::pow(p.epsilon + mu2, p.alpha);
-        l1 = std::max(l1, l2 / p.max_anisotropy);
+        L1[i] = std::pow(p.epsilon + mu1, p.alpha);
+        L2[i] = std::pow(p.epsilon + mu2, p.alpha);
+    }
+    double floor_value = 0.0;
+    if (p.max_density_ratio > 0 && !L2.empty()) {
+        std::vector<double> sorted = L2;
+        size_t k = std::min(sorted.size() - 1, size_t(0.99 * double(sorted.size())));
+        std::nth_element(sorted.begin(), sorted.begin() + long(k), sorted.end());
+        floor_value = sorted[k] / p.max_density_ratio;
+    }
+    for (size_t i = 0; i < T.size(); ++i) {
+        const double ex = EX[i], ey = EY[i];
+        double l2 = std::max(L2[i], floor_value);
+        double l1 = std::max({L1[i], floor_value, l2 / p.max_anisotropy});
         // H = l1 e1 e1^T + l2 e2 e2^T with e2 = e1 rotated by 90 degrees.
         double d = l1 - l2;
         m.H[i] = {l2 + d * ex * ex, d * ex * ey, l2 + d * ey * ey};

@@ -20,6 +20,11 @@ struct MetricParams {
     // (offset norms grow like the square root of this ratio) and keeps the
     // meshing robust on noise-free step edges where mu1 is ~0.
     double max_anisotropy = 100.0;
+    // Clamp on the density range: no eigenvalue below (the 99th percentile
+    // of lambda2) / max_density_ratio. With the paper's epsilon alone, flat
+    // areas cost ~10^-7 of an edge's crossing, their Voronoi cells become huge
+    // rings around the edge cells and the dual is no triangulation at all.
+    double max_density_ratio = 300.0;
 };
 
 // Symmetric 2x2 tensor [xx xy; xy yy].

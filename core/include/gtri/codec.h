@@ -86,6 +86,8 @@ struct EncodeStats {
     size_t bytes = 0;
     size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0;
     double psnr = 0.0;  // of the decoded result against the input, peak 1
+    bool mesh_fallback = false;  // the geodesic dual needed the fallback (meshing.h)
+    uint32_t repairs = 0;        // vertices the meshing repairs added
     Mesh mesh;          // the coded triangulation, as the decoder rebuilds it
 };
 
