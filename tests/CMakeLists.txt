@@ -5,11 +5,17 @@ add_executable(gtri_unit_tests
   test_container.cpp
   test_delaunay.cpp
   test_geodesic.cpp
+  test_meshing.cpp
   test_range_coder.cpp
   test_spline.cpp
   test_util.cpp
 )
 target_link_libraries(gtri_unit_tests PRIVATE gtri GTest::gtest GTest::gtest_main)
+# Tests load images with OIIO (the core itself never does).
+if(GTRI_BUILD_PLUGIN)
+  target_link_libraries(gtri_unit_tests PRIVATE OpenImageIO::OpenImageIO)
+endif()
+target_compile_definitions(gtri_unit_tests PRIVATE GTRI_TESTIMAGES="${CMAKE_SOURCE_DIR}/testimages")
 include(GoogleTest)
 gtest_discover_tests(gtri_unit_tests DISCOVERY_TIMEOUT 60)
 

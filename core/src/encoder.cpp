@@ -35,7 +35,8 @@ uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 
 struct Fit {
     TriMesh dt;        // Delaunay triangulation of the vertices (decoder's start)
     TriMesh mesh;      // the coded mesh
-    std::vector<std::array<int32_t, 2>> flips;  // decoder order: dt -> mesh
+    FlipRounds flip_rounds;  // dt -> mesh
+    size_t flips = 0;
     std::vector<std::vector<double>> coefficients;
     bool fallback = false;  // the meshing fell back (see meshing.h)
     int repairs = 0;
@@ -127,18 +128,10 @@ public:
         if (pts.size() != target.vertices.size() || !delaunay_triangulate(pts, f->dt)) return nullptr;
         f->mesh = f->dt;
         if (kind != Kind::SamplesDelaunay && params_.mesh == MeshMode::Geodesic) {
-            // Connectivity: Lawson flips from the geodesic mesh to the
-            // Delaunay triangulation, coded in reverse.
+            // Connectivity: rounds of flips from the Delaunay triangulation
+            // towards the geodesic mesh; the mesh they reach is the one coded.
             TriMesh g = to_canonical_order(target);
-            TriMesh walk = g;
-            std::vector<std::array<int32_t, 2>> created;
-            lawson_to_delaunay(walk, &created);
-            if (walk.canonical_triangles() == f->dt.canonical_triangles()) {
-                f->mesh = std::move(g);
-                f->flips.assign(created.rbegin(), created.rend());
-            } else {
-                f->fallback = true;  // cannot happen with exact predicates; never code a wrong mesh
-            }
+            f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds);
         }
         if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
         fits_[key] = f;
@@ -158,7 +151,8 @@ public:
         p.grid_w = L_.grid_w;
         p.grid_h = L_.grid_h;
         p.vertices = f->dt.vertices;
-        p.flips = f->flips;
+        p.flip_rounds = f->flip_rounds;
+        p.flip_count = f->flips;
         p.boundary_vertices = uint32_t(f->mesh.boundary_vertex_count());
         t.vertices = int(p.vertices.size());
         p.step_index = step_indices(qy);
@@ -209,7 +203,7 @@ public:
         if (run(hi, qy, false, t, kind) && t.file.size() <= budget) {
             lo = hi;
         } else {
-            while (hi - lo > std::max(1, lo / 200)) {
+            while (hi - lo > std::max(1, lo / 128)) {
                 int mid = lo + (hi - lo) / 2;
                 if (!run(mid, qy, false, t, kind)) return false;
                 if (t.file.size() <= budget) lo = mid;
@@ -277,7 +271,9 @@ public:
                                                 : bpp_for_quality(params_.quality > 0 ? params_.quality : kDefaultQuality);
             double bits = bpp * double(L_.width) * double(L_.height);
             size_t budget = size_t(std::floor(bits / 8.0));
-            int cap = int(std::clamp<double>(bits / 3.0 + 16.0, 4.0, double(pixels)));
+            // No file spends fewer than ~8 bits a vertex (position, value, flips):
+            // more samples than bits/7 are never used.
+            int cap = int(std::clamp<double>(bits / 7.0 + 16.0, 4.0, double(pixels)));
             sample(cap);
             Status s = encode_to_budget(budget, best);
             if (!s) {
@@ -291,7 +287,7 @@ public:
         if (stats) {
             stats->vertices = uint32_t(best.vertices);
             stats->triangles = uint32_t(best.fit->mesh.tris.size());
-            stats->flips = uint32_t(best.fit->flips.size());
+            stats->flips = uint32_t(best.fit->flips);
             stats->bytes = out.size();
             stats->position_bits = best.bits.positions;
             stats->connectivity_bits = best.bits.connectivity;

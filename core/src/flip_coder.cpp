@@ -1,51 +1,150 @@
 #include "flip_coder.h"
 
 #include <algorithm>
+#include <unordered_set>
 
 namespace gtri {
 
-bool encode_flips(RangeEncoder& rc, TriMesh& mesh, const std::vector<std::array<int32_t, 2>>& flips) {
-    FlipModels m;
-    std::vector<int32_t> nb;
-    int32_t prev_a = 0;
-    uint32_t prev_rank = 0;
-    for (const auto& e : flips) {
-        int32_t a = std::min(e[0], e[1]), b = std::max(e[0], e[1]);
-        mesh.neighbors(a, nb);
-        auto it = std::find(nb.begin(), nb.end(), b);
+namespace {
+constexpr int kMaxRounds = 64;
+
+inline uint64_t pair_key(int32_t a, int32_t b) {
+    if (a > b) std::swap(a, b);
+    return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
+}
+
+inline int bit_length(int64_t v) {
+    int n = 0;
+    while (v > 0) { ++n; v >>= 1; }
+    return n;
+}
+
+// The interior edges of m, a < b, sorted.
+std::vector<std::pair<int32_t, int32_t>> interior_edges(const TriMesh& m) {
+    std::vector<std::pair<int32_t, int32_t>> e;
+    e.reserve(m.tris.size() * 3 / 2);
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        for (int i = 0; i < 3; ++i) {
+            int u = m.nbr[t][size_t(i)];
+            if (u < 0 || size_t(u) < t) continue;  // each shared edge once
+            int32_t a = m.tris[t][size_t((i + 1) % 3)], b = m.tris[t][size_t((i + 2) % 3)];
+            e.push_back(std::minmax(a, b));
+        }
+    std::sort(e.begin(), e.end());
+    return e;
+}
+
+struct FlipContext {
+    BitModel flag[2][3][5];
+};
+
+// Context of flipping edge (t, i): [later round][neighbour edges flipped this
+// round: 0, 1, 2+][length class of new vs old diagonal, exact integers].
+BitModel& context(FlipContext& m, const TriMesh& mesh, int t, int i, int round,
+                  const std::unordered_set<uint64_t>& created) {
+    const auto& T = mesh.tris[size_t(t)];
+    const int32_t a = T[size_t(i)], b = T[size_t((i + 1) % 3)], c = T[size_t((i + 2) % 3)];
+    const int u = mesh.nbr[size_t(t)][size_t(i)];
+    int j = 0;
+    while (mesh.nbr[size_t(u)][size_t(j)] != t) ++j;
+    const int32_t d = mesh.tris[size_t(u)][size_t(j)];
+    const auto& P = mesh.vertices;
+    auto len2 = [&](int32_t p, int32_t q) {
+        int64_t dx = P[size_t(p)][0] - P[size_t(q)][0], dy = P[size_t(p)][1] - P[size_t(q)][1];
+        return dx * dx + dy * dy;
+    };
+    int diff = bit_length(len2(a, d)) - bit_length(len2(b, c));  // new vs old, ~2 log2 ratio
+    int lc = std::clamp(diff, -2, 2) + 2;
+    int nflip = int(created.count(pair_key(a, b))) + int(created.count(pair_key(a, c))) +
+                int(created.count(pair_key(d, b))) + int(created.count(pair_key(d, c)));
+    return m.flag[round > 0 ? 1 : 0][std::min(nflip, 2)][lc];
+}
+
+// The new diagonal of edge (t, i).
+std::pair<int32_t, int32_t> other_diagonal(const TriMesh& mesh, int t, int i) {
+    const int u = mesh.nbr[size_t(t)][size_t(i)];
+    int j = 0;
+    while (mesh.nbr[size_t(u)][size_t(j)] != t) ++j;
+    return std::minmax(mesh.tris[size_t(t)][size_t(i)], mesh.tris[size_t(u)][size_t(j)]);
+}
+
+// Visits one round: for each edge that exists and can be flipped, asks
+// decide(t, i) -> flag, flips when the flag is set. Returns the flips made.
+template <class Decide>
+size_t run_round(TriMesh& cur, Decide&& decide) {
+    std::unordered_set<uint64_t> created;
+    size_t flips = 0;
+    for (const auto& e : interior_edges(cur)) {
         int t, i;
-        if (it == nb.end() || !mesh.find_edge(a, b, t, i) || !mesh.can_flip(t, i)) return false;
-        uint32_t rank = uint32_t(it - nb.begin());
-        encode_sint(rc, m.vertex_step, a - prev_a);
-        encode_uint(rc, m.rank[prev_rank != 0], rank);
-        mesh.flip(t, i);
-        prev_a = a;
-        prev_rank = rank;
+        if (!cur.find_edge(e.first, e.second, t, i) || !cur.can_flip(t, i)) continue;
+        int flag = decide(t, i, created);
+        if (flag < 0) return SIZE_MAX;  // corrupt
+        if (flag) {
+            auto nd = other_diagonal(cur, t, i);
+            cur.flip(t, i);
+            created.insert(pair_key(nd.first, nd.second));
+            ++flips;
+        }
+    }
+    return flips;
+}
+}  // namespace
+
+size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds) {
+    std::unordered_set<uint64_t> want;
+    for (const auto& T : target.tris)
+        for (int k = 0; k < 3; ++k) want.insert(pair_key(T[size_t(k)], T[size_t((k + 1) % 3)]));
+    rounds.clear();
+    size_t total = 0;
+    for (int r = 0; r < kMaxRounds; ++r) {
+        std::vector<uint8_t> flags;
+        size_t n = run_round(cur, [&](int t, int i, const std::unordered_set<uint64_t>&) {
+            const auto& T = cur.tris[size_t(t)];
+            const bool keep = want.count(pair_key(T[size_t((i + 1) % 3)], T[size_t((i + 2) % 3)])) != 0;
+            auto nd = other_diagonal(cur, t, i);
+            const int flag = !keep && want.count(pair_key(nd.first, nd.second)) ? 1 : 0;
+            flags.push_back(uint8_t(flag));
+            return flag;
+        });
+        if (n == 0) break;
+        rounds.push_back(std::move(flags));
+        total += n;
+    }
+    return total;
+}
+
+bool encode_flip_rounds(RangeEncoder& rc, TriMesh& cur, const FlipRounds& rounds) {
+    UIntModel round_count;
+    encode_uint(rc, round_count, uint32_t(rounds.size()));
+    FlipContext m;
+    for (size_t r = 0; r < rounds.size(); ++r) {
+        size_t k = 0;
+        bool ok = true;
+        run_round(cur, [&](int t, int i, const std::unordered_set<uint64_t>& created) {
+            if (k >= rounds[r].size()) { ok = false; return 0; }
+            int flag = rounds[r][k++];
+            rc.encode(context(m, cur, t, i, int(r), created), flag);
+            return flag;
+        });
+        if (!ok || k != rounds[r].size()) return false;
     }
     return true;
 }
 
-bool decode_flips(RangeDecoder& rc, TriMesh& mesh, size_t count) {
-    FlipModels m;
-    std::vector<int32_t> nb;
-    int32_t prev_a = 0;
-    uint32_t prev_rank = 0;
-    const int64_t nv = int64_t(mesh.vertices.size());
-    for (size_t k = 0; k < count; ++k) {
-        int32_t step;
-        uint32_t rank;
-        if (!decode_sint(rc, m.vertex_step, step) || !decode_uint(rc, m.rank[prev_rank != 0], rank)) return false;
-        if (rc.overrun()) return false;
-        int64_t a = int64_t(prev_a) + step;
-        if (a < 0 || a >= nv) return false;
-        mesh.neighbors(int(a), nb);
-        if (rank >= nb.size()) return false;
-        int32_t b = nb[rank];
-        int t, i;
-        if (b <= a || !mesh.find_edge(int(a), b, t, i) || !mesh.can_flip(t, i)) return false;
-        mesh.flip(t, i);
-        prev_a = int32_t(a);
-        prev_rank = rank;
+bool decode_flip_rounds(RangeDecoder& rc, TriMesh& cur, size_t max_flips, size_t& flips) {
+    UIntModel round_count;
+    uint32_t R;
+    if (!decode_uint(rc, round_count, R) || R > uint32_t(kMaxRounds)) return false;
+    FlipContext m;
+    flips = 0;
+    for (uint32_t r = 0; r < R; ++r) {
+        size_t n = run_round(cur, [&](int t, int i, const std::unordered_set<uint64_t>& created) {
+            if (rc.overrun()) return -1;
+            return rc.decode(context(m, cur, t, i, int(r), created));
+        });
+        if (n == SIZE_MAX) return false;
+        flips += n;
+        if (flips > max_flips) return false;
     }
     return true;
 }

@@ -34,14 +34,14 @@ static VertexGraph vertex_graph(const TriMesh& m) {
 bool write_payload(const Payload& p, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits) {
     ByteWriter w(out);
     w.varint(p.vertices.size());
-    w.varint(p.flips.size());
+    w.varint(p.flip_count);
     w.varint(p.boundary_vertices);
     for (uint8_t q : p.step_index) w.u8(q);
     size_t stream_start = out.size();
     RangeEncoder rc(out);
     encode_positions(rc, p.vertices, p.grid_w, p.grid_h);
     size_t after_pos = rc.bytes_so_far();
-    if (!encode_flips(rc, dt, p.flips)) return false;
+    if (!encode_flip_rounds(rc, dt, p.flip_rounds)) return false;
     size_t after_flips = rc.bytes_so_far();
     VertexGraph g = vertex_graph(dt);
     for (const auto& ch : p.values) encode_coefficients(rc, g, ch);
@@ -104,7 +104,10 @@ Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, in
     if (!(corners[0] && corners[1] && corners[2] && corners[3]))
         return Status::failure("corrupt gtri payload: image corners are not vertices");
     if (!delaunay_triangulate(p.vertices, mesh)) return Status::failure("corrupt gtri payload: degenerate vertex set");
-    if (!decode_flips(rc, mesh, size_t(prefix.flips))) return Status::failure("corrupt gtri payload: connectivity");
+    size_t flips = 0;
+    if (!decode_flip_rounds(rc, mesh, size_t(prefix.flips), flips) || flips != prefix.flips)
+        return Status::failure("corrupt gtri payload: connectivity");
+    p.flip_count = flips;
     if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
         return Status::failure("corrupt gtri payload: boundary count mismatch");
     VertexGraph g = vertex_graph(mesh);

@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gtri/codec.h"
+#include "flip_coder.h"
 #include "mesh.h"
 
 namespace gtri {
@@ -15,7 +16,8 @@ namespace gtri {
 struct Payload {
     int grid_w = 0, grid_h = 0;                   // the coded domain (>= 2 x 2)
     std::vector<Point> vertices;                  // canonical (Morton) order
-    std::vector<std::array<int32_t, 2>> flips;    // decoder order
+    FlipRounds flip_rounds;                       // connectivity (flip_coder.h)
+    uint64_t flip_count = 0;                      // flips in those rounds
     uint32_t boundary_vertices = 0;
     std::vector<uint8_t> step_index;              // per coded channel
     std::vector<std::vector<int32_t>> values;     // [channel][vertex]

@@ -1,0 +1,144 @@
+#include <gtest/gtest.h>
+
+#include <OpenImageIO/imageio.h>
+
+#include <cmath>
+
+#include "meshing.h"
+#include "metric.h"
+#include "raster.h"
+#include "test_util.h"
+
+using namespace gtri;
+
+#ifndef GTRI_TESTIMAGES
+#error "GTRI_TESTIMAGES must name the testimages directory"
+#endif
+
+namespace {
+// Loads a test image as planar float (all channels).
+bool load(const std::string& name, Image& img) {
+    auto in = OIIO::ImageInput::open(std::string(GTRI_TESTIMAGES) + "/" + name);
+    if (!in) return false;
+    const OIIO::ImageSpec& s = in->spec();
+    std::vector<float> px(size_t(s.width) * s.height * s.nchannels);
+    if (!in->read_image(0, 0, 0, -1, OIIO::TypeDesc::FLOAT, px.data())) return false;
+    img.resize(s.width, s.height, s.nchannels);
+    for (size_t i = 0; i < size_t(s.width) * s.height; ++i)
+        for (int c = 0; c < s.nchannels; ++c) img.plane(c)[i] = px[i * size_t(s.nchannels) + size_t(c)];
+    return true;
+}
+
+void expect_valid(const TriMesh& m, int w, int h, const std::string& what) {
+    EXPECT_TRUE(m.is_valid_rectangle_triangulation(w, h)) << what;
+    // Euler for a triangulated disc.
+    size_t edges2 = 0;
+    TriMesh c = m;
+    ASSERT_TRUE(c.build_adjacency()) << what;
+    for (const auto& n : c.nbr)
+        for (int k = 0; k < 3; ++k) edges2 += n[size_t(k)] < 0 ? 2 : 1;
+    EXPECT_EQ(long(m.vertices.size()) - long(edges2 / 2) + long(m.tris.size()), 1) << what;
+    std::vector<uint8_t> hits;
+    pixel_owners(c, w, h, &hits);
+    size_t bad = 0;
+    for (uint8_t x : hits) bad += x != 1;
+    EXPECT_EQ(bad, 0u) << what << ": pixels not covered exactly once";
+}
+}  // namespace
+
+TEST(Meshing, ValidTriangulationOnEveryCorpusImage) {
+    const char* names[] = {"aloe_depth.png", "astronaut.png", "camera.png", "chessboard_rgb16.png", "coffee.png",
+                           "horse.png", "logo.png", "ml.png", "moon.png", "phantom.png", "pic5.png", "pic6.png",
+                           "smarties.png"};
+    int fallbacks = 0, meshes = 0;
+    for (const char* name : names) {
+        Image img;
+        ASSERT_TRUE(load(name, img)) << name;
+        std::vector<const float*> planes;
+        for (int c = 0; c < img.channels; ++c) planes.push_back(img.plane(c));
+        FarthestPointMesher fpm(make_metric(planes, img.width, img.height, MetricParams()));
+        fpm.sample(5000);
+        for (int n : {200, 1000, 5000}) {
+            MeshingResult r = fpm.mesh_exact(n);
+            EXPECT_EQ(int(r.mesh.vertices.size()), std::min(n, img.width * img.height)) << name;
+            expect_valid(r.mesh, img.width, img.height, std::string(name) + " at " + std::to_string(n));
+            fallbacks += r.fallback;
+            ++meshes;
+        }
+    }
+    std::printf("meshing fallbacks: %d of %d meshes\n", fallbacks, meshes);
+}
+
+TEST(Meshing, TrianglesAlongAnObliqueEdgeAreThinAndAligned) {
+    const int n = 160;
+    const double angle = 30.0;
+    Image img = gtri_test::oblique_edge_image(n, n, angle);
+    FarthestPointMesher fpm(make_metric({img.plane(0)}, n, n, MetricParams()));
+    const int nv = 40;
+    fpm.sample(nv);
+    MeshingResult r = fpm.mesh_exact(nv);
+    expect_valid(r.mesh, n, n, "oblique edge");
+    const double a = angle * M_PI / 180.0, ex = std::cos(a), ey = std::sin(a);
+    double aspect_sum = 0, angle_sum = 0;
+    int count = 0;
+    for (const auto& T : r.mesh.tris) {
+        const Point& A = r.mesh.vertices[size_t(T[0])];
+        const Point& B = r.mesh.vertices[size_t(T[1])];
+        const Point& C = r.mesh.vertices[size_t(T[2])];
+        double cx = (A[0] + B[0] + C[0]) / 3.0, cy = (A[1] + B[1] + C[1]) / 3.0;
+        double dist = std::abs((cx - n / 2.0) * -ey + (cy - n / 2.0) * ex);
+        if (dist > 3.0) continue;
+        // Longest edge and the width across it.
+        const Point* P[3] = {&A, &B, &C};
+        double best = 0, dx = 0, dy = 0;
+        for (int k = 0; k < 3; ++k) {
+            double ux = (*P[(k + 1) % 3])[0] - (*P[k])[0], uy = (*P[(k + 1) % 3])[1] - (*P[k])[1];
+            if (ux * ux + uy * uy > best) { best = ux * ux + uy * uy; dx = ux; dy = uy; }
+        }
+        double area = 0.5 * double(orient(A, B, C));
+        aspect_sum += best / (2.0 * area);  // length / width
+        double cosang = std::abs(dx * ex + dy * ey) / std::sqrt(best);
+        angle_sum += std::acos(std::min(1.0, cosang)) * 180.0 / M_PI;
+        ++count;
+    }
+    ASSERT_GE(count, 10);
+    const double mean_aspect = aspect_sum / count, mean_angle = angle_sum / count;
+    std::printf("oblique edge: %d triangles within 3 px, mean length/width %.2f, mean angle to the edge %.1f deg\n",
+                count, mean_aspect, mean_angle);
+    EXPECT_GE(mean_aspect, 3.0);
+    EXPECT_LE(mean_angle, 15.0);
+}
+
+TEST(Meshing, GeodesicMeshBeatsTheDelaunayMeshOfTheSameSamples) {
+    // The paper's Fig. 3, through the codec at the finest quantiser steps.
+    for (const char* name : {"camera.png", "phantom.png"}) {
+        Image img;
+        ASSERT_TRUE(load(name, img));
+        for (int n : {500, 1000, 2000}) {
+            double psnr[2];
+            for (int mode = 0; mode < 2; ++mode) {
+                EncodeInput in;
+                in.image = &img;
+                EncodeParams p;
+                p.vertices = n;
+                p.quality = 100;
+                p.mesh = mode == 0 ? MeshMode::Geodesic : MeshMode::Delaunay;
+                std::vector<uint8_t> file;
+                EncodeStats st;
+                ASSERT_TRUE(encode(in, p, file, &st));
+                Image out;
+                FileInfo info;
+                Mesh mesh;
+                ASSERT_TRUE(decode(file.data(), file.size(), out, info, &mesh));
+                EXPECT_EQ(mesh.triangles, st.mesh.triangles) << name;
+                EXPECT_EQ(info.vertices, uint32_t(n));
+                if (mode == 0) {
+                    EXPECT_GT(st.flips, 0u);
+                }
+                psnr[mode] = gtri_test::psnr(out, img);
+            }
+            std::printf("%s %d vertices: geodesic %.2f dB, delaunay %.2f dB\n", name, n, psnr[0], psnr[1]);
+            EXPECT_GT(psnr[0], psnr[1]) << name << " at " << n;
+        }
+    }
+}
