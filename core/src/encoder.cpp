@@ -66,7 +66,8 @@ TriMesh to_canonical_order(const TriMesh& in) {
 struct Trial {
     std::vector<uint8_t> file;
     double sse = 0;
-    int vertices = 0;
+    int vertices = 0;  // in the file
+    int samples = 0;   // sample count the trial was run with
     uint8_t q = 0;
     PayloadBits bits;
     std::shared_ptr<Fit> fit;
@@ -155,6 +156,7 @@ public:
         p.flip_count = f->flips;
         p.boundary_vertices = uint32_t(f->mesh.boundary_vertex_count());
         t.vertices = int(p.vertices.size());
+        t.samples = m;
         p.step_index = step_indices(qy);
         p.values.resize(size_t(L_.channels));
         for (int c = 0; c < L_.channels; ++c) {
@@ -187,41 +189,46 @@ public:
         return true;
     }
 
-    // Largest sample count in [lo, hi] whose file fits `budget` bytes at
-    // step qy (sizes grow with the count).
-    bool fit_budget(size_t budget, uint8_t qy, Trial& best, Kind kind, int lo, int hi) {
+    // The largest sample count whose file fits `budget` bytes at step qy,
+    // starting the search at `guess`. File size grows nearly linearly with
+    // the count, so a secant step lands close in two or three trials; a
+    // bisection of the bracket takes over when it does not.
+    bool fill_budget(size_t budget, uint8_t qy, Trial& best, Kind kind, int guess) {
+        const double overhead = 40.0;
+        int lo = 0, hi = max_vertices() + 1;  // largest known to fit, smallest known not to
         Trial t;
-        hi = std::min(hi, max_vertices());
-        lo = std::clamp(lo, 4, hi);
-        if (!run(lo, qy, false, t, kind)) return false;
-        while (t.file.size() > budget && lo > 4) {
-            hi = lo;
-            lo = std::max(4, lo / 2);
-            if (!run(lo, qy, false, t, kind)) return false;
-        }
-        if (t.file.size() > budget) return false;
-        if (run(hi, qy, false, t, kind) && t.file.size() <= budget) {
-            lo = hi;
-        } else {
-            while (hi - lo > std::max(1, lo / 128)) {
-                int mid = lo + (hi - lo) / 2;
-                if (!run(mid, qy, false, t, kind)) return false;
-                if (t.file.size() <= budget) lo = mid;
-                else hi = mid;
+        int m = std::clamp(guess, 4, max_vertices());
+        for (int iter = 0; iter < 16; ++iter) {
+            if (!run(m, qy, false, t, kind)) return false;
+            const double size = double(t.file.size());
+            if (t.file.size() <= budget) {
+                lo = std::max(lo, m);
+                if (size >= 0.985 * double(budget) || m == max_vertices()) break;
+            } else {
+                hi = std::min(hi, m);
             }
+            if (hi - lo <= std::max(1, lo / 128)) break;
+            int next = int(std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995));
+            if (next <= lo || next >= hi) next = lo > 0 ? lo + (hi - lo) / 2 : std::max(4, hi / 2);
+            if (next == m) break;
+            m = std::clamp(next, 4, max_vertices());
+            if (m >= hi) break;
         }
+        if (lo < 4) return false;
         return run(lo, qy, true, best, kind);
     }
 
     Status encode_to_budget(size_t budget, Trial& best) {
         // Hill-climb on the step index; each step's vertex count fills the budget.
         std::map<int, Trial> tried;
+        int guess = int(double(budget) * 8.0 / 12.0);
         auto eval = [&](int q) -> const Trial* {
             q = std::clamp(q, 0, 255);
             auto it = tried.find(q);
             if (it != tried.end()) return it->second.file.empty() ? nullptr : &it->second;
             Trial t;
-            if (!fit_budget(budget, uint8_t(q), t, Kind::SamplesDelaunay, 4, max_vertices())) t.file.clear();
+            if (!fill_budget(budget, uint8_t(q), t, Kind::SamplesDelaunay, guess)) t.file.clear();
+            else guess = t.samples;
             auto& slot = tried[q] = std::move(t);
             return slot.file.empty() ? nullptr : &slot;
         };
@@ -250,8 +257,7 @@ public:
             // meshing proper at the chosen step: repairs and flips cost bits,
             // so the sample count can only come down.
             Trial g;
-            const int m0 = std::min(best.vertices, max_vertices());
-            if (fit_budget(budget, best.q, g, Kind::Geodesic, m0 * 3 / 5, m0)) best = std::move(g);
+            if (fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) best = std::move(g);
         }
         return Status::success();
     }
