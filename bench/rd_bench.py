@@ -1,0 +1,160 @@
+#!/usr/bin/env python3
+"""Rate-distortion benchmark: gtri (through oiiotool and the plugin) against
+OpenJPEG, WebP, AVIF, JPEG XL and JPEG (Debian's command-line encoders), on the
+corpus at fixed rates. For each codec and rate: the best PSNR with a file no
+larger than the target, by bisection on the codec's own quality knob (gtri:
+its gtri:bpp rate control). Writes a CSV, a Markdown section and one plot per
+image.
+
+usage: rd_bench.py [--images a.png,b.png] [--rates 0.05,0.1,0.2,0.4]
+                   [--codecs gtri,j2k,webp,avif,jxl,jpeg] [--out DIR]
+"""
+import argparse
+import os
+import shutil
+import time
+
+from common import REPO, image_size, psnr, read_u8, run, tmpdir
+
+GEOMETRIC = ["phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png"]
+NATURAL = ["camera.png", "astronaut.png", "coffee.png", "moon.png", "ml.png"]
+
+
+def gtri_encode(src, dst, bpp, extra):
+    ok, log = run(["oiiotool", src, "--nosoftwareattrib", "--attrib", "gtri:bpp", str(bpp)] + extra + ["-o", dst])
+    return ok
+
+
+class Codec:
+    """A command-line codec with a quality knob in [lo, hi] (monotone in size)."""
+
+    def __init__(self, name, ext, lo, hi, integer, encode, decode, larger_is_bigger=True):
+        self.name, self.ext, self.lo, self.hi, self.integer = name, ext, lo, hi, integer
+        self.encode, self.decode, self.larger_is_bigger = encode, decode, larger_is_bigger
+
+
+def gray(path):
+    return image_size(path)[2] == 1
+
+
+CODECS = {
+    "webp": Codec("webp", "webp", 0, 100, True,
+                  lambda s, d, q: ["cwebp", "-quiet", "-m", "6", "-q", str(q), s, "-o", d],
+                  lambda s, d: ["dwebp", "-quiet", s, "-o", d]),
+    "avif": Codec("avif", "avif", 0, 63, True,
+                  lambda s, d, q: ["avifenc", "-j", "1", "--min", str(q), "--max", str(q),
+                                   "--minalpha", str(q), "--maxalpha", str(q)] +
+                                  (["--yuv", "400"] if gray(s) else []) + [s, d],
+                  lambda s, d: ["avifdec", s, d], larger_is_bigger=False),
+    "jxl": Codec("jxl", "jxl", 0.05, 25.0, False,
+                 lambda s, d, q: ["cjxl", "--quiet", "-d", "%.4f" % q, s, d],
+                 lambda s, d: ["djxl", s, d], larger_is_bigger=False),
+    "jpeg": Codec("jpeg", "jpg", 1, 100, True,
+                  lambda s, d, q: ["convert", s, "-quality", str(q), d],
+                  lambda s, d: ["convert", s, d]),
+}
+
+
+def j2k_point(src, bpp, work):
+    """OpenJPEG's own rate control (-r ratio), tightened until the file fits."""
+    w, h, c = image_size(src)
+    target = bpp * w * h / 8.0
+    ratio = 8.0 * c / bpp
+    for _ in range(12):
+        out = os.path.join(work, "o.j2k")
+        ok, _ = run(["opj_compress", "-i", src, "-o", out, "-r", "%.4f" % ratio])
+        if not ok:
+            return None
+        size = os.path.getsize(out)
+        if size <= target:
+            dec = os.path.join(work, "o_j2k.png")
+            run(["opj_decompress", "-i", out, "-o", dec])
+            return size * 8.0 / (w * h), dec
+        ratio *= size / target * 1.01
+    return None
+
+
+def bisect_point(codec, src, bpp, work):
+    """Best quality whose file fits the target; None if even the smallest does not."""
+    w, h, _ = image_size(src)
+    target = bpp * w * h / 8.0
+    out = os.path.join(work, "o." + codec.ext)
+    lo, hi = codec.lo, codec.hi
+    best = None
+
+    def size_at(q):
+        ok, _ = run(codec.encode(src, out, q))
+        return os.path.getsize(out) if ok and os.path.exists(out) else None
+
+    # Smallest-file end of the knob.
+    small = lo if codec.larger_is_bigger else hi
+    s = size_at(small)
+    if s is None or s > target:
+        return None
+    good = small
+    bad = hi if codec.larger_is_bigger else lo
+    for _ in range(10 if codec.integer else 14):
+        mid = (good + bad) / 2.0
+        if codec.integer:
+            mid = int(round(mid))
+            if mid in (good, bad):
+                break
+        s = size_at(mid)
+        if s is not None and s <= target:
+            good = mid
+        else:
+            bad = mid
+    size_at(good)
+    dec = os.path.join(work, "o_" + codec.name + ".png")
+    run(codec.decode(out, dec))
+    return os.path.getsize(out) * 8.0 / (w * h), dec
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--images", default=",".join(NATURAL[:3] + GEOMETRIC + NATURAL[3:]))
+    ap.add_argument("--rates", default="0.05,0.1,0.2,0.4")
+    ap.add_argument("--codecs", default="gtri,j2k,webp,avif,jxl,jpeg")
+    ap.add_argument("--corpus", default=os.path.join(REPO, "testimages"))
+    ap.add_argument("--out", default=os.path.join(REPO, "bench"))
+    ap.add_argument("--gtri-args", default="", help="extra oiiotool arguments for gtri, space separated")
+    args = ap.parse_args()
+    rates = [float(r) for r in args.rates.split(",")]
+    codecs = args.codecs.split(",")
+    rows = []
+    work = tmpdir()
+    for name in args.images.split(","):
+        src = os.path.join(args.corpus, name)
+        ref = read_u8(src)
+        w, h, _ = image_size(src)
+        for bpp in rates:
+            for codec in codecs:
+                t0 = time.time()
+                if codec == "gtri":
+                    dst = os.path.join(work, "o.gtri")
+                    ok = gtri_encode(src, dst, bpp, args.gtri_args.split() if args.gtri_args else [])
+                    point = (os.path.getsize(dst) * 8.0 / (w * h), dst) if ok else None
+                elif codec == "j2k":
+                    point = j2k_point(src, bpp, work)
+                else:
+                    point = bisect_point(CODECS[codec], src, bpp, work)
+                secs = time.time() - t0
+                if point is None:
+                    rows.append((name, bpp, codec, None, None, secs))
+                    print("%-16s %.2f %-5s unreachable" % (name, bpp, codec), flush=True)
+                    continue
+                achieved, decoded = point
+                q = psnr(ref, read_u8(decoded))
+                rows.append((name, bpp, codec, achieved, q, secs))
+                print("%-16s %.2f %-5s %.4f bpp %6.2f dB (%.1fs)" % (name, bpp, codec, achieved, q, secs), flush=True)
+    shutil.rmtree(work, ignore_errors=True)
+    with open(os.path.join(args.out, "rd_results.csv"), "w") as f:
+        f.write("image,target_bpp,codec,bpp,psnr,seconds\n")
+        for r in rows:
+            f.write("%s,%g,%s,%s,%s,%.2f\n" % (r[0], r[1], r[2], "" if r[3] is None else "%.4f" % r[3],
+                                               "" if r[4] is None else "%.2f" % r[4], r[5]))
+    print("wrote", os.path.join(args.out, "rd_results.csv"))
+
+
+if __name__ == "__main__":
+    main()

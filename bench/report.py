@@ -1,0 +1,138 @@
+#!/usr/bin/env python3
+"""Turns rd_results.csv and fig_results.csv into bench/RESULTS.md and the
+plots in bench/plots/."""
+import csv
+import os
+import sys
+from collections import defaultdict
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+
+HERE = os.path.dirname(os.path.abspath(__file__))
+GEOMETRIC = {"phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png"}
+PEER = {  # the authors' toolbox pipeline, approximation PSNR (issue: meshing)
+    ("camera.png", 200): 19.70, ("camera.png", 500): 22.11, ("camera.png", 1000): 23.65, ("camera.png", 2000): 25.26,
+    ("phantom.png", 200): 19.67, ("phantom.png", 500): 22.93, ("phantom.png", 1000): 24.63, ("phantom.png", 2000): 26.17,
+}
+
+
+def fnum(x, fmt="%.2f"):
+    return "—" if x in (None, "") else fmt % float(x)
+
+
+def main(command):
+    os.makedirs(os.path.join(HERE, "plots"), exist_ok=True)
+    out = ["# Benchmark results", "",
+           "Made by `%s` on this machine (2 cores, Debian 12)." % command, ""]
+    rd_path = os.path.join(HERE, "rd_results.csv")
+    if os.path.exists(rd_path):
+        data = defaultdict(dict)  # image -> (rate, codec) -> (bpp, psnr)
+        codecs, rates = [], []
+        for r in csv.DictReader(open(rd_path)):
+            key = (float(r["target_bpp"]), r["codec"])
+            data[r["image"]][key] = (r["bpp"] or None, r["psnr"] or None)
+            if r["codec"] not in codecs:
+                codecs.append(r["codec"])
+            if float(r["target_bpp"]) not in rates:
+                rates.append(float(r["target_bpp"]))
+        out += ["## Rate–distortion", "",
+                "PSNR in dB (peak 255, all channels of the 8-bit image, alpha composited over white), best "
+                "quality whose file is no larger than the target; gtri by its `gtri:bpp` rate control through "
+                "`oiiotool --nosoftwareattrib`. Δ columns: gtri minus OpenJPEG / AVIF.", ""]
+        head = "| image | bpp | " + " | ".join(codecs) + " | Δ j2k | Δ avif |"
+        out += [head, "|" + "---|" * (len(codecs) + 4)]
+        for image in data:
+            for rate in rates:
+                cells = []
+                for c in codecs:
+                    bpp, q = data[image].get((rate, c), (None, None))
+                    cells.append(fnum(q))
+                g = data[image].get((rate, "gtri"), (None, None))[1]
+                j = data[image].get((rate, "j2k"), (None, None))[1]
+                a = data[image].get((rate, "avif"), (None, None))[1]
+                dj = fnum(float(g) - float(j), "%+.2f") if g and j else "—"
+                da = fnum(float(g) - float(a), "%+.2f") if g and a else "—"
+                tag = " (geometric)" if image in GEOMETRIC else ""
+                out.append("| %s%s | %g | %s | %s | %s |" % (image, tag, rate, " | ".join(cells), dj, da))
+            # Plot
+            plt.figure(figsize=(5, 3.6))
+            for c in codecs:
+                pts = sorted((float(b), float(q)) for (rt, cc), (b, q) in data[image].items() if cc == c and b and q)
+                if pts:
+                    plt.plot([p[0] for p in pts], [p[1] for p in pts], "o-" if c == "gtri" else ".--", label=c,
+                             linewidth=2 if c == "gtri" else 1)
+            plt.xlabel("bits per pixel")
+            plt.ylabel("PSNR (dB)")
+            plt.title(image)
+            plt.grid(alpha=0.3)
+            plt.legend(fontsize=7)
+            plt.tight_layout()
+            plt.savefig(os.path.join(HERE, "plots", image.replace(".png", "_rd.png")), dpi=90)
+            plt.close()
+        out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (i, i.replace(".png", "_rd.png")) for i in data), ""]
+    fig_path = os.path.join(HERE, "fig_results.csv")
+    if os.path.exists(fig_path):
+        rows = list(csv.DictReader(open(fig_path)))
+        out += ["## Fig. 3: geodesic mesh against the Delaunay mesh of the same samples", "",
+                "`gtri:vertices N`, `compression gtri:100` (finest steps), α = 0.75. Peer: the authors' toolbox "
+                "pipeline (no quantisation).", "",
+                "| image | vertices | geodesic | delaunay | peer (geodesic) |", "|---|---|---|---|---|"]
+        f3 = defaultdict(dict)
+        for r in rows:
+            if r["figure"] == "fig3":
+                f3[(r["image"], int(r["vertices"]))][r["mesh"]] = float(r["psnr"])
+        for (image, n), v in sorted(f3.items()):
+            out.append("| %s | %d | %.2f | %.2f | %s |" % (image, n, v.get("geodesic", 0), v.get("delaunay", 0),
+                                                          fnum(PEER.get((image, n)))))
+        for image in sorted({k[0] for k in f3}):
+            plt.figure(figsize=(5, 3.6))
+            for mesh, style in (("geodesic", "o-"), ("delaunay", "s--")):
+                pts = sorted((n, v[mesh]) for (im, n), v in f3.items() if im == image and mesh in v)
+                plt.plot([p[0] for p in pts], [p[1] for p in pts], style, label=mesh)
+            peer = sorted((n, q) for (im, n), q in PEER.items() if im == image)
+            plt.plot([p[0] for p in peer], [p[1] for p in peer], "k:", label="peer (toolbox)")
+            plt.xlabel("vertices")
+            plt.ylabel("PSNR (dB)")
+            plt.title("Fig. 3 — " + image)
+            plt.legend(fontsize=7)
+            plt.grid(alpha=0.3)
+            plt.tight_layout()
+            plt.savefig(os.path.join(HERE, "plots", image.replace(".png", "_fig3.png")), dpi=90)
+            plt.close()
+        out += ["", "## Fig. 4: PSNR against α at fixed vertex counts", "",
+                "| image | vertices | " + " | ".join("α=%s" % a for a in sorted({r["alpha"] for r in rows if r["figure"] == "fig4"}, key=float)) + " |"]
+        alphas = sorted({r["alpha"] for r in rows if r["figure"] == "fig4"}, key=float)
+        out.append("|---|---|" + "---|" * len(alphas))
+        f4 = defaultdict(dict)
+        for r in rows:
+            if r["figure"] == "fig4":
+                f4[(r["image"], int(r["vertices"]))][r["alpha"]] = float(r["psnr"])
+        for (image, n), v in sorted(f4.items()):
+            out.append("| %s | %d | %s |" % (image, n, " | ".join(fnum(v.get(a)) for a in alphas)))
+        for image in sorted({k[0] for k in f4}):
+            plt.figure(figsize=(5, 3.6))
+            for (im, n), v in sorted(f4.items()):
+                if im != image:
+                    continue
+                plt.plot([float(a) for a in alphas], [v.get(a) for a in alphas], "o-", label="%d vertices" % n)
+            plt.xlabel("α")
+            plt.ylabel("PSNR (dB)")
+            plt.title("Fig. 4 — " + image)
+            plt.legend(fontsize=7)
+            plt.grid(alpha=0.3)
+            plt.tight_layout()
+            plt.savefig(os.path.join(HERE, "plots", image.replace(".png", "_fig4.png")), dpi=90)
+            plt.close()
+        out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (n, n) for n in sorted(os.listdir(os.path.join(HERE, "plots"))) if "fig" in n), ""]
+    extra = os.path.join(HERE, "notes.md")
+    if os.path.exists(extra):
+        out += [open(extra).read()]
+    open(os.path.join(HERE, "RESULTS.md"), "w").write("\n".join(out) + "\n")
+    print("wrote", os.path.join(HERE, "RESULTS.md"))
+
+
+if __name__ == "__main__":
+    main(" ".join(sys.argv[1:]) or "bash bench/run_all.sh")

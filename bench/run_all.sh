@@ -1,0 +1,15 @@
+#!/usr/bin/env bash
+# Runs every benchmark and rewrites bench/RESULTS.md. Needs a build in ./build
+# and the reference encoders (installed here if missing).
+set -euo pipefail
+cd "$(dirname "$0")/.."
+SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
+need=()
+for p in python3-numpy python3-matplotlib python3-openimageio libopenjp2-tools webp libavif-bin libjxl-tools imagemagick; do
+  dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
+done
+if [ "${#need[@]}" -gt 0 ]; then $SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q "${need[@]}"; fi
+export GTRI_PLUGIN_DIR="$PWD/build/plugin"
+/usr/bin/python3 bench/rd_bench.py "$@"
+/usr/bin/python3 bench/fig_bench.py
+/usr/bin/python3 bench/report.py "bash bench/run_all.sh $*"
