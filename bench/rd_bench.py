@@ -21,7 +21,9 @@ NATURAL = ["camera.png", "astronaut.png", "coffee.png", "moon.png", "ml.png"]
 
 
 def gtri_encode(src, dst, bpp, extra):
-    ok, log = run(["oiiotool", src, "--nosoftwareattrib", "--attrib", "gtri:bpp", str(bpp)] + extra + ["-o", dst])
+    # Metadata stripped, as the other command-line encoders do by default.
+    ok, log = run(["oiiotool", src, "--nosoftwareattrib", "--eraseattrib", ".*", "--attrib", "gtri:bpp", str(bpp)] +
+                  extra + ["-o", dst])
     return ok
 
 
@@ -117,6 +119,7 @@ def main():
     ap.add_argument("--codecs", default="gtri,j2k,webp,avif,jxl,jpeg")
     ap.add_argument("--corpus", default=os.path.join(REPO, "testimages"))
     ap.add_argument("--out", default=os.path.join(REPO, "bench"))
+    ap.add_argument("--merge", action="store_true", help="replace only the rows this run makes in an existing CSV")
     ap.add_argument("--gtri-args", default="", help="extra oiiotool arguments for gtri, space separated")
     args = ap.parse_args()
     rates = [float(r) for r in args.rates.split(",")]
@@ -148,7 +151,20 @@ def main():
                 rows.append((name, bpp, codec, achieved, q, secs))
                 print("%-16s %.2f %-5s %.4f bpp %6.2f dB (%.1fs)" % (name, bpp, codec, achieved, q, secs), flush=True)
     shutil.rmtree(work, ignore_errors=True)
-    with open(os.path.join(args.out, "rd_results.csv"), "w") as f:
+    path = os.path.join(args.out, "rd_results.csv")
+    if args.merge and os.path.exists(path):
+        # Keep the earlier rows this run did not redo.
+        redone = {(r[0], r[1], r[2]) for r in rows}
+        import csv
+        for old in csv.DictReader(open(path)):
+            key = (old["image"], float(old["target_bpp"]), old["codec"])
+            if key not in redone:
+                rows.append((old["image"], float(old["target_bpp"]), old["codec"],
+                             float(old["bpp"]) if old["bpp"] else None, float(old["psnr"]) if old["psnr"] else None,
+                             float(old["seconds"])))
+        order = {n: i for i, n in enumerate(args.images.split(",") + NATURAL + GEOMETRIC)}
+        rows.sort(key=lambda r: (order.get(r[0], 99), r[1], r[2]))
+    with open(path, "w") as f:
         f.write("image,target_bpp,codec,bpp,psnr,seconds\n")
         for r in rows:
             f.write("%s,%g,%s,%s,%s,%.2f\n" % (r[0], r[1], r[2], "" if r[3] is None else "%.4f" % r[3],

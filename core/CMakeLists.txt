@@ -4,9 +4,11 @@ add_library(gtri STATIC
   src/crc32.cpp
   src/decoder.cpp
   src/delaunay.cpp
+  src/edge_optimizer.cpp
   src/encoder.cpp
   src/fast_marching.cpp
   src/flip_coder.cpp
+  src/greedy_sampling.cpp
   src/mesh.cpp
   src/meshing.cpp
   src/metric.cpp

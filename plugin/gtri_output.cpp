@@ -106,11 +106,12 @@ bool GtriOutput::encode_and_write() {
         errorfmt("gtri: gtri:anisotropy must be in [0, 4]");
         return false;
     }
-    std::string mesh = m_spec.get_string_attribute("gtri:mesh", "geodesic");
+    std::string mesh = m_spec.get_string_attribute("gtri:mesh", "adaptive");
     if (Strutil::iequals(mesh, "delaunay")) params.mesh = gtri::MeshMode::Delaunay;
     else if (Strutil::iequals(mesh, "geodesic")) params.mesh = gtri::MeshMode::Geodesic;
+    else if (Strutil::iequals(mesh, "adaptive")) params.mesh = gtri::MeshMode::Adaptive;
     else {
-        errorfmt("gtri: gtri:mesh must be \"geodesic\" or \"delaunay\", not \"{}\"", mesh);
+        errorfmt("gtri: gtri:mesh must be \"geodesic\", \"delaunay\" or \"adaptive\", not \"{}\"", mesh);
         return false;
     }
     params.threads = m_spec.get_int_attribute("oiio:threads", 0);

@@ -10,7 +10,9 @@ using namespace OIIO;
 static bool skipped(string_view name) {
     return Strutil::iequals(name, "compression") || Strutil::iequals(name, "oiio:BitsPerSample") ||
            Strutil::istarts_with(name, "gtri:") || Strutil::iequals(name, "oiio:ioproxy") ||
-           Strutil::iequals(name, "oiio:subimages") || Strutil::iequals(name, "oiio:UnassociatedAlpha");
+           Strutil::iequals(name, "oiio:subimages") || Strutil::iequals(name, "oiio:UnassociatedAlpha") ||
+           // Readers derive these from the ICCProfile bytes, which are kept.
+           Strutil::istarts_with(name, "ICCProfile:");
 }
 
 std::vector<gtri::MetaItem> metadata_from_spec(const ImageSpec& spec) {

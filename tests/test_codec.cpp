@@ -49,7 +49,11 @@ TEST(Codec, CocircularGridImageDecodesToTheSameMesh) {
 }
 
 TEST(Codec, RateTargetIsNeverExceededAndPsnrRisesWithRate) {
-    Image img = gtri_test::disc_image(128, 128);
+    // A disc over a smooth texture: neither trivially exact nor noise.
+    Image disc = gtri_test::disc_image(128, 128);
+    Image img = gtri_test::make_image(128, 128, 1, [&](int x, int y, int) {
+        return float(disc.plane(0)[size_t(y) * 128 + x] * 0.8 + 0.1 * std::sin(x * 0.21) * std::cos(y * 0.17));
+    });
     double last = 0;
     for (double bpp : {0.1, 0.2, 0.4, 0.8}) {
         EncodeParams p;

@@ -10,6 +10,8 @@
 #include "delaunay.h"
 #include "fast_marching.h"
 #include "gtri/codec.h"
+#include "edge_optimizer.h"
+#include "greedy_sampling.h"
 #include "meshing.h"
 #include "metric.h"
 #include "payload.h"
@@ -98,9 +100,18 @@ public:
         mp.alpha = params_.anisotropy;
         MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, mp);
         mesher_ = std::make_unique<FarthestPointMesher>(metric);
-        mesher_->sample(count);
+        if (params_.mesh == MeshMode::Adaptive) {
+            // A few geodesic farthest points to start, then error-driven.
+            mesher_->sample(std::min(count, std::max(16, count / 16)));
+            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, mesher_->samples(), count);
+        } else {
+            mesher_->sample(count);
+            samples_ = mesher_->samples();
+        }
     }
-    int max_vertices() const { return int(mesher_->samples().size()); }
+    int max_vertices() const { return int(samples_.size()); }
+    // The meshing proper (geodesic dual) only applies to farthest point samples.
+    bool geodesic_meshing() const { return params_.mesh != MeshMode::Adaptive; }
 
     // Kinds of trial mesh: the Delaunay triangulation of the first m samples
     // (cheap, for the rate search), the geodesic mesh of the first m samples
@@ -115,7 +126,7 @@ public:
         TriMesh target;
         if (kind == Kind::SamplesDelaunay) {
             std::vector<Point> pts;
-            const auto& S = mesher_->samples();
+            const auto& S = samples_;
             for (int i = 0; i < m; ++i) pts.push_back({S[size_t(i)] % L_.grid_w, S[size_t(i)] / L_.grid_w});
             target.vertices = pts;
         } else {
@@ -135,6 +146,17 @@ public:
             f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds);
         }
         if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
+        if (params_.mesh == MeshMode::Adaptive) {
+            // Flip towards the image, refit, and code the flips as rounds.
+            TriMesh target = f->mesh;
+            for (int round = 0; round < 2; ++round) {
+                if (optimize_edges_for_fit(target, planes_, L_.grid_w, f->coefficients, 2) == 0) break;
+                if (!fit_spline(target, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
+            }
+            f->mesh = f->dt;
+            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds);
+            if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
+        }
         fits_[key] = f;
         return f;
     }
@@ -235,7 +257,16 @@ public:
         int q = 144;
         const Trial* cur = eval(q);
         while (!cur && q < 255) cur = eval(q = std::min(255, q + 16));
-        if (!cur) return Status::failure("gtri: the requested rate is below the smallest file this image can have");
+        if (!cur) {
+            Trial smallest;
+            size_t min_bytes = run(4, 255, false, smallest, Kind::SamplesDelaunay) ? smallest.file.size() : 0;
+            std::vector<uint8_t> meta;
+            write_metadata(in_.metadata, meta);
+            return Status::failure("gtri: the requested rate (" + std::to_string(budget) +
+                                   " bytes) is below the smallest file this image can have (" +
+                                   std::to_string(min_bytes) + " bytes, " + std::to_string(meta.size()) +
+                                   " of them metadata)");
+        }
         for (int stride : {16, 8, 4}) {
             bool moved = true;
             while (moved) {
@@ -257,7 +288,7 @@ public:
             // meshing proper at the chosen step: repairs and flips cost bits,
             // so the sample count can only come down.
             Trial g;
-            if (fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) best = std::move(g);
+            if (geodesic_meshing() && fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) best = std::move(g);
         }
         return Status::success();
     }
@@ -270,7 +301,7 @@ public:
             sample(m);
             int q = params_.quality > 0 ? params_.quality : -1;
             uint8_t qy = q > 0 ? step_index_for_quality(q) : uint8_t(128);
-            if (!run(std::min(m, max_vertices()), qy, true, best, Kind::GeodesicExact))
+            if (!run(std::min(m, max_vertices()), qy, true, best, geodesic_meshing() ? Kind::GeodesicExact : Kind::SamplesDelaunay))
                 return Status::failure("gtri: triangulation failed");
         } else {
             double bpp = params_.target_bpp > 0 ? params_.target_bpp
@@ -286,7 +317,7 @@ public:
                 // Only an explicit rate is a hard limit; a quality setting on
                 // a tiny image gets the smallest file there is.
                 if (params_.target_bpp > 0) return s;
-                if (!run(4, 144, true, best, Kind::Geodesic)) return Status::failure("gtri: triangulation failed");
+                if (!run(4, 144, true, best, Kind::SamplesDelaunay)) return Status::failure("gtri: triangulation failed");
             }
         }
         out = best.file;
@@ -317,6 +348,7 @@ private:
     Header header_;
     std::vector<std::string> names_;
     std::unique_ptr<FarthestPointMesher> mesher_;
+    std::vector<int32_t> samples_;  // vertex candidates in insertion order
     std::map<int64_t, std::shared_ptr<Fit>> fits_;
 };
 
