@@ -15,6 +15,11 @@ option(GTRI_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanitizer
 option(GTRI_FUZZ "Build libFuzzer targets (clang only)" OFF)
 
 add_compile_options(-Wall -Wextra)
+if(GTRI_FUZZ)
+  # Coverage feedback from every library, not only the fuzz entry points.
+  add_compile_options(-fsanitize=fuzzer-no-link)
+  add_compile_definitions(FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION)
+endif()
 if(GTRI_SANITIZE)
   add_compile_options(-fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
   add_link_options(-fsanitize=address,undefined)
@@ -48,6 +53,7 @@ if(GTRI_BUILD_PLUGIN)
     endif()
   endforeach()
   add_subdirectory(plugin)
+  add_subdirectory(bench)
 endif()
 
 if(GTRI_BUILD_TESTS)

@@ -16,14 +16,17 @@ oiio.attribute("plugin_searchpath", PLUGIN_DIR)
 
 def read_u8(path):
     """Returns an HxWxC uint8 array (alpha composited over white)."""
-    buf = oiio.ImageBuf(path)
-    if buf.has_error:
-        raise RuntimeError(buf.geterror())
-    px = buf.get_pixels(oiio.FLOAT)
+    # ImageInput, not ImageBuf: the image cache would hand back a stale copy
+    # of a file rewritten under the same name within the same second.
+    inp = oiio.ImageInput.open(path)
+    if inp is None:
+        raise RuntimeError(oiio.geterror())
+    spec = inp.spec()
+    px = inp.read_image(0, 0, 0, spec.nchannels, oiio.FLOAT)
+    inp.close()
     if px is None:
         raise RuntimeError("cannot read " + path)
-    px = np.asarray(px, dtype=np.float64)
-    spec = buf.spec()
+    px = np.asarray(px, dtype=np.float64).reshape(spec.height, spec.width, spec.nchannels)
     if spec.nchannels in (2, 4):
         alpha = px[..., -1:]
         px = px[..., :-1] * alpha + (1.0 - alpha)

@@ -62,6 +62,12 @@ def j2k_point(src, bpp, work):
     w, h, c = image_size(src)
     target = bpp * w * h / 8.0
     ratio = 8.0 * c / bpp
+    if c in (1, 3):
+        # opj_compress misreads some gray and RGB PNGs (18 dB where the
+        # anchors have 34): give it PGM/PPM, as the anchors' numbers need.
+        pnm = os.path.join(work, "in." + ("pgm" if c == 1 else "ppm"))
+        run(["oiiotool", src, "-d", "uint8", "-o", pnm])
+        src = pnm
     for _ in range(12):
         out = os.path.join(work, "o.j2k")
         ok, _ = run(["opj_compress", "-i", src, "-o", out, "-r", "%.4f" % ratio])
@@ -69,7 +75,7 @@ def j2k_point(src, bpp, work):
             return None
         size = os.path.getsize(out)
         if size <= target:
-            dec = os.path.join(work, "o_j2k.png")
+            dec = os.path.join(work, "o_j2k." + ("pgm" if c == 1 else "ppm" if c == 3 else "png"))
             run(["opj_decompress", "-i", out, "-o", dec])
             return size * 8.0 / (w * h), dec
         ratio *= size / target * 1.01

@@ -106,12 +106,13 @@ bool GtriOutput::encode_and_write() {
         errorfmt("gtri: gtri:anisotropy must be in [0, 4]");
         return false;
     }
-    std::string mesh = m_spec.get_string_attribute("gtri:mesh", "adaptive");
+    std::string mesh = m_spec.get_string_attribute("gtri:mesh", "auto");
     if (Strutil::iequals(mesh, "delaunay")) params.mesh = gtri::MeshMode::Delaunay;
     else if (Strutil::iequals(mesh, "geodesic")) params.mesh = gtri::MeshMode::Geodesic;
     else if (Strutil::iequals(mesh, "adaptive")) params.mesh = gtri::MeshMode::Adaptive;
+    else if (Strutil::iequals(mesh, "auto")) params.mesh = gtri::MeshMode::Auto;
     else {
-        errorfmt("gtri: gtri:mesh must be \"geodesic\", \"delaunay\" or \"adaptive\", not \"{}\"", mesh);
+        errorfmt("gtri: gtri:mesh must be \"auto\", \"adaptive\", \"geodesic\" or \"delaunay\", not \"{}\"", mesh);
         return false;
     }
     params.threads = m_spec.get_int_attribute("oiio:threads", 0);

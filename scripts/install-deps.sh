@@ -5,7 +5,7 @@ SUDO=""
 if [ "$(id -u)" -ne 0 ]; then SUDO="sudo"; fi
 PACKAGES=(
   build-essential cmake pkg-config
-  libopenimageio-dev openimageio-tools python3-openimageio
+  libopenimageio-dev openimageio-tools python3-openimageio python3-numpy
   libopenexr-dev libeigen3-dev libcgal-dev libgtest-dev
 )
 missing=()

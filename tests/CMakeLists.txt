@@ -20,6 +20,12 @@ include(GoogleTest)
 gtest_discover_tests(gtri_unit_tests DISCOVERY_TIMEOUT 60)
 
 if(GTRI_BUILD_PLUGIN)
+  add_executable(gtri_plugin_tests test_plugin.cpp)
+  target_link_libraries(gtri_plugin_tests PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
+                        GTest::gtest GTest::gtest_main Threads::Threads)
+  target_compile_definitions(gtri_plugin_tests PRIVATE GTRI_PLUGIN_DIR="$<TARGET_FILE_DIR:gtri_imageio>")
+  add_dependencies(gtri_plugin_tests gtri_imageio)
+  gtest_discover_tests(gtri_plugin_tests DISCOVERY_TIMEOUT 60)
   add_test(NAME integration_oiio
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_oiio_tests.sh
                    $<TARGET_FILE_DIR:gtri_imageio> ${CMAKE_SOURCE_DIR}/testimages)

@@ -56,7 +56,7 @@ TEST(Meshing, ValidTriangulationOnEveryCorpusImage) {
         ASSERT_TRUE(load(name, img)) << name;
         std::vector<const float*> planes;
         for (int c = 0; c < img.channels; ++c) planes.push_back(img.plane(c));
-        FarthestPointMesher fpm(make_metric(planes, img.width, img.height, MetricParams()));
+        FarthestPointMesher fpm(make_metric(planes, img.width, img.height, codec_metric_params(0.75)));
         fpm.sample(5000);
         for (int n : {200, 1000, 5000}) {
             MeshingResult r = fpm.mesh_exact(n);
@@ -73,7 +73,7 @@ TEST(Meshing, TrianglesAlongAnObliqueEdgeAreThinAndAligned) {
     const int n = 160;
     const double angle = 30.0;
     Image img = gtri_test::oblique_edge_image(n, n, angle);
-    FarthestPointMesher fpm(make_metric({img.plane(0)}, n, n, MetricParams()));
+    FarthestPointMesher fpm(make_metric({img.plane(0)}, n, n, codec_metric_params(0.75)));
     const int nv = 40;
     fpm.sample(nv);
     MeshingResult r = fpm.mesh_exact(nv);

@@ -7,6 +7,14 @@
 
 namespace gtri {
 
+// Fuzzing builds accept bad CRCs so that the fuzzer reaches the payload
+// decoder instead of stopping at the checksum (libFuzzer's convention).
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+static constexpr bool kSkipCrcForFuzzing = true;
+#else
+static constexpr bool kSkipCrcForFuzzing = false;
+#endif
+
 std::vector<std::string> standard_channel_names(int channels) {
     switch (channels) {
     case 1: return {"Y"};
@@ -151,7 +159,8 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     size_t header_end = r.pos;
     uint32_t stored_crc = r.u32le();
     if (!r.ok) return Status::failure("truncated gtri file (header)");
-    if (crc32(data, header_end) != stored_crc) return Status::failure("corrupt gtri file: header CRC mismatch");
+    if (crc32(data, header_end) != stored_crc && !kSkipCrcForFuzzing)
+        return Status::failure("corrupt gtri file: header CRC mismatch");
     if (w == 0 || hh == 0) return Status::failure("corrupt gtri file: zero image size");
     if (w > kMaxDimension || hh > kMaxDimension || w * hh > kMaxPixels)
         return Status::failure("gtri file exceeds the size limits (" + std::to_string(w) + "x" +
@@ -179,7 +188,7 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
         uint32_t crc = r.u32le();
         uint32_t actual = crc32(&tag, 1);
         actual = crc32(body, size_t(len), actual);
-        if (crc != actual)
+        if (crc != actual && !kSkipCrcForFuzzing)
             return Status::failure("corrupt gtri file: CRC mismatch in chunk '" + std::string(1, char(tag)) + "'");
         if (tag == 'N') {
             if (have_names || !(h.flags & kFlagCustomNames)) return Status::failure("corrupt gtri file: unexpected names chunk");

@@ -63,15 +63,7 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         TriMesh mesh;
         s = read_payload(c.payload, c.payload_size, L.grid_w, L.grid_h, L.channels, p, mesh);
         if (!s) return s;
-        const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
-        std::vector<float> coded(gn * size_t(L.channels));
-        std::vector<float> vals(p.vertices.size());
-        for (int ch = 0; ch < L.channels; ++ch) {
-            double step = step_from_index(p.step_index[size_t(ch)]);
-            for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[size_t(ch)][i] * step);
-            render_plane(mesh, vals.data(), L.grid_w, L.grid_h, coded.data() + size_t(ch) * gn);
-        }
-        from_coded_planes(coded, L, out);
+        from_coded_planes(render_payload(mesh, p), L, out);
         if (mesh_out) *mesh_out = mesh.to_mesh();
         return Status::success();
     } catch (const std::bad_alloc&) {

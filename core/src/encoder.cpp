@@ -96,9 +96,7 @@ public:
 
     // Farthest point meshing samples, corners first, up to `count`.
     void sample(int count) {
-        MetricParams mp;
-        mp.alpha = params_.anisotropy;
-        MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, mp);
+        MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(params_.anisotropy));
         mesher_ = std::make_unique<FarthestPointMesher>(metric);
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
@@ -197,17 +195,7 @@ public:
         write_container(header_, names_, in_.metadata, payload, t.file);
         t.q = qy;
         t.fit = f;
-        if (measure) {
-            const size_t gn = size_t(L_.grid_w) * size_t(L_.grid_h);
-            std::vector<float> rendered(gn * size_t(L_.channels));
-            std::vector<float> vals(p.vertices.size());
-            for (int c = 0; c < L_.channels; ++c) {
-                double step = step_from_index(p.step_index[size_t(c)]);
-                for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[size_t(c)][i] * step);
-                render_plane(f->mesh, vals.data(), L_.grid_w, L_.grid_h, rendered.data() + size_t(c) * gn);
-            }
-            t.sse = squared_error(rendered, L_, *in_.image);
-        }
+        if (measure) t.sse = squared_error(render_payload(f->mesh, p), L_, *in_.image);
         return true;
     }
 
@@ -216,7 +204,10 @@ public:
     // the count, so a secant step lands close in two or three trials; a
     // bisection of the bracket takes over when it does not.
     bool fill_budget(size_t budget, uint8_t qy, Trial& best, Kind kind, int guess) {
-        const double overhead = 40.0;
+        // Bytes that do not grow with the vertex count: container and metadata.
+        std::vector<uint8_t> empty;
+        write_container(header_, names_, in_.metadata, {}, empty);
+        const double overhead = double(empty.size()) + 16.0;
         int lo = 0, hi = max_vertices() + 1;  // largest known to fit, smallest known not to
         Trial t;
         int m = std::clamp(guess, 4, max_vertices());
@@ -236,7 +227,11 @@ public:
             m = std::clamp(next, 4, max_vertices());
             if (m >= hi) break;
         }
-        if (lo < 4) return false;
+        if (lo < 4) {
+            // The search ran out without a fitting count: the smallest one.
+            if (!run(4, qy, false, t, kind) || t.file.size() > budget) return false;
+            lo = 4;
+        }
         return run(lo, qy, true, best, kind);
     }
 
@@ -370,8 +365,27 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
     if (params.target_bpp < 0 || !std::isfinite(params.target_bpp))
         return Status::failure("gtri: the target bpp must be a positive number");
     try {
-        Encoder enc(in, params);
-        return enc.encode(out, stats);
+        if (params.mesh != MeshMode::Auto) {
+            Encoder enc(in, params);
+            return enc.encode(out, stats);
+        }
+        // Error-driven meshes win at most rates; the paper's geodesic mesh
+        // at the lowest rates on some images. Try both, keep the better.
+        EncodeStats st[2];
+        std::vector<uint8_t> files[2];
+        Status s[2];
+        const MeshMode modes[2] = {MeshMode::Adaptive, MeshMode::Geodesic};
+        for (int k = 0; k < 2; ++k) {
+            EncodeParams p = params;
+            p.mesh = modes[k];
+            Encoder enc(in, p);
+            s[k] = enc.encode(files[k], &st[k]);
+        }
+        int pick = !s[0] ? 1 : (!s[1] ? 0 : (st[1].psnr > st[0].psnr ? 1 : 0));
+        if (!s[pick]) return s[pick];
+        out = std::move(files[pick]);
+        if (stats) *stats = std::move(st[pick]);
+        return Status::success();
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while encoding");
     } catch (const std::exception& e) {

@@ -14,12 +14,8 @@ namespace gtri {
 struct MetricParams {
     double alpha = 0.75;        // anisotropic adaptivity; 0 = isotropic, uniform
     double epsilon = 1e-5;      // isotropic adaptivity floor (eq. 5)
-    // Gaussian width of the tensor smoothing, in pixels. The paper takes 5/n
-    // (5 pixels); measured here, 2.5 pixels gives both more elongated
-    // triangles along step edges (mean length/width 3.9 against 2.7 at 40
-    // vertices on an oblique edge) and the better PSNR at 1000-2000 vertices
-    // on camera and phantom, so it is the default.
-    double sigma_pixels = 2.5;
+    // Gaussian width of the tensor smoothing, in pixels: the paper's 5/n.
+    double sigma_pixels = 5.0;
     // Clamp on lambda2/lambda1 of H: geodesic balls at most sqrt(100) = 10
     // times longer than wide. It bounds the stencil size of the fast marching
     // (offset norms grow like the square root of this ratio) and keeps the
@@ -43,6 +39,17 @@ struct MetricField {
     std::vector<Tensor2> H;        // per pixel
     const Tensor2& at(int x, int y) const { return H[std::size_t(y) * std::size_t(width) + std::size_t(x)]; }
 };
+
+// The settings the encoder uses. They differ from the paper's in sigma: 2.5
+// pixels gives both more elongated triangles along step edges (mean
+// length/width 3.9 against 2.7 at 40 vertices on an oblique edge) and the
+// better PSNR at 1000-2000 vertices on camera and phantom.
+inline MetricParams codec_metric_params(double alpha) {
+    MetricParams p;
+    p.alpha = alpha;
+    p.sigma_pixels = 2.5;
+    return p;
+}
 
 // Structure tensor of the channels (summed), smoothed by G_sigma.
 std::vector<Tensor2> structure_tensor(const std::vector<const float*>& planes, int w, int h,

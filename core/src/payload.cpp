@@ -7,6 +7,7 @@
 #include "delaunay.h"
 #include "flip_coder.h"
 #include "position_coder.h"
+#include "raster.h"
 
 namespace gtri {
 
@@ -117,6 +118,18 @@ Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, in
             return Status::failure("corrupt gtri payload: coefficients");
     if (rc.overrun()) return Status::failure("truncated gtri payload");
     return Status::success();
+}
+
+std::vector<float> render_payload(const TriMesh& mesh, const Payload& p) {
+    const size_t gn = size_t(p.grid_w) * size_t(p.grid_h);
+    std::vector<float> planes(gn * p.values.size());
+    std::vector<float> vals(p.vertices.size());
+    for (size_t c = 0; c < p.values.size(); ++c) {
+        const double step = step_from_index(p.step_index[c]);
+        for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[c][i] * step);
+        render_plane(mesh, vals.data(), p.grid_w, p.grid_h, planes.data() + c * gn);
+    }
+    return planes;
 }
 
 }  // namespace gtri

@@ -46,4 +46,8 @@ Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, in
                     Payload& p, TriMesh& mesh);
 
 
+// Reconstruction: the dequantised values of every channel rendered on
+// `mesh` into planar grid_w x grid_h planes (what the decoder shows).
+std::vector<float> render_payload(const TriMesh& mesh, const Payload& p);
+
 }  // namespace gtri

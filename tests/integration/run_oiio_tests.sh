@@ -2,6 +2,7 @@
 # Integration tests through the real OIIO tools: oiiotool, iinfo, idiff.
 # Usage: run_oiio_tests.sh PLUGIN_DIR TESTIMAGES_DIR
 set -u
+SCRIPT_DIR=$(cd "$(dirname "$0")" && pwd)
 export OIIO_LIBRARY_PATH="$1"
 IMAGES=$(cd "$2" && pwd)
 WORK=$(mktemp -d)
@@ -22,7 +23,8 @@ psnr_of() {  # psnr_of A B -> prints PSNR from idiff
 }
 
 check "gtri is in the format list" bash -c "oiiotool --help | grep -E '^Input formats.*gtri' && oiiotool --help | grep -E '^Output formats.*gtri'"
-check "python sees gtri in format_list" bash -c "python3 -c 'import OpenImageIO as o; assert \"gtri\" in o.get_string_attribute(\"format_list\").split(\",\")' 2>/dev/null || ! python3 -c 'import OpenImageIO' 2>/dev/null"
+check "python sees gtri in format_list" /usr/bin/python3 -c 'import OpenImageIO as o; assert "gtri" in o.get_string_attribute("format_list").split(",")'
+check "python example writes and reads .gtri" /usr/bin/python3 "$SCRIPT_DIR/python_example.py" "$IMAGES/camera.png" py.gtri
 
 # Round trips: every pixel type and channel layout keeps size, channel names,
 # native format and metadata.

@@ -73,14 +73,15 @@ struct FileInfo {
 // Geodesic: the paper (farthest point meshing, geodesic Voronoi dual, flips).
 // Delaunay: the Delaunay triangulation of the same samples (paper's Fig. 3).
 // Adaptive: error-driven vertices on a Delaunay mesh (beyond the paper).
-enum class MeshMode : uint8_t { Geodesic = 0, Delaunay = 1, Adaptive = 2 };
+// Auto: adaptive and geodesic both tried, the lower error kept (twice the time).
+enum class MeshMode : uint8_t { Geodesic = 0, Delaunay = 1, Adaptive = 2, Auto = 3 };
 
 struct EncodeParams {
     int quality = -1;          // 1..100, higher is better; -1: default
     double target_bpp = 0.0;   // > 0: the file never exceeds bpp*w*h/8 bytes
     int vertices = 0;          // > 0: exact vertex count
     double anisotropy = 0.75;  // alpha of the paper's eq. 5; 0 = isotropic
-    MeshMode mesh = MeshMode::Adaptive;  // the winner on the benchmark (bench/RESULTS.md)
+    MeshMode mesh = MeshMode::Auto;  // the winner on the benchmark (bench/RESULTS.md)
     int threads = 0;           // 0: all hardware threads
 };
 
