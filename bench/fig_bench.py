@@ -37,7 +37,7 @@ def main():
         for n in [int(v) for v in args.vertices.split(",")]:
             for mesh in ("geodesic", "delaunay"):
                 q = point(src, work, n, mesh)
-                rows.append(("fig3", name, mesh, n, 0.75, q))
+                rows.append(("fig3", name, mesh, n, 1.0, q))
                 print("fig3 %s %s %d %.2f" % (name, mesh, n, q), flush=True)
         for n in [int(v) for v in args.alpha_vertices.split(",")]:
             for a in [float(x) for x in args.alphas.split(",")]:

@@ -102,7 +102,7 @@ bool GtriOutput::encode_and_write() {
     }
     params.vertices = int(spec_float(m_spec, "gtri:vertices", 0.0));
     params.anisotropy = spec_float(m_spec, "gtri:anisotropy", params.anisotropy);
-    if (!(params.anisotropy >= 0 && params.anisotropy <= 4)) {
+    if (m_spec.find_attribute("gtri:anisotropy") && !(params.anisotropy >= 0 && params.anisotropy <= 4)) {
         errorfmt("gtri: gtri:anisotropy must be in [0, 4]");
         return false;
     }

@@ -1,8 +1,9 @@
 #!/usr/bin/env bash
 # The whole test suite again in an AddressSanitizer + UndefinedBehaviorSanitizer
 # build (build-asan/). The OIIO tools are not instrumented, so the integration
-# test preloads the sanitizer runtimes for them; leak checking stays on for the
-# unit tests only (OIIO keeps some allocations until exit).
+# test preloads the sanitizer runtimes into them (GTRI_TOOL_PRELOAD); leak
+# checking stays on for the unit tests only (OIIO keeps some allocations until
+# exit).
 set -euo pipefail
 cd "$(dirname "$0")/.."
 bash scripts/install-deps.sh
@@ -11,5 +12,5 @@ cmake --build build-asan -j"$(nproc)"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
 ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan --output-on-failure -j2 -E 'integration_oiio|Plugin\.'
 ASAN_OPTIONS=detect_leaks=0 ctest --test-dir build-asan --output-on-failure -R 'Plugin\.'
-LD_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libubsan.so)" ASAN_OPTIONS=detect_leaks=0 \
+GTRI_TOOL_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libubsan.so)" ASAN_OPTIONS=detect_leaks=0 \
   ctest --test-dir build-asan --output-on-failure -R integration_oiio

@@ -96,7 +96,9 @@ public:
 
     // Farthest point meshing samples, corners first, up to `count`.
     void sample(int count) {
-        MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(params_.anisotropy));
+        const double alpha = params_.anisotropy >= 0 ? params_.anisotropy
+                             : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.0;
+        MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(alpha));
         mesher_ = std::make_unique<FarthestPointMesher>(metric);
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.

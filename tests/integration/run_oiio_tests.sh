@@ -5,6 +5,18 @@ set -u
 SCRIPT_DIR=$(cd "$(dirname "$0")" && pwd)
 export OIIO_LIBRARY_PATH="$1"
 IMAGES=$(cd "$2" && pwd)
+# In a sanitizer build the plugin needs the sanitizer runtimes preloaded into
+# the (uninstrumented) OIIO tools, and only into them: GTRI_TOOL_PRELOAD.
+if [ -n "${GTRI_TOOL_PRELOAD:-}" ]; then
+    oiiotool() { LD_PRELOAD="$GTRI_TOOL_PRELOAD" command oiiotool "$@"; }
+    iinfo() { LD_PRELOAD="$GTRI_TOOL_PRELOAD" command iinfo "$@"; }
+    idiff() { LD_PRELOAD="$GTRI_TOOL_PRELOAD" command idiff "$@"; }
+    py() { LD_PRELOAD="$GTRI_TOOL_PRELOAD" /usr/bin/python3 "$@"; }
+    export -f oiiotool iinfo idiff py
+else
+    py() { /usr/bin/python3 "$@"; }
+    export -f py
+fi
 WORK=$(mktemp -d)
 trap 'rm -rf "$WORK"' EXIT
 cd "$WORK"
@@ -23,8 +35,8 @@ psnr_of() {  # psnr_of A B -> prints PSNR from idiff
 }
 
 check "gtri is in the format list" bash -c "oiiotool --help | grep -E '^Input formats.*gtri' && oiiotool --help | grep -E '^Output formats.*gtri'"
-check "python sees gtri in format_list" /usr/bin/python3 -c 'import OpenImageIO as o; assert "gtri" in o.get_string_attribute("format_list").split(",")'
-check "python example writes and reads .gtri" /usr/bin/python3 "$SCRIPT_DIR/python_example.py" "$IMAGES/camera.png" py.gtri
+check "python sees gtri in format_list" py -c 'import OpenImageIO as o; assert "gtri" in o.get_string_attribute("format_list").split(",")'
+check "python example writes and reads .gtri" py "$SCRIPT_DIR/python_example.py" "$IMAGES/camera.png" py.gtri
 
 # Round trips: every pixel type and channel layout keeps size, channel names,
 # native format and metadata.

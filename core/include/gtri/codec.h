@@ -80,7 +80,12 @@ struct EncodeParams {
     int quality = -1;          // 1..100, higher is better; -1: default
     double target_bpp = 0.0;   // > 0: the file never exceeds bpp*w*h/8 bytes
     int vertices = 0;          // > 0: exact vertex count
-    double anisotropy = 0.75;  // alpha of the paper's eq. 5; 0 = isotropic
+    // alpha of the paper's eq. 5 (0 = isotropic); negative: the mode's
+    // default. The paper finds 0.75 best; for the geodesic meshes 1.0
+    // measures better at every vertex count of its Fig. 4 on camera and
+    // phantom, while the adaptive mesh (which only seeds from the metric)
+    // does better with 0.75 (bench/RESULTS.md).
+    double anisotropy = -1.0;
     MeshMode mesh = MeshMode::Auto;  // the winner on the benchmark (bench/RESULTS.md)
     int threads = 0;           // 0: all hardware threads
 };
