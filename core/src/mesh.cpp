@@ -206,15 +206,4 @@ bool TriMesh::is_valid_rectangle_triangulation(int w, int h) const {
     return area2 == int64_t(2) * (w - 1) * (h - 1) && boundary > 0;
 }
 
-void TriMesh::vertex_fans(std::vector<int32_t>& start, std::vector<int32_t>& list) const {
-    start.assign(vertices.size() + 1, 0);
-    for (const auto& T : tris)
-        for (int v : T) ++start[size_t(v) + 1];
-    for (size_t i = 1; i < start.size(); ++i) start[i] += start[i - 1];
-    list.assign(size_t(start.back()), 0);
-    std::vector<int32_t> fill(start.begin(), start.end() - 1);
-    for (size_t t = 0; t < tris.size(); ++t)
-        for (int v : tris[t]) list[size_t(fill[size_t(v)]++)] = int32_t(t);
-}
-
 }  // namespace gtri

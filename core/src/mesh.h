@@ -41,8 +41,6 @@ struct TriMesh {
     bool is_valid_rectangle_triangulation(int w, int h) const;
     int boundary_vertex_count() const;
 
-    // Vertex -> incident triangles (CSR), rebuilt on demand by callers.
-    void vertex_fans(std::vector<int32_t>& start, std::vector<int32_t>& list) const;
 };
 
 }  // namespace gtri

@@ -87,7 +87,7 @@ struct EncodeParams {
     // does better with 0.75 (bench/RESULTS.md).
     double anisotropy = -1.0;
     MeshMode mesh = MeshMode::Auto;  // the winner on the benchmark (bench/RESULTS.md)
-    int threads = 0;           // 0: all hardware threads
+    int threads = 0;           // reserved: encoding is single-threaded for now
 };
 
 struct EncodeStats {
