@@ -9,7 +9,7 @@
 
 namespace gtri {
 
-static void fill_info(const Container& c, const uint8_t* data, size_t size, FileInfo& info) {
+static void fill_info(const Container& c, size_t size, FileInfo& info) {
     info.width = int(c.header.width);
     info.height = int(c.header.height);
     info.channels = c.header.channels;
@@ -19,7 +19,6 @@ static void fill_info(const Container& c, const uint8_t* data, size_t size, File
     info.metadata = c.metadata;
     info.file_bytes = size;
     info.version = c.header.version;
-    (void)data;
 }
 
 static PlaneLayout layout_of(const Container& c) {
@@ -29,22 +28,28 @@ static PlaneLayout layout_of(const Container& c) {
     return L;
 }
 
+// Container, header checks and payload prefix: everything read_info reports,
+// and the parsed container for decode(), so the file is parsed once.
+static Status parse_file(const uint8_t* data, size_t size, Container& c, FileInfo& info) {
+    Status s = parse_container(data, size, c);
+    if (!s) return s;
+    if ((c.header.flags & kFlagYCoCg) && c.header.channels < 3)
+        return Status::failure("corrupt gtri file: colour transform on fewer than 3 channels");
+    fill_info(c, size, info);
+    PlaneLayout L = layout_of(c);
+    PayloadPrefix prefix;
+    s = read_payload_prefix(c.payload, c.payload_size, L.grid_w, L.grid_h, L.channels, prefix);
+    if (!s) return s;
+    info.vertices = uint32_t(prefix.vertices);
+    info.flips = uint32_t(prefix.flips);
+    info.triangles = uint32_t(2 * prefix.vertices - prefix.boundary - 2);
+    return Status::success();
+}
+
 Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
     try {
         Container c;
-        Status s = parse_container(data, size, c);
-        if (!s) return s;
-        if ((c.header.flags & kFlagYCoCg) && c.header.channels < 3)
-            return Status::failure("corrupt gtri file: colour transform on fewer than 3 channels");
-        fill_info(c, data, size, info);
-        PlaneLayout L = layout_of(c);
-        PayloadPrefix prefix;
-        s = read_payload_prefix(c.payload, c.payload_size, L.grid_w, L.grid_h, L.channels, prefix);
-        if (!s) return s;
-        info.vertices = uint32_t(prefix.vertices);
-        info.flips = uint32_t(prefix.flips);
-        info.triangles = uint32_t(2 * prefix.vertices - prefix.boundary - 2);
-        return Status::success();
+        return parse_file(data, size, c, info);
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while reading the header");
     } catch (const std::exception& e) {
@@ -54,10 +59,9 @@ Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
 
 Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh* mesh_out) {
     try {
-        Status s = read_info(data, size, info);
-        if (!s) return s;
         Container c;
-        parse_container(data, size, c);
+        Status s = parse_file(data, size, c, info);
+        if (!s) return s;
         PlaneLayout L = layout_of(c);
         Payload p;
         TriMesh mesh;

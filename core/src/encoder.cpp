@@ -92,6 +92,9 @@ public:
         if (L_.ycocg) header_.flags |= kFlagYCoCg;
         names_ = in.channel_names;
         if (!names_.empty() && names_ != standard_channel_names(img.channels)) header_.flags |= kFlagCustomNames;
+        std::vector<uint8_t> empty;
+        write_container(header_, names_, in_.metadata, {}, empty);
+        fixed_bytes_ = empty.size();
     }
 
     // Farthest point meshing samples, corners first, up to `count`.
@@ -206,10 +209,7 @@ public:
     // the count, so a secant step lands close in two or three trials; a
     // bisection of the bracket takes over when it does not.
     bool fill_budget(size_t budget, uint8_t qy, Trial& best, Kind kind, int guess) {
-        // Bytes that do not grow with the vertex count: container and metadata.
-        std::vector<uint8_t> empty;
-        write_container(header_, names_, in_.metadata, {}, empty);
-        const double overhead = double(empty.size()) + 16.0;
+        const double overhead = double(fixed_bytes_) + 16.0;
         int lo = 0, hi = max_vertices() + 1;  // largest known to fit, smallest known not to
         Trial t;
         int m = std::clamp(guess, 4, max_vertices());
@@ -344,6 +344,7 @@ private:
     std::vector<const float*> planes_;
     Header header_;
     std::vector<std::string> names_;
+    size_t fixed_bytes_ = 0;  // container + metadata: the part of the file that does not grow with the mesh
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     std::map<int64_t, std::shared_ptr<Fit>> fits_;
