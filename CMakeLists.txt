@@ -54,6 +54,7 @@ if(GTRI_BUILD_PLUGIN)
   endforeach()
   add_subdirectory(plugin)
   add_subdirectory(bench)
+  add_subdirectory(packaging)
 endif()
 
 if(GTRI_BUILD_TESTS)

@@ -4,6 +4,7 @@ add_library(gtri_imageio MODULE
   gtri_plugin.cpp
   metadata_bridge.cpp
   pixel_convert.cpp
+  wireframe.cpp
 )
 target_link_libraries(gtri_imageio PRIVATE gtri OpenImageIO::OpenImageIO Imath::Imath)
 set_target_properties(gtri_imageio PROPERTIES
@@ -12,5 +13,4 @@ set_target_properties(gtri_imageio PROPERTIES
   CXX_VISIBILITY_PRESET hidden
   VISIBILITY_INLINES_HIDDEN ON
   LIBRARY_OUTPUT_DIRECTORY "${CMAKE_CURRENT_BINARY_DIR}")
-# Installed where the README tells OIIO to look (OIIO_LIBRARY_PATH).
-install(TARGETS gtri_imageio LIBRARY DESTINATION "lib/OpenImageIO/plugins" COMPONENT plugin)
+# Install rules: packaging/CMakeLists.txt.

@@ -31,6 +31,7 @@ private:
     std::vector<uint8_t> m_pixels;  // native interleaved, filled on first read
     bool m_decoded = false;
     bool m_decode_failed = false;
+    bool m_wireframe = false;  // draw the triangulation over the pixels
 };
 
 class GtriOutput final : public ImageOutput {

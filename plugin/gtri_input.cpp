@@ -6,6 +6,7 @@
 #include "gtri_imageio.h"
 #include "metadata_bridge.h"
 #include "pixel_convert.h"
+#include "wireframe.h"
 
 OIIO_NAMESPACE_BEGIN
 
@@ -75,6 +76,8 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     m_spec.attribute("gtri:flips", int(m_info.flips));
     m_spec.attribute("gtri:bpp", float(double(m_file.size()) * 8.0 / (double(m_info.width) * m_info.height)));
     m_spec.attribute("gtri:version", m_info.version);
+    m_wireframe = gtri_plugin::wireframe_requested(config.get_int_attribute("gtri:wireframe", -1));
+    if (m_wireframe) m_spec.attribute("gtri:wireframe", 1);
     newspec = m_spec;
     m_decoded = m_decode_failed = false;
     return true;
@@ -98,12 +101,14 @@ bool GtriInput::decode_once() {
     }
     gtri::Image img;
     gtri::FileInfo info;
-    gtri::Status s = gtri::decode(m_file.data(), m_file.size(), img, info);
+    gtri::Mesh mesh;
+    gtri::Status s = gtri::decode(m_file.data(), m_file.size(), img, info, m_wireframe ? &mesh : nullptr);
     if (!s) {
         m_decode_failed = true;
         errorfmt("{}", s.message);
         return false;
     }
+    if (m_wireframe) gtri_plugin::draw_wireframe(mesh, img);
     gtri_plugin::planar_to_native(img, m_spec.format, m_pixels);
     m_decoded = true;
     return true;

@@ -10,7 +10,7 @@ bash scripts/install-deps.sh
 cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DGTRI_SANITIZE=ON
 cmake --build build-asan -j"$(nproc)"
 export UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1
-ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan --output-on-failure -j2 -E 'integration_oiio|Plugin\.'
+ASAN_OPTIONS=detect_leaks=1 ctest --test-dir build-asan --output-on-failure -j2 -E 'integration_|Plugin\.'
 ASAN_OPTIONS=detect_leaks=0 ctest --test-dir build-asan --output-on-failure -R 'Plugin\.'
 GTRI_TOOL_PRELOAD="$(gcc -print-file-name=libasan.so) $(gcc -print-file-name=libubsan.so)" ASAN_OPTIONS=detect_leaks=0 \
   ctest --test-dir build-asan --output-on-failure -R integration_oiio

@@ -30,4 +30,13 @@ if(GTRI_BUILD_PLUGIN)
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_oiio_tests.sh
                    $<TARGET_FILE_DIR:gtri_imageio> ${CMAKE_SOURCE_DIR}/testimages)
   set_tests_properties(integration_oiio PROPERTIES TIMEOUT 900)
+  # The real iv under Xvfb shows a .gtri (and its wireframe).
+  add_test(NAME integration_iv
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/iv_screenshot.sh
+                   $<TARGET_FILE_DIR:gtri_imageio> ${CMAKE_SOURCE_DIR}/testimages/camera.png ${CMAKE_CURRENT_BINARY_DIR}/iv_work)
+  set_tests_properties(integration_iv PROPERTIES TIMEOUT 120)
+  # cpack -G DEB, dpkg -i, iinfo from a clean login shell, dpkg -P (root only).
+  add_test(NAME integration_package
+           COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/package/test_deb.sh ${CMAKE_BINARY_DIR} ${CMAKE_SOURCE_DIR}/testimages)
+  set_tests_properties(integration_package PROPERTIES TIMEOUT 300 SKIP_RETURN_CODE 77 RUN_SERIAL ON)
 endif()
