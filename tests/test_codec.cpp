@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <functional>
+#include <random>
+
 #include "container.h"
 #include "test_util.h"
 
@@ -105,6 +108,41 @@ TEST(Codec, TinyAndDegenerateSizes) {
     Status s = encode(in, EncodeParams(), file);
     EXPECT_FALSE(s);
     EXPECT_NE(s.message.find("zero-size"), std::string::npos);
+}
+
+TEST(Codec, ConstantNoiseAndExtremeAspectImagesRoundTrip) {
+    struct Case { const char* what; int w, h; std::function<float(int, int, int)> f; double min_psnr; };
+    std::mt19937 rng(7);
+    std::vector<float> noise(size_t(96) * 64 * 3);
+    for (float& v : noise) v = float(rng() % 256) / 255.0f;
+    const std::vector<Case> cases = {
+        {"constant", 256, 192, [](int, int, int c) { return 0.25f + 0.25f * float(c); }, 60.0},
+        // White noise cannot be compressed; the encoder must still produce a
+        // valid file of the requested rate with the mean roughly right.
+        {"noise", 96, 64, [&](int x, int y, int c) { return noise[(size_t(y) * 96 + x) * 3 + c]; }, 8.0},
+        {"wide", 3000, 3, [](int x, int, int) { return float(x % 200) / 200.0f; }, 20.0},
+        {"tall", 2, 2500, [](int, int y, int) { return y < 1200 ? 0.1f : 0.9f; }, 20.0},
+    };
+    for (const Case& k : cases) {
+        Image img = gtri_test::make_image(k.w, k.h, 3, k.f);
+        EncodeParams p;
+        p.target_bpp = 1.0;
+        EncodeStats st;
+        std::vector<uint8_t> file = encode_ok(img, p, &st);
+        EXPECT_LE(file.size() * 8, size_t(k.w) * k.h) << k.what;
+        // Vertices that buy nothing are not spent: a constant image is its corners.
+        if (std::string(k.what) == "constant") {
+            EXPECT_LE(st.vertices, 16u);
+        }
+        EXPECT_GE(file.size(), min_file_bytes(uint64_t(k.w) * k.h)) << k.what;
+        Image out;
+        FileInfo info;
+        Status s = decode(file.data(), file.size(), out, info);
+        ASSERT_TRUE(s) << k.what << ": " << s.message;
+        ASSERT_EQ(out.width, k.w);
+        ASSERT_EQ(out.height, k.h);
+        EXPECT_GT(gtri_test::psnr(out, img), k.min_psnr) << k.what;
+    }
 }
 
 TEST(Codec, NanAndInfInFloatInputAreHandled) {

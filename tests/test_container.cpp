@@ -105,6 +105,35 @@ TEST(Container, RejectsWrongMagicVersionAndHugeSizes) {
     EXPECT_NE(parse_container(file.data(), file.size(), c).message.find("limit"), std::string::npos);
 }
 
+TEST(Container, SmallFilesCannotDeclareHugeImages) {
+    // Writers pad: the file of a 4000x3000 image with a 3-byte payload still
+    // has one byte per kPixelsPerFileByte pixels, and parses.
+    Header h;
+    h.width = 4000;
+    h.height = 3000;
+    h.channels = 1;
+    std::vector<uint8_t> file;
+    write_container(h, {}, {}, {1, 2, 3}, file);
+    EXPECT_GE(file.size(), min_file_bytes(uint64_t(h.width) * h.height));
+    EXPECT_LE(file.size(), min_file_bytes(uint64_t(h.width) * h.height) + 8);
+    Container c;
+    Status s = parse_container(file.data(), file.size(), c);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(c.payload_size, 3u);
+    // The same header without the padding: a 16384x16384 image in 20 bytes.
+    std::vector<uint8_t> hostile = {'G', 'T', 'R', 'I', kVersion, 0x80, 0x80, 0x01, 0x80, 0x80, 0x01, 0, 0};
+    uint32_t crc = crc32(hostile.data(), hostile.size());
+    for (int i = 0; i < 4; ++i) hostile.push_back(uint8_t(crc >> (8 * i)));
+    std::vector<uint8_t> chunk = {'P', 1, 7};
+    uint32_t ccrc = crc32(chunk.data(), 1);
+    ccrc = crc32(chunk.data() + 2, 1, ccrc);
+    hostile.insert(hostile.end(), chunk.begin(), chunk.end());
+    for (int i = 0; i < 4; ++i) hostile.push_back(uint8_t(ccrc >> (8 * i)));
+    s = parse_container(hostile.data(), hostile.size(), c);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("cannot hold a 16384x16384 image"), std::string::npos) << s.message;
+}
+
 TEST(Container, HostileMetadataCountsAreRejectedBeforeAllocation) {
     std::vector<uint8_t> body = {0xFF, 0xFF, 0xFF, 0xFF, 0x0F};  // 2^32-1 items
     std::vector<MetaItem> items;

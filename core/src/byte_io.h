@@ -9,6 +9,13 @@
 
 namespace gtri {
 
+// Bytes the LEB128 encoding of v takes.
+inline size_t varint_size(uint64_t v) {
+    size_t n = 1;
+    while (v >= 0x80) { v >>= 7; ++n; }
+    return n;
+}
+
 struct ByteWriter {
     std::vector<uint8_t>& out;
     explicit ByteWriter(std::vector<uint8_t>& o) : out(o) {}

@@ -140,6 +140,14 @@ void write_container(const Header& h, const std::vector<std::string>& names,
         write_metadata(metadata, body);
         write_chunk(out, 'M', body);
     }
+    const size_t payload_chunk = 1 + varint_size(payload.size()) + payload.size() + 4;
+    const uint64_t need = min_file_bytes(uint64_t(h.width) * h.height);
+    const size_t have = out.size() - start + payload_chunk;
+    if (have < need) {
+        // Padding: an ancillary chunk of zeros (tag, length, body, CRC >= 6 bytes).
+        const size_t deficit = size_t(need - have);
+        write_chunk(out, 'p', std::vector<uint8_t>(deficit > 6 ? deficit - 6 : 0, 0));
+    }
     write_chunk(out, 'P', payload);
 }
 
@@ -165,6 +173,10 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     if (w > kMaxDimension || hh > kMaxDimension || w * hh > kMaxPixels)
         return Status::failure("gtri file exceeds the size limits (" + std::to_string(w) + "x" +
                                std::to_string(hh) + ")");
+    if (size < min_file_bytes(w * hh))
+        return Status::failure("corrupt gtri file: " + std::to_string(size) + " bytes cannot hold a " +
+                               std::to_string(w) + "x" + std::to_string(hh) + " image (at least " +
+                               std::to_string(min_file_bytes(w * hh)) + ")");
     h.width = uint32_t(w);
     h.height = uint32_t(hh);
     h.channels = uint8_t((fmt & 7) + 1);

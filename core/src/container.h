@@ -18,6 +18,12 @@ constexpr uint64_t kMaxPixels = uint64_t(1) << 28;  // 16384 x 16384
 constexpr int kMaxChannels = 4;
 constexpr size_t kMaxMetaItems = 4096;
 constexpr size_t kMaxNameLength = 1024;
+// A file holds at least one byte per kPixelsPerFileByte pixels (writers pad
+// with a 'p' chunk; real files at 0.002 bpp and above never need to), so a
+// small hostile file cannot make the decoder allocate or render a huge image:
+// decode memory and time are bounded by a linear function of the file size.
+constexpr uint64_t kPixelsPerFileByte = 4096;
+inline uint64_t min_file_bytes(uint64_t pixels) { return (pixels + kPixelsPerFileByte - 1) / kPixelsPerFileByte; }
 
 // Header flag bits.
 enum HeaderFlags : uint8_t {

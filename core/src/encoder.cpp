@@ -65,6 +65,10 @@ TriMesh to_canonical_order(const TriMesh& in) {
     return out;
 }
 
+// Mean squared error (unit range) below which a reconstruction counts as
+// exact: PSNR 90 dB, far below the 16-bit quantum.
+constexpr double kExactMse = 1e-9;
+
 struct Trial {
     std::vector<uint8_t> file;
     double sse = 0;
@@ -287,7 +291,24 @@ public:
             Trial g;
             if (geodesic_meshing() && fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) best = std::move(g);
         }
+        shrink_if_exact(best);
         return Status::success();
+    }
+
+    // Filling the budget is right while vertices buy accuracy. When the
+    // reconstruction is already near exact (constant or planar images, PSNR
+    // 50 dB and up), the smallest count that is as good is the better file.
+    void shrink_if_exact(Trial& best) {
+        const double n = double(L_.width) * L_.height * L_.channels;
+        if (best.sse > 1e-5 * n) return;
+        for (int m = 4; m < best.samples; m *= 4) {
+            Trial t;
+            if (!run(m, best.q, true, t, Kind::SamplesDelaunay)) return;
+            if (t.sse <= best.sse * 1.001 + kExactMse * n && t.file.size() < best.file.size()) {
+                best = std::move(t);
+                return;
+            }
+        }
     }
 
     Status encode(std::vector<uint8_t>& out, EncodeStats* stats) {
@@ -379,6 +400,11 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         Status s[2];
         const MeshMode modes[2] = {MeshMode::Adaptive, MeshMode::Geodesic};
         for (int k = 0; k < 2; ++k) {
+            // An exact adaptive fit (constant or planar image) cannot be beaten.
+            if (k == 1 && s[0] && st[0].psnr >= -10.0 * std::log10(kExactMse)) {
+                s[1] = Status::failure("not needed");
+                break;
+            }
             EncodeParams p = params;
             p.mesh = modes[k];
             Encoder enc(in, p);

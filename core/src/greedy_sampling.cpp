@@ -11,6 +11,10 @@ namespace gtri {
 namespace {
 // Growth per round: fewer rounds (speed) against a finer order.
 constexpr double kGrowth = 0.25;
+// A pixel whose squared error (summed over channels) is below this is fitted
+// exactly for every output type: (2^-17)^2, half a 16-bit quantum. Constant
+// and piecewise-linear regions get no vertices past this point.
+constexpr double kNegligibleError = 1.0 / (double(1 << 17) * double(1 << 17));
 }  // namespace
 
 std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& planes, int w, int h,
@@ -64,7 +68,7 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
         for (int32_t t : rank) {
             if (added >= want || int(order.size()) >= count) break;
             const Worst& W = worst[size_t(t)];
-            if (W.pixel < 0 || W.sse <= 0 || is_vertex[size_t(W.pixel)]) continue;
+            if (W.pixel < 0 || W.max <= kNegligibleError * double(nc) || is_vertex[size_t(W.pixel)]) continue;
             is_vertex[size_t(W.pixel)] = 1;
             order.push_back(W.pixel);
             ++added;
