@@ -20,6 +20,9 @@ add_library(gtri STATIC
   src/sampling.cpp
   src/selling.cpp
   src/spline_fit.cpp
+  src/wedges.cpp
+  src/sharp_edges.cpp
+  src/sharp_edge_coder.cpp
 )
 target_include_directories(gtri PUBLIC include PRIVATE src)
 target_link_libraries(gtri PUBLIC Eigen3::Eigen CGAL::CGAL Threads::Threads)

@@ -115,6 +115,13 @@ bool GtriOutput::encode_and_write() {
         errorfmt("gtri: gtri:mesh must be \"auto\", \"adaptive\", \"geodesic\" or \"delaunay\", not \"{}\"", mesh);
         return false;
     }
+    std::string edges = m_spec.get_string_attribute("gtri:edges", params.edges ? "on" : "off");
+    if (Strutil::iequals(edges, "on") || edges == "1") params.edges = true;
+    else if (Strutil::iequals(edges, "off") || edges == "0") params.edges = false;
+    else {
+        errorfmt("gtri: gtri:edges must be \"on\" or \"off\", not \"{}\"", edges);
+        return false;
+    }
     params.threads = m_spec.get_int_attribute("oiio:threads", 0);
 
     std::vector<uint8_t> bytes;

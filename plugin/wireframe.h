@@ -6,7 +6,8 @@
 
 namespace gtri_plugin {
 
-// Every triangle edge as a one-pixel line: red (alpha 1) in colour images, in
+// Every triangle edge as a one-pixel line: red (sharp edges yellow; alpha 1)
+// in colour images, in
 // 1- and 2-channel images the value that contrasts with the pixel underneath.
 void draw_wireframe(const gtri::Mesh& mesh, gtri::Image& img);
 

@@ -7,6 +7,7 @@ add_executable(gtri_unit_tests
   test_geodesic.cpp
   test_meshing.cpp
   test_range_coder.cpp
+  test_sharp_edges.cpp
   test_spline.cpp
   test_util.cpp
 )

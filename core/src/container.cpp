@@ -158,9 +158,9 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     r.pos = 4;
     Header& h = c.header;
     h.version = uint8_t(r.u8());
-    if (r.ok && h.version != kVersion)
-        return Status::failure("unsupported gtri version " + std::to_string(h.version) +
-                               " (this reader knows version " + std::to_string(kVersion) + ")");
+    if (r.ok && (h.version < kMinVersion || h.version > kVersion))
+        return Status::failure("unsupported gtri version " + std::to_string(h.version) + " (this reader knows versions " +
+                               std::to_string(kMinVersion) + " to " + std::to_string(kVersion) + ")");
     uint64_t w = r.varint(), hh = r.varint();
     uint8_t fmt = uint8_t(r.u8());
     h.flags = uint8_t(r.u8());

@@ -10,7 +10,11 @@
 namespace gtri {
 
 constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
-constexpr uint8_t kVersion = 1;
+// Version 1: the continuous spline. Version 2 adds sharp edges (a flag per
+// interior edge, one value per wedge). Writers use 1 when no edge is sharp,
+// so files that need nothing new stay readable by version 1 readers.
+constexpr uint8_t kVersion = 2;
+constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.
 constexpr uint32_t kMaxDimension = 1u << 16;        // width and height
@@ -38,7 +42,7 @@ struct Header {
     uint8_t channels = 0;
     PixelType pixel_type = PixelType::UInt8;
     uint8_t flags = 0;
-    uint8_t version = kVersion;
+    uint8_t version = kMinVersion;
 };
 
 struct Container {

@@ -19,7 +19,9 @@
 #include "position_coder.h"
 #include "raster.h"
 #include "sampling.h"
+#include "sharp_edges.h"
 #include "spline_fit.h"
+#include "wedges.h"
 
 namespace gtri {
 
@@ -39,7 +41,8 @@ struct Fit {
     TriMesh mesh;      // the coded mesh
     FlipRounds flip_rounds;  // dt -> mesh
     size_t flips = 0;
-    std::vector<std::vector<double>> coefficients;
+    std::vector<std::vector<double>> coefficients;  // [channel][unknown]
+    std::vector<uint8_t> sharp;  // per interior edge of `mesh`; empty: none (version 1)
     bool fallback = false;  // the meshing fell back (see meshing.h)
     int repairs = 0;
 };
@@ -164,6 +167,15 @@ public:
             f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds);
             if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
         }
+        if (params_.edges) {
+            std::vector<uint8_t> sharp = choose_sharp_edges(f->mesh, L_.grid_w, planes_, params_.edge_threshold);
+            if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
+                std::vector<std::vector<double>> coef;
+                if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), L_.grid_w, L_.grid_h, planes_, coef)) return nullptr;
+                f->sharp = std::move(sharp);
+                f->coefficients = std::move(coef);
+            }
+        }
         fits_[key] = f;
         return f;
     }
@@ -187,6 +199,7 @@ public:
         t.vertices = int(p.vertices.size());
         t.samples = m;
         p.step_index = step_indices(qy);
+        p.sharp = f->sharp;
         p.values.resize(size_t(L_.channels));
         for (int c = 0; c < L_.channels; ++c) {
             double step = step_from_index(p.step_index[size_t(c)]);
@@ -199,9 +212,12 @@ public:
         }
         std::vector<uint8_t> payload;
         TriMesh work = f->dt;
-        if (!write_payload(p, work, payload, &t.bits)) return false;
+        const int version = p.sharp.empty() ? 1 : 2;
+        if (!write_payload(p, version, work, payload, &t.bits)) return false;
         t.file.clear();
-        write_container(header_, names_, in_.metadata, payload, t.file);
+        Header h = header_;
+        h.version = uint8_t(version);
+        write_container(h, names_, in_.metadata, payload, t.file);
         t.q = qy;
         t.fit = f;
         if (measure) t.sse = squared_error(render_payload(f->mesh, p), L_, *in_.image);
@@ -346,11 +362,16 @@ public:
             stats->bytes = out.size();
             stats->position_bits = best.bits.positions;
             stats->connectivity_bits = best.bits.connectivity;
+            stats->sharp_edge_bits = best.bits.sharp_edges;
+            stats->unknowns = uint32_t(best.fit->coefficients.empty() ? 0 : best.fit->coefficients[0].size());
             stats->coefficient_bits = best.bits.coefficients;
             double n = double(L_.width) * L_.height * L_.channels;
             double mse = best.sse / n;
             stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
             stats->mesh = best.fit->mesh.to_mesh();
+            const std::vector<Edge> edges = interior_edges(best.fit->mesh);
+            for (size_t i = 0; i < best.fit->sharp.size(); ++i)
+                if (best.fit->sharp[i]) stats->mesh.sharp_edges.push_back(edges[i]);
             stats->mesh_fallback = best.fit->fallback;
             stats->repairs = uint32_t(best.fit->repairs);
         }
@@ -394,26 +415,44 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             return enc.encode(out, stats);
         }
         // Error-driven meshes win at most rates; the paper's geodesic mesh
-        // at the lowest rates on some images. Try both, keep the better.
-        EncodeStats st[2];
-        std::vector<uint8_t> files[2];
-        Status s[2];
-        const MeshMode modes[2] = {MeshMode::Adaptive, MeshMode::Geodesic};
-        for (int k = 0; k < 2; ++k) {
-            // An exact adaptive fit (constant or planar image) cannot be beaten.
-            if (k == 1 && s[0] && st[0].psnr >= -10.0 * std::log10(kExactMse)) {
-                s[1] = Status::failure("not needed");
-                break;
-            }
+        // at the lowest rates, where its triangles follow image edges and,
+        // with sharp edges, cut along them. Sharp edges are chosen by a jump
+        // threshold, not yet by rate-distortion, so the geodesic mesh is also
+        // tried without them; the error-driven mesh is not built for them and
+        // always measures better without (bench/notes.md). Keep the best.
+        struct Candidate {
+            MeshMode mode;
+            bool edges;
+        };
+        std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}, {MeshMode::Geodesic, params.edges}};
+        if (params.edges) candidates.push_back({MeshMode::Geodesic, false});
+        int pick = -1;
+        EncodeStats best_stats;
+        std::vector<uint8_t> best_file;
+        Status first_error = Status::success();
+        for (const Candidate& c : candidates) {
+            // An exact fit (constant or planar image) cannot be beaten.
+            if (pick >= 0 && best_stats.psnr >= -10.0 * std::log10(kExactMse)) break;
             EncodeParams p = params;
-            p.mesh = modes[k];
+            p.mesh = c.mode;
+            p.edges = c.edges;
             Encoder enc(in, p);
-            s[k] = enc.encode(files[k], &st[k]);
+            EncodeStats st;
+            std::vector<uint8_t> file;
+            Status s = enc.encode(file, &st);
+            if (!s) {
+                if (first_error) first_error = s;
+                continue;
+            }
+            if (pick < 0 || st.psnr > best_stats.psnr) {
+                pick = 1;
+                best_stats = std::move(st);
+                best_file = std::move(file);
+            }
         }
-        int pick = !s[0] ? 1 : (!s[1] ? 0 : (st[1].psnr > st[0].psnr ? 1 : 0));
-        if (!s[pick]) return s[pick];
-        out = std::move(files[pick]);
-        if (stats) *stats = std::move(st[pick]);
+        if (pick < 0) return first_error;
+        out = std::move(best_file);
+        if (stats) *stats = std::move(best_stats);
         return Status::success();
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while encoding");

@@ -8,31 +8,13 @@
 #include "flip_coder.h"
 #include "position_coder.h"
 #include "raster.h"
+#include "sharp_edge_coder.h"
+#include "wedges.h"
 
 namespace gtri {
 
-static VertexGraph vertex_graph(const TriMesh& m) {
-    VertexGraph g;
-    const size_t nv = m.vertices.size();
-    std::vector<std::vector<int32_t>> adj(nv);
-    for (const auto& T : m.tris)
-        for (int i = 0; i < 3; ++i) {
-            adj[size_t(T[i])].push_back(T[(i + 1) % 3]);
-            adj[size_t(T[(i + 1) % 3])].push_back(T[i]);
-        }
-    g.start.assign(nv + 1, 0);
-    for (size_t v = 0; v < nv; ++v) {
-        auto& a = adj[v];
-        std::sort(a.begin(), a.end());
-        a.erase(std::unique(a.begin(), a.end()), a.end());
-        g.start[v + 1] = g.start[v] + int32_t(a.size());
-    }
-    g.list.reserve(size_t(g.start[nv]));
-    for (auto& a : adj) g.list.insert(g.list.end(), a.begin(), a.end());
-    return g;
-}
-
-bool write_payload(const Payload& p, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits) {
+bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits) {
+    if (version < 2 && !p.sharp.empty()) return false;
     ByteWriter w(out);
     w.varint(p.vertices.size());
     w.varint(p.flip_count);
@@ -44,14 +26,27 @@ bool write_payload(const Payload& p, TriMesh& dt, std::vector<uint8_t>& out, Pay
     size_t after_pos = rc.bytes_so_far();
     if (!encode_flip_rounds(rc, dt, p.flip_rounds)) return false;
     size_t after_flips = rc.bytes_so_far();
-    VertexGraph g = vertex_graph(dt);
-    for (const auto& ch : p.values) encode_coefficients(rc, g, ch);
+    std::vector<uint8_t> sharp;
+    if (version >= 2) {
+        const std::vector<Edge> edges = interior_edges(dt);
+        if (p.sharp.size() != edges.size()) return false;
+        encode_sharp_flags(rc, edges, dt.vertices.size(), p.sharp);
+        sharp = p.sharp;
+    }
+    size_t after_sharp = rc.bytes_so_far();
+    const Wedges wedges = build_wedges(dt, sharp);
+    VertexGraph g = unknown_graph(wedges);
+    for (const auto& ch : p.values) {
+        if (ch.size() != size_t(wedges.unknowns)) return false;
+        encode_coefficients(rc, g, ch);
+    }
     rc.finish();
     if (bits) {
         bits->positions = after_pos * 8;
         bits->connectivity = (after_flips - after_pos) * 8;
+        bits->sharp_edges = (after_sharp - after_flips) * 8;
         size_t total = out.size() - stream_start;
-        bits->coefficients = total > after_flips ? (total - after_flips) * 8 : 0;
+        bits->coefficients = total > after_sharp ? (total - after_sharp) * 8 : 0;
     }
     return true;
 }
@@ -77,7 +72,7 @@ Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int gri
     return Status::success();
 }
 
-Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
+Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
                     Payload& p, TriMesh& mesh) {
     PayloadPrefix prefix;
     Status s = read_payload_prefix(data, size, grid_w, grid_h, channels, prefix);
@@ -111,10 +106,17 @@ Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, in
     p.flip_count = flips;
     if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
         return Status::failure("corrupt gtri payload: boundary count mismatch");
-    VertexGraph g = vertex_graph(mesh);
+    p.sharp.clear();
+    if (version >= 2) {
+        const std::vector<Edge> edges = interior_edges(mesh);
+        if (!decode_sharp_flags(rc, edges, mesh.vertices.size(), p.sharp))
+            return Status::failure("corrupt gtri payload: sharp edges");
+    }
+    const Wedges wedges = build_wedges(mesh, p.sharp);
+    VertexGraph g = unknown_graph(wedges);
     p.values.resize(size_t(channels));
     for (int c = 0; c < channels; ++c)
-        if (!decode_coefficients(rc, g, p.vertices.size(), p.values[size_t(c)]))
+        if (!decode_coefficients(rc, g, size_t(wedges.unknowns), p.values[size_t(c)]))
             return Status::failure("corrupt gtri payload: coefficients");
     if (rc.overrun()) return Status::failure("truncated gtri payload");
     return Status::success();
@@ -123,11 +125,12 @@ Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, in
 std::vector<float> render_payload(const TriMesh& mesh, const Payload& p) {
     const size_t gn = size_t(p.grid_w) * size_t(p.grid_h);
     std::vector<float> planes(gn * p.values.size());
-    std::vector<float> vals(p.vertices.size());
+    const Wedges wedges = build_wedges(mesh, p.sharp);
+    std::vector<float> vals(size_t(wedges.unknowns));
     for (size_t c = 0; c < p.values.size(); ++c) {
         const double step = step_from_index(p.step_index[c]);
         for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[c][i] * step);
-        render_plane(mesh, vals.data(), p.grid_w, p.grid_h, planes.data() + c * gn);
+        render_plane(mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes.data() + c * gn);
     }
     return planes;
 }

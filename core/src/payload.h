@@ -20,7 +20,10 @@ struct Payload {
     uint64_t flip_count = 0;                      // flips in those rounds
     uint32_t boundary_vertices = 0;
     std::vector<uint8_t> step_index;              // per coded channel
-    std::vector<std::vector<int32_t>> values;     // [channel][vertex]
+    std::vector<std::vector<int32_t>> values;     // [channel][unknown] (wedges.h)
+    // Version 2: one flag per interior edge of the coded mesh (wedges.h);
+    // empty in version 1, where every unknown is a vertex.
+    std::vector<uint8_t> sharp;
 };
 
 struct PayloadPrefix {
@@ -31,18 +34,19 @@ inline double step_from_index(uint8_t q) { return std::exp2(double(q) / 16.0 - 1
 
 // Coded sizes in bits of the three sections (estimates from the coder state).
 struct PayloadBits {
-    size_t positions = 0, connectivity = 0, coefficients = 0;
+    size_t positions = 0, connectivity = 0, coefficients = 0, sharp_edges = 0;
 };
 
 // `dt` is the Delaunay triangulation of payload.vertices; it ends as the
 // coded mesh. Returns false if a flip is not applicable (a bug upstream).
-bool write_payload(const Payload& p, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits = nullptr);
+// `version` 2 codes p.sharp after the flips (FORMAT.md); 1 requires it empty.
+bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits = nullptr);
 
 Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
                            PayloadPrefix& prefix);
 // Full parse: positions, Delaunay, flips, coefficients. `mesh` receives the
 // coded triangulation.
-Status read_payload(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
+Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
                     Payload& p, TriMesh& mesh);
 
 

@@ -18,9 +18,14 @@ std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<ui
     return owner;
 }
 
-void render_plane(const TriMesh& m, const float* values, int w, int /*h*/, float* plane) {
+void render_plane(const TriMesh& m, const float* values, int w, int h, float* plane) {
+    render_plane(m, m.tris, values, w, h, plane);
+}
+
+void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
+                  int w, int /*h*/, float* plane) {
     for (size_t t = 0; t < m.tris.size(); ++t) {
-        const auto& T = m.tris[t];
+        const auto& T = corner[t];
         const double v0 = values[T[0]], v1 = values[T[1]], v2 = values[T[2]];
         raster_triangle(m, int(t), w, [&](size_t p, double b0, double b1, double b2) {
             plane[p] = float(b0 * v0 + b1 * v1 + b2 * v2);

@@ -26,6 +26,10 @@ std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<ui
 // Renders the piecewise-linear spline with vertex values `values` (one per
 // vertex) into `plane` (w x h).
 void render_plane(const TriMesh& m, const float* values, int w, int h, float* plane);
+// The same with one value per corner unknown: corner[t][k] indexes `values`
+// (wedges.h); a vertex's own pixel takes values[vertex] (its primary value).
+void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
+                  int w, int h, float* plane);
 
 // ---- implementation ----
 namespace detail {

@@ -7,9 +7,14 @@
 
 namespace gtri {
 
-bool fit_spline(const TriMesh& mesh, int w, int /*h*/, const std::vector<const float*>& planes,
+bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float*>& planes,
                 std::vector<std::vector<double>>& coefficients) {
-    const int nv = int(mesh.vertices.size());
+    return fit_spline(mesh, build_wedges(mesh, {}), w, h, planes, coefficients);
+}
+
+bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int /*h*/, const std::vector<const float*>& planes,
+                std::vector<std::vector<double>>& coefficients) {
+    const int nv = wedges.unknowns;
     const int nc = int(planes.size());
     std::vector<Eigen::Triplet<double>> trip;
     trip.reserve(mesh.tris.size() * 9);
@@ -24,7 +29,7 @@ bool fit_spline(const TriMesh& mesh, int w, int /*h*/, const std::vector<const f
                 for (int c = 0; c < nc; ++c) L[i][c] += b[i] * planes[size_t(c)][p];
             }
         });
-        const auto& T = mesh.tris[t];
+        const auto& T = wedges.corner[t];
         for (int i = 0; i < 3; ++i) {
             for (int j = 0; j < 3; ++j) {
                 double v = i <= j ? M[i][j] : M[j][i];
@@ -34,7 +39,7 @@ bool fit_spline(const TriMesh& mesh, int w, int /*h*/, const std::vector<const f
         }
     }
     // Each vertex pixel: its own hat function is 1 there, the others 0.
-    for (int i = 0; i < nv; ++i) {
+    for (int i = 0; i < int(mesh.vertices.size()); ++i) {
         size_t p = size_t(mesh.vertices[size_t(i)][1]) * size_t(w) + size_t(mesh.vertices[size_t(i)][0]);
         trip.emplace_back(i, i, 1.0);
         for (int c = 0; c < nc; ++c) F(i, c) += planes[size_t(c)][p];
@@ -42,6 +47,16 @@ bool fit_spline(const TriMesh& mesh, int w, int /*h*/, const std::vector<const f
     // A whisper of ridge keeps the factorisation safe on vertices whose hat
     // function only touches their own pixel.
     for (int i = 0; i < nv; ++i) trip.emplace_back(i, i, 1e-9);
+    // Extra wedges lean on their vertex's primary value, just enough to
+    // decide the value of a wedge no pixel sees.
+    constexpr double kTie = 1e-6;
+    for (int u = int(mesh.vertices.size()); u < nv; ++u) {
+        const int v = wedges.vertex_of[size_t(u)];
+        trip.emplace_back(u, u, kTie);
+        trip.emplace_back(v, v, kTie);
+        trip.emplace_back(u, v, -kTie);
+        trip.emplace_back(v, u, -kTie);
+    }
     Eigen::SparseMatrix<double> Phi(nv, nv);
     Phi.setFromTriplets(trip.begin(), trip.end());
     Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Phi);

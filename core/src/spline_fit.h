@@ -8,12 +8,18 @@
 #include <vector>
 
 #include "mesh.h"
+#include "wedges.h"
 
 namespace gtri {
 
 // planes[c] points at a w x h plane. Returns coefficients [c][vertex].
 // Returns false if the factorisation fails (should not happen on a valid mesh).
 bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float*>& planes,
+                std::vector<std::vector<double>>& coefficients);
+// The same with sharp edges: one unknown per wedge (wedges.h), coefficients
+// [c][unknown]. A wedge whose triangles hold no pixel takes its vertex's
+// primary value (a weak tie), so it costs nothing to code.
+bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const std::vector<const float*>& planes,
                 std::vector<std::vector<double>>& coefficients);
 
 }  // namespace gtri

@@ -56,6 +56,7 @@ struct MetaItem {
 struct Mesh {
     std::vector<std::array<int32_t, 2>> vertices;   // (x, y)
     std::vector<std::array<int32_t, 3>> triangles;  // counter-clockwise in (x right, y down)
+    std::vector<std::array<int32_t, 2>> sharp_edges;  // (a, b), a < b: the spline jumps across them
 };
 
 // What the header and the payload prefix say, without decoding pixels.
@@ -87,13 +88,19 @@ struct EncodeParams {
     // does better with 0.75 (bench/RESULTS.md).
     double anisotropy = -1.0;
     MeshMode mesh = MeshMode::Auto;  // the winner on the benchmark (bench/RESULTS.md)
+    // Sharp edges (format version 2): mesh edges the spline may jump across,
+    // chosen where fitting each side alone shows a step of at least
+    // edge_threshold (unit value range). Off: the paper's continuous spline.
+    bool edges = true;
+    double edge_threshold = 0.05;
     int threads = 0;           // reserved: encoding is single-threaded for now
 };
 
 struct EncodeStats {
     uint32_t vertices = 0, triangles = 0, flips = 0;
     size_t bytes = 0;
-    size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0;
+    size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0, sharp_edge_bits = 0;
+    uint32_t unknowns = 0;  // coded values per channel: vertices + extra wedges
     double psnr = 0.0;  // of the decoded result against the input, peak 1
     bool mesh_fallback = false;  // the geodesic dual needed the fallback (meshing.h)
     uint32_t repairs = 0;        // vertices the meshing repairs added

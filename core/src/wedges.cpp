@@ -1,0 +1,143 @@
+#include "wedges.h"
+
+#include <algorithm>
+#include <numeric>
+
+namespace gtri {
+
+namespace {
+
+std::array<int32_t, 3> sorted_key(const std::array<int32_t, 3>& t) {
+    std::array<int32_t, 3> k = t;
+    std::sort(k.begin(), k.end());
+    return k;
+}
+
+struct UnionFind {
+    std::vector<int32_t> parent;
+    explicit UnionFind(size_t n) : parent(n) { std::iota(parent.begin(), parent.end(), 0); }
+    int32_t find(int32_t x) {
+        while (parent[size_t(x)] != x) x = parent[size_t(x)] = parent[size_t(parent[size_t(x)])];
+        return x;
+    }
+    void join(int32_t a, int32_t b) {
+        a = find(a);
+        b = find(b);
+        if (a != b) parent[size_t(std::max(a, b))] = std::min(a, b);
+    }
+};
+
+}  // namespace
+
+std::vector<Edge> interior_edges(const TriMesh& m) {
+    std::vector<Edge> out;
+    out.reserve(m.tris.size() * 3 / 2);
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        for (int i = 0; i < 3; ++i) {
+            const int32_t u = m.nbr[t][i];
+            if (u < 0 || size_t(u) < t) continue;  // boundary, or seen from the other side
+            const int32_t a = m.tris[t][(i + 1) % 3], b = m.tris[t][(i + 2) % 3];
+            out.push_back({std::min(a, b), std::max(a, b)});
+        }
+    std::sort(out.begin(), out.end());
+    return out;
+}
+
+Wedges build_wedges(const TriMesh& m, const std::vector<uint8_t>& sharp) {
+    const size_t nt = m.tris.size(), nv = m.vertices.size();
+    Wedges w;
+    w.corner = m.tris;
+    w.unknowns = int(nv);
+    w.vertex_of.resize(nv);
+    std::iota(w.vertex_of.begin(), w.vertex_of.end(), 0);
+    if (sharp.empty() || std::none_of(sharp.begin(), sharp.end(), [](uint8_t s) { return s != 0; })) return w;
+
+    const std::vector<Edge> edges = interior_edges(m);
+    auto is_sharp = [&](int32_t a, int32_t b) {
+        const Edge e{std::min(a, b), std::max(a, b)};
+        auto it = std::lower_bound(edges.begin(), edges.end(), e);
+        return it != edges.end() && *it == e && sharp[size_t(it - edges.begin())] != 0;
+    };
+    // Corners (t, k) -> 3t + k; corners of one vertex meeting across a smooth
+    // edge are one wedge.
+    UnionFind uf(3 * nt);
+    for (size_t t = 0; t < nt; ++t)
+        for (int i = 0; i < 3; ++i) {
+            const int32_t u = m.nbr[t][i];
+            if (u < 0 || size_t(u) < t) continue;
+            const int32_t a = m.tris[t][(i + 1) % 3], b = m.tris[t][(i + 2) % 3];
+            if (is_sharp(a, b)) continue;
+            for (int32_t v : {a, b}) {
+                int ku = 0;
+                while (m.tris[size_t(u)][ku] != v) ++ku;
+                int kt = (i + 1) % 3;
+                if (m.tris[t][kt] != v) kt = (i + 2) % 3;
+                uf.join(int32_t(3 * t + size_t(kt)), int32_t(3 * size_t(u) + size_t(ku)));
+            }
+        }
+    // Each wedge's smallest triangle (by sorted vertex triple).
+    struct WedgeInfo {
+        int32_t vertex, root;
+        std::array<int32_t, 3> key;
+    };
+    std::vector<int32_t> slot(3 * nt, -1);
+    std::vector<WedgeInfo> wedges;
+    for (size_t t = 0; t < nt; ++t) {
+        const auto key = sorted_key(m.tris[t]);
+        for (int k = 0; k < 3; ++k) {
+            const int32_t r = uf.find(int32_t(3 * t + size_t(k)));
+            if (slot[size_t(r)] < 0) {
+                slot[size_t(r)] = int32_t(wedges.size());
+                wedges.push_back({m.tris[t][k], r, key});
+            } else if (key < wedges[size_t(slot[size_t(r)])].key) {
+                wedges[size_t(slot[size_t(r)])].key = key;
+            }
+        }
+    }
+    std::vector<int32_t> order(wedges.size());
+    std::iota(order.begin(), order.end(), 0);
+    std::sort(order.begin(), order.end(), [&](int32_t a, int32_t b) {
+        const WedgeInfo &x = wedges[size_t(a)], &y = wedges[size_t(b)];
+        return x.vertex != y.vertex ? x.vertex < y.vertex : x.key < y.key;
+    });
+    std::vector<int32_t> unknown(wedges.size());
+    int32_t next = int32_t(nv), prev_vertex = -1;
+    for (int32_t i : order) {
+        const int32_t v = wedges[size_t(i)].vertex;
+        if (v != prev_vertex) {
+            unknown[size_t(i)] = v;  // the vertex's first wedge: its primary value
+            prev_vertex = v;
+        } else {
+            unknown[size_t(i)] = next++;
+            w.vertex_of.push_back(v);
+        }
+    }
+    w.unknowns = next;
+    for (size_t t = 0; t < nt; ++t)
+        for (int k = 0; k < 3; ++k)
+            w.corner[t][size_t(k)] = unknown[size_t(slot[size_t(uf.find(int32_t(3 * t + size_t(k))))])];
+    return w;
+}
+
+VertexGraph unknown_graph(const Wedges& w) {
+    const size_t n = size_t(w.unknowns);
+    std::vector<std::vector<int32_t>> adj(n);
+    for (const auto& c : w.corner)
+        for (int i = 0; i < 3; ++i) {
+            adj[size_t(c[i])].push_back(c[(i + 1) % 3]);
+            adj[size_t(c[(i + 1) % 3])].push_back(c[i]);
+        }
+    VertexGraph g;
+    g.start.assign(n + 1, 0);
+    for (size_t v = 0; v < n; ++v) {
+        auto& a = adj[v];
+        std::sort(a.begin(), a.end());
+        a.erase(std::unique(a.begin(), a.end()), a.end());
+        g.start[v + 1] = g.start[v] + int32_t(a.size());
+    }
+    g.list.reserve(size_t(g.start[n]));
+    for (auto& a : adj) g.list.insert(g.list.end(), a.begin(), a.end());
+    return g;
+}
+
+}  // namespace gtri

@@ -1,0 +1,180 @@
+// Sharp edges (format version 2): wedges, rendering, coding, and what they buy.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "container.h"
+#include "delaunay.h"
+#include "payload.h"
+#include "position_coder.h"
+#include "raster.h"
+#include "test_util.h"
+#include "wedges.h"
+
+using namespace gtri;
+
+namespace {
+
+TriMesh random_mesh(int w, int h, int n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<Point> pts = {{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}};
+    while (int(pts.size()) < n) {
+        Point p{int(rng() % unsigned(w)), int(rng() % unsigned(h))};
+        if (std::find(pts.begin(), pts.end(), p) == pts.end()) pts.push_back(p);
+    }
+    std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return morton_key(a) < morton_key(b); });
+    TriMesh m;
+    EXPECT_TRUE(delaunay_triangulate(pts, m));
+    return m;
+}
+
+struct Coded {
+    std::vector<uint8_t> file;
+    EncodeStats stats;
+};
+
+Coded encode_with(const Image& img, int vertices, bool edges, MeshMode mode = MeshMode::Geodesic) {
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.mesh = mode;
+    p.vertices = vertices;
+    p.quality = 90;
+    p.edges = edges;
+    Coded c;
+    Status s = encode(in, p, c.file, &c.stats);
+    EXPECT_TRUE(s) << s.message;
+    return c;
+}
+
+double decoded_psnr(const Coded& c, const Image& img, Mesh* mesh = nullptr, FileInfo* info_out = nullptr) {
+    Image out;
+    FileInfo info;
+    Status s = decode(c.file.data(), c.file.size(), out, info, mesh);
+    EXPECT_TRUE(s) << s.message;
+    if (info_out) *info_out = info;
+    return gtri_test::psnr(out, img);
+}
+
+}  // namespace
+
+TEST(SharpEdges, WedgesSplitFansOnlyWhereTwoSharpEdgesMeet) {
+    TriMesh m = random_mesh(64, 48, 60, 3);
+    const std::vector<Edge> edges = interior_edges(m);
+    std::vector<uint8_t> none(edges.size(), 0);
+    EXPECT_EQ(build_wedges(m, none).unknowns, int(m.vertices.size()));
+    // One sharp edge between two interior vertices splits nothing.
+    size_t lone = edges.size();
+    std::vector<uint8_t> border(m.vertices.size(), 0);
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        for (int i = 0; i < 3; ++i)
+            if (m.nbr[t][size_t(i)] < 0) border[size_t(m.tris[t][(i + 1) % 3])] = border[size_t(m.tris[t][(i + 2) % 3])] = 1;
+    for (size_t e = 0; e < edges.size() && lone == edges.size(); ++e)
+        if (!border[size_t(edges[e][0])] && !border[size_t(edges[e][1])]) lone = e;
+    ASSERT_LT(lone, edges.size());
+    std::vector<uint8_t> one = none;
+    one[lone] = 1;
+    EXPECT_EQ(build_wedges(m, one).unknowns, int(m.vertices.size()));
+    // Every edge sharp: every triangle corner is a wedge of its own.
+    std::vector<uint8_t> all(edges.size(), 1);
+    EXPECT_EQ(build_wedges(m, all).unknowns, int(3 * m.tris.size()));
+}
+
+TEST(SharpEdges, RenderingIsWatertightAndJumpsExactlyAlongEdges) {
+    // With every edge sharp each triangle carries its own values; give every
+    // corner of triangle t the value t. Each pixel must then show the index of
+    // the one triangle that owns it: nothing left unpainted, nothing painted
+    // by a neighbour across an edge.
+    const int w = 57, h = 41;
+    TriMesh m = random_mesh(w, h, 80, 11);
+    const std::vector<Edge> edges = interior_edges(m);
+    Wedges wg = build_wedges(m, std::vector<uint8_t>(edges.size(), 1));
+    std::vector<float> values(size_t(wg.unknowns), -1.0f);
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        for (int k = 0; k < 3; ++k) values[size_t(wg.corner[t][size_t(k)])] = float(t);
+    std::vector<float> plane(size_t(w) * h, -7.0f);
+    render_plane(m, wg.corner, values.data(), w, h, plane.data());
+    std::vector<uint8_t> hits;
+    std::vector<int32_t> owner = pixel_owners(m, w, h, &hits);
+    std::vector<char> is_vertex(plane.size(), 0);
+    for (const Point& v : m.vertices) is_vertex[size_t(v[1]) * w + size_t(v[0])] = 1;
+    for (size_t p = 0; p < plane.size(); ++p) {
+        ASSERT_NE(plane[p], -7.0f) << "pixel " << p << " unpainted";
+        if (is_vertex[p]) continue;
+        ASSERT_EQ(hits[p], 1) << "pixel " << p;
+        ASSERT_FLOAT_EQ(plane[p], float(owner[p])) << "pixel " << p << " painted from the wrong side";
+    }
+}
+
+TEST(SharpEdges, FlagsAndWedgeValuesSurviveThePayloadExactly) {
+    const int w = 80, h = 60;
+    TriMesh dt = random_mesh(w, h, 120, 5);
+    const std::vector<Edge> edges = interior_edges(dt);
+    std::mt19937 rng(9);
+    Payload p;
+    p.grid_w = w;
+    p.grid_h = h;
+    p.vertices = dt.vertices;
+    p.boundary_vertices = uint32_t(dt.boundary_vertex_count());
+    p.sharp.resize(edges.size());
+    for (auto& s : p.sharp) s = uint8_t(rng() % 4 == 0);
+    const Wedges wg = build_wedges(dt, p.sharp);
+    ASSERT_GT(wg.unknowns, int(dt.vertices.size()));
+    p.step_index = {128, 140};
+    p.values.assign(2, std::vector<int32_t>(size_t(wg.unknowns)));
+    for (auto& ch : p.values)
+        for (auto& v : ch) v = int32_t(rng() % 2001) - 1000;
+    std::vector<uint8_t> bytes;
+    TriMesh work = dt;
+    ASSERT_TRUE(write_payload(p, 2, work, bytes));
+    Payload q;
+    TriMesh mesh;
+    Status s = read_payload(bytes.data(), bytes.size(), 2, w, h, 2, q, mesh);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(q.sharp, p.sharp);
+    EXPECT_EQ(q.values, p.values);
+    // Version 1 cannot carry sharp edges.
+    std::vector<uint8_t> v1;
+    work = dt;
+    EXPECT_FALSE(write_payload(p, 1, work, v1));
+}
+
+TEST(SharpEdges, TwoRegionsSplitByAnObliqueLineAreCodedNearlyExactly) {
+    // 0.2 | 0.8 across y = 0.45 x + 20 on 160 x 120, 40 vertices, the
+    // geodesic mesh. Measured (8-bit-free PSNR, peak 1): on 30.8 dB, off
+    // 27.4 dB (20 vertices: 28.1 / 19.5; 100: 34.4 / 29.4). Not yet "exact":
+    // vertices sit on pixel centres beside the step, so the sharp chain
+    // zig-zags between the two rows of vertices along it.
+    Image img = gtri_test::make_image(160, 120, 1, [](int x, int y, int) { return y < 0.45 * x + 20 ? 0.2f : 0.8f; });
+    Coded on = encode_with(img, 40, true), off = encode_with(img, 40, false);
+    Mesh mesh;
+    FileInfo info;
+    const double p_on = decoded_psnr(on, img, &mesh, &info), p_off = decoded_psnr(off, img);
+    EXPECT_EQ(info.version, 2);
+    EXPECT_FALSE(mesh.sharp_edges.empty());
+    EXPECT_EQ(mesh.sharp_edges, on.stats.mesh.sharp_edges);  // the decoder sees the encoder's sharp edges
+    EXPECT_EQ(mesh.triangles, on.stats.mesh.triangles);
+    EXPECT_GT(p_on, 30.0) << "edges on";
+    EXPECT_GT(p_on, p_off + 3.0) << "on " << p_on << " off " << p_off;
+}
+
+TEST(SharpEdges, ADiscOnABackgroundIsCodedNearlyExactly) {
+    // Radius 40 on 128 x 128, 60 vertices, geodesic mesh. Measured: on
+    // 28.3 dB, off 24.3 dB (20 vertices: 23.7 / 15.1; 100: 31.1 / 25.2).
+    Image img = gtri_test::make_image(128, 128, 1, [](int x, int y, int) {
+        const double dx = x - 60.5, dy = y - 66.0;
+        return dx * dx + dy * dy < 40.0 * 40.0 ? 0.85f : 0.15f;
+    });
+    Coded on = encode_with(img, 60, true), off = encode_with(img, 60, false);
+    const double p_on = decoded_psnr(on, img), p_off = decoded_psnr(off, img);
+    EXPECT_GT(p_on, 27.5);
+    EXPECT_GT(p_on, p_off + 3.0) << "on " << p_on << " off " << p_off;
+}
+
+TEST(SharpEdges, EdgesOffWritesVersionOneFiles) {
+    Image img = gtri_test::disc_image(64, 48);
+    Coded off = encode_with(img, 80, false);
+    FileInfo info;
+    decoded_psnr(off, img, nullptr, &info);
+    EXPECT_EQ(info.version, 1);
+}
