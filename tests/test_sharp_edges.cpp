@@ -178,3 +178,23 @@ TEST(SharpEdges, EdgesOffWritesVersionOneFiles) {
     decoded_psnr(off, img, nullptr, &info);
     EXPECT_EQ(info.version, 1);
 }
+
+TEST(SharpEdges, VersionOneFilesStillDecode) {
+    // Written by the version 1 encoder (session 1), kept as it was.
+    FILE* f = std::fopen(GTRI_TESTIMAGES "/v1_phantom64.gtri", "rb");
+    ASSERT_NE(f, nullptr);
+    std::vector<uint8_t> file(1 << 16);
+    file.resize(std::fread(file.data(), 1, file.size(), f));
+    std::fclose(f);
+    Image out;
+    FileInfo info;
+    Mesh mesh;
+    Status s = decode(file.data(), file.size(), out, info, &mesh);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(info.version, 1);
+    EXPECT_EQ(out.width, 64);
+    EXPECT_TRUE(mesh.sharp_edges.empty());
+    double lo = 1, hi = 0;
+    for (float v : out.data) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
+    EXPECT_GT(hi - lo, 0.5);  // the phantom, not a flat field
+}
