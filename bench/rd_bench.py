@@ -7,7 +7,7 @@ its gtri:bpp rate control). Writes a CSV, a Markdown section and one plot per
 image.
 
 usage: rd_bench.py [--images a.png,b.png] [--rates 0.05,0.1,0.2,0.4]
-                   [--codecs gtri,j2k,webp,avif,jxl,jpeg] [--out DIR]
+                   [--codecs gtri,gtri-noedges,j2k,webp,avif,jxl,jpeg] [--out DIR]
 """
 import argparse
 import os
@@ -18,6 +18,10 @@ from common import REPO, image_size, psnr, read_u8, run, tmpdir
 
 GEOMETRIC = ["phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png"]
 NATURAL = ["camera.png", "astronaut.png", "coffee.png", "moon.png", "ml.png"]
+
+
+# gtri variants: the default, and without sharp edges (the gain of gtri:edges).
+GTRI_VARIANTS = {"gtri": [], "gtri-noedges": ["--attrib", "gtri:edges", "off"]}
 
 
 def gtri_encode(src, dst, bpp, extra):
@@ -122,7 +126,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--images", default=",".join(NATURAL[:3] + GEOMETRIC + NATURAL[3:]))
     ap.add_argument("--rates", default="0.05,0.1,0.2,0.4")
-    ap.add_argument("--codecs", default="gtri,j2k,webp,avif,jxl,jpeg")
+    ap.add_argument("--codecs", default="gtri,gtri-noedges,j2k,webp,avif,jxl,jpeg")
     ap.add_argument("--corpus", default=os.path.join(REPO, "testimages"))
     ap.add_argument("--out", default=os.path.join(REPO, "bench"))
     ap.add_argument("--merge", action="store_true", help="replace only the rows this run makes in an existing CSV")
@@ -139,9 +143,9 @@ def main():
         for bpp in rates:
             for codec in codecs:
                 t0 = time.time()
-                if codec == "gtri":
+                if codec in GTRI_VARIANTS:
                     dst = os.path.join(work, "o.gtri")
-                    ok = gtri_encode(src, dst, bpp, args.gtri_args.split() if args.gtri_args else [])
+                    ok = gtri_encode(src, dst, bpp, GTRI_VARIANTS[codec] + (args.gtri_args.split() if args.gtri_args else []))
                     point = (os.path.getsize(dst) * 8.0 / (w * h), dst) if ok else None
                 elif codec == "j2k":
                     point = j2k_point(src, bpp, work)

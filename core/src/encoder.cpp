@@ -113,7 +113,20 @@ public:
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
             mesher_->sample(std::min(count, std::max(16, count / 16)));
-            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, mesher_->samples(), count);
+            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, mesher_->samples(), count,
+                                             params_.edges ? params_.edge_threshold : 0.0);
+            if (params_.vertices > 0 && int(samples_.size()) < count) {
+                // The fit became exact before `count`; an exact vertex count
+                // was asked for, so farthest points make up the rest.
+                mesher_->sample(count);
+                std::vector<char> used(size_t(L_.grid_w) * L_.grid_h, 0);
+                for (int32_t p : samples_) used[size_t(p)] = 1;
+                for (int32_t p : mesher_->samples())
+                    if (int(samples_.size()) < count && !used[size_t(p)]) {
+                        used[size_t(p)] = 1;
+                        samples_.push_back(p);
+                    }
+            }
         } else {
             mesher_->sample(count);
             samples_ = mesher_->samples();
@@ -414,18 +427,20 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             Encoder enc(in, params);
             return enc.encode(out, stats);
         }
-        // Error-driven meshes win at most rates; the paper's geodesic mesh
-        // at the lowest rates, where its triangles follow image edges and,
-        // with sharp edges, cut along them. Sharp edges are chosen by a jump
-        // threshold, not yet by rate-distortion, so the geodesic mesh is also
-        // tried without them; the error-driven mesh is not built for them and
-        // always measures better without (bench/notes.md). Keep the best.
+        // No mesh wins everywhere (bench/notes.md): the error-driven mesh at
+        // most rates, the paper's geodesic mesh at the lowest, where its
+        // triangles follow image edges; sharp edges help on some images and
+        // rates and not on others, as they are chosen by a jump threshold, not
+        // yet by rate-distortion. Try each, keep the best.
         struct Candidate {
             MeshMode mode;
             bool edges;
         };
-        std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}, {MeshMode::Geodesic, params.edges}};
-        if (params.edges) candidates.push_back({MeshMode::Geodesic, false});
+        std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}, {MeshMode::Geodesic, false}};
+        if (params.edges) {
+            candidates.push_back({MeshMode::Adaptive, true});
+            candidates.push_back({MeshMode::Geodesic, true});
+        }
         int pick = -1;
         EncodeStats best_stats;
         std::vector<uint8_t> best_file;

@@ -4,6 +4,7 @@
 
 #include "delaunay.h"
 #include "raster.h"
+#include "sharp_edges.h"
 #include "spline_fit.h"
 
 namespace gtri {
@@ -18,7 +19,8 @@ constexpr double kNegligibleError = 1.0 / (double(1 << 17) * double(1 << 17));
 }  // namespace
 
 std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& planes, int w, int h,
-                                           const std::vector<int32_t>& initial, int count) {
+                                           const std::vector<int32_t>& initial, int count,
+                                           double edge_threshold) {
     const size_t n = size_t(w) * size_t(h);
     count = int(std::min<int64_t>(count, int64_t(n)));
     std::vector<int32_t> order;
@@ -29,12 +31,49 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
             order.push_back(p);
         }
     const size_t nc = planes.size();
+    // Squared gradient (central differences, summed over channels), for snapping.
+    std::vector<float> grad;
+    if (edge_threshold > 0) {
+        grad.assign(n, 0.0f);
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                double g = 0;
+                for (size_t c = 0; c < nc; ++c) {
+                    const float* P = planes[c];
+                    const double gx = P[size_t(y) * w + std::min(x + 1, w - 1)] - P[size_t(y) * w + std::max(x - 1, 0)];
+                    const double gy = P[size_t(std::min(y + 1, h - 1)) * w + x] - P[size_t(std::max(y - 1, 0)) * w + x];
+                    g += gx * gx + gy * gy;
+                }
+                grad[size_t(y) * w + x] = float(g);
+            }
+    }
+    auto snap = [&](int32_t p) {
+        if (grad.empty()) return p;
+        const int px = p % w, py = p / w;
+        int32_t best = p;
+        float best_g = grad[size_t(p)];
+        for (int dy = -2; dy <= 2; ++dy)
+            for (int dx = -2; dx <= 2; ++dx) {
+                const int x = px + dx, y = py + dy;
+                if (x < 0 || y < 0 || x >= w || y >= h || dx * dx + dy * dy > 5) continue;
+                const int32_t q = int32_t(y) * w + x;
+                if (grad[size_t(q)] > best_g * 1.0001f && !is_vertex[size_t(q)]) {
+                    best_g = grad[size_t(q)];
+                    best = q;
+                }
+            }
+        // Only a real step pulls: a gradient of at least the sharp threshold.
+        return best_g >= float(edge_threshold * edge_threshold) ? best : p;
+    };
     while (int(order.size()) < count) {
         std::vector<Point> pts(order.size());
         for (size_t i = 0; i < order.size(); ++i) pts[i] = {order[i] % w, order[i] / w};
         TriMesh mesh;
         std::vector<std::vector<double>> coef;
-        if (!delaunay_triangulate(pts, mesh) || !fit_spline(mesh, w, h, planes, coef)) break;
+        if (!delaunay_triangulate(pts, mesh)) break;
+        const Wedges wedges = build_wedges(
+            mesh, edge_threshold > 0 ? choose_sharp_edges(mesh, w, planes, edge_threshold) : std::vector<uint8_t>());
+        if (!fit_spline(mesh, wedges, w, h, planes, coef)) break;
         // Per triangle: squared error and its worst pixel.
         struct Worst {
             double sse = 0, max = -1;
@@ -42,7 +81,7 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
         };
         std::vector<Worst> worst(mesh.tris.size());
         for (size_t t = 0; t < mesh.tris.size(); ++t) {
-            const auto& T = mesh.tris[t];
+            const auto& T = wedges.corner[t];
             Worst& W = worst[t];
             raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
                 double e = 0;
@@ -69,8 +108,10 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
             if (added >= want || int(order.size()) >= count) break;
             const Worst& W = worst[size_t(t)];
             if (W.pixel < 0 || W.max <= kNegligibleError * double(nc) || is_vertex[size_t(W.pixel)]) continue;
-            is_vertex[size_t(W.pixel)] = 1;
-            order.push_back(W.pixel);
+            int32_t at = snap(W.pixel);
+            if (is_vertex[size_t(at)]) at = W.pixel;  // the step is taken there already
+            is_vertex[size_t(at)] = 1;
+            order.push_back(at);
             ++added;
         }
         if (added == 0) break;  // the fit is exact everywhere

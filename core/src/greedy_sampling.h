@@ -12,7 +12,12 @@ namespace gtri {
 
 // `initial`: pixel indices to start from (the corners first). Returns up to
 // `count` pixel indices in insertion order.
+// `edge_threshold` > 0: the fits have sharp edges (sharp_edges.h), and a new
+// vertex near a step is moved onto it (the pixel of largest gradient within
+// 2 px), so chains of vertices run along steps and the sharp edges between
+// them follow the step instead of zig-zagging across it.
 std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& planes, int w, int h,
-                                           const std::vector<int32_t>& initial, int count);
+                                           const std::vector<int32_t>& initial, int count,
+                                           double edge_threshold = 0.0);
 
 }  // namespace gtri
