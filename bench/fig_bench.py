@@ -13,7 +13,7 @@ from common import REPO, psnr, read_u8, run, tmpdir
 def point(src, work, vertices, mesh="geodesic", alpha=None):
     dst = os.path.join(work, "f.gtri")
     cmd = ["oiiotool", src, "--nosoftwareattrib", "--eraseattrib", ".*", "--compression", "gtri:100", "--attrib", "gtri:vertices",
-           str(vertices), "--attrib", "gtri:mesh", mesh]
+           str(vertices), "--attrib", "gtri:mesh", mesh, "--attrib", "gtri:edges", "off"]
     if alpha is not None:
         cmd += ["--attrib", "gtri:anisotropy", str(alpha)]
     ok, log = run(cmd + ["-o", dst])

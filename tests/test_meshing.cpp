@@ -123,6 +123,7 @@ TEST(Meshing, GeodesicMeshBeatsTheDelaunayMeshOfTheSameSamples) {
                 p.vertices = n;
                 p.quality = 100;
                 p.mesh = mode == 0 ? MeshMode::Geodesic : MeshMode::Delaunay;
+                p.edges = false;  // the paper's continuous spline
                 std::vector<uint8_t> file;
                 EncodeStats st;
                 ASSERT_TRUE(encode(in, p, file, &st));
