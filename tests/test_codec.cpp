@@ -145,6 +145,28 @@ TEST(Codec, ConstantNoiseAndExtremeAspectImagesRoundTrip) {
     }
 }
 
+TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
+    // auto runs its mesh candidates in parallel; the choice must not depend
+    // on it. A rate target (the rate search) and an exact vertex count.
+    Image img = gtri_test::make_image(120, 90, 3, [](int x, int y, int c) {
+        const double dx = x - 50.0, dy = y - 40.0;
+        return float(dx * dx + dy * dy < 900.0 ? 0.8 - 0.1 * c : 0.2 + 0.004 * x);
+    });
+    for (int mode = 0; mode < 2; ++mode) {
+        std::vector<uint8_t> files[3];
+        for (int threads : {1, 2, 0}) {
+            EncodeParams p;
+            if (mode == 0) p.target_bpp = 0.3;
+            else p.vertices = 150;
+            p.threads = threads;
+            files[threads] = encode_ok(img, p);
+        }
+        EXPECT_FALSE(files[1].empty());
+        EXPECT_EQ(files[1], files[2]) << "mode " << mode;
+        EXPECT_EQ(files[1], files[0]) << "mode " << mode;
+    }
+}
+
 TEST(Codec, NanAndInfInFloatInputAreHandled) {
     Image img = gtri_test::make_image(40, 30, 1, [](int x, int y, int) {
         if (x == 5 && y == 5) return std::numeric_limits<float>::quiet_NaN();

@@ -5,6 +5,7 @@
 #include <map>
 #include <memory>
 #include <new>
+#include <thread>
 
 #include "container.h"
 #include "delaunay.h"
@@ -441,33 +442,56 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             candidates.push_back({MeshMode::Adaptive, true});
             candidates.push_back({MeshMode::Geodesic, true});
         }
-        int pick = -1;
-        EncodeStats best_stats;
-        std::vector<uint8_t> best_file;
-        Status first_error = Status::success();
-        for (const Candidate& c : candidates) {
-            // An exact fit (constant or planar image) cannot be beaten.
-            if (pick >= 0 && best_stats.psnr >= -10.0 * std::log10(kExactMse)) break;
-            EncodeParams p = params;
-            p.mesh = c.mode;
-            p.edges = c.edges;
-            Encoder enc(in, p);
-            EncodeStats st;
+        // Candidates are independent: run them `threads` at a time, then
+        // choose exactly as a serial run would (in order, stopping once the
+        // best is exact), so the file does not depend on the thread count.
+        struct Result {
+            Status status = Status::failure("not run");
+            EncodeStats stats;
             std::vector<uint8_t> file;
-            Status s = enc.encode(file, &st);
-            if (!s) {
-                if (first_error) first_error = s;
-                continue;
+        };
+        std::vector<Result> results(candidates.size());
+        auto run_candidate = [&](size_t k) {
+            try {
+                EncodeParams p = params;
+                p.mesh = candidates[k].mode;
+                p.edges = candidates[k].edges;
+                Encoder enc(in, p);
+                results[k].status = enc.encode(results[k].file, &results[k].stats);
+            } catch (const std::bad_alloc&) {
+                results[k].status = Status::failure("gtri: out of memory while encoding");
+            } catch (const std::exception& e) {
+                results[k].status = Status::failure(std::string("gtri: encoder error: ") + e.what());
             }
-            if (pick < 0 || st.psnr > best_stats.psnr) {
-                pick = 1;
-                best_stats = std::move(st);
-                best_file = std::move(file);
+        };
+        const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+        const size_t workers = std::max<size_t>(1, params.threads > 0 ? size_t(params.threads) : size_t(hw));
+        const double exact_psnr = -10.0 * std::log10(kExactMse);
+        int pick = -1;
+        Status first_error = Status::success();
+        bool done = false;
+        for (size_t wave = 0; wave < candidates.size() && !done; wave += workers) {
+            const size_t end = std::min(candidates.size(), wave + workers);
+            std::vector<std::thread> pool;
+            for (size_t k = wave + 1; k < end; ++k) pool.emplace_back(run_candidate, k);
+            run_candidate(wave);
+            for (std::thread& t : pool) t.join();
+            for (size_t k = wave; k < end; ++k) {
+                // An exact fit (constant or planar image) cannot be beaten.
+                if (pick >= 0 && results[size_t(pick)].stats.psnr >= exact_psnr) {
+                    done = true;
+                    break;
+                }
+                if (!results[k].status) {
+                    if (first_error) first_error = results[k].status;
+                    continue;
+                }
+                if (pick < 0 || results[k].stats.psnr > results[size_t(pick)].stats.psnr) pick = int(k);
             }
         }
         if (pick < 0) return first_error;
-        out = std::move(best_file);
-        if (stats) *stats = std::move(best_stats);
+        out = std::move(results[size_t(pick)].file);
+        if (stats) *stats = std::move(results[size_t(pick)].stats);
         return Status::success();
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while encoding");

@@ -93,7 +93,10 @@ struct EncodeParams {
     // edge_threshold (unit value range). Off: the paper's continuous spline.
     bool edges = true;
     double edge_threshold = 0.05;
-    int threads = 0;           // reserved: encoding is single-threaded for now
+    // Worker threads for the mesh candidates of MeshMode::Auto (each
+    // candidate is single-threaded); 0: one per core. The file is the same
+    // for every value.
+    int threads = 0;
 };
 
 struct EncodeStats {
