@@ -69,12 +69,7 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh);
         if (!s) return s;
         from_coded_planes(render_payload(mesh, p), L, out);
-        if (mesh_out) {
-            *mesh_out = mesh.to_mesh();
-            const std::vector<Edge> edges = interior_edges(mesh);
-            for (size_t i = 0; i < p.sharp.size(); ++i)
-                if (p.sharp[i]) mesh_out->sharp_edges.push_back(edges[i]);
-        }
+        if (mesh_out) *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
         return Status::success();
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while decoding");

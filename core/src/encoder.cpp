@@ -382,10 +382,7 @@ public:
             double n = double(L_.width) * L_.height * L_.channels;
             double mse = best.sse / n;
             stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
-            stats->mesh = best.fit->mesh.to_mesh();
-            const std::vector<Edge> edges = interior_edges(best.fit->mesh);
-            for (size_t i = 0; i < best.fit->sharp.size(); ++i)
-                if (best.fit->sharp[i]) stats->mesh.sharp_edges.push_back(edges[i]);
+            stats->mesh = to_mesh_with_sharp_edges(best.fit->mesh, best.fit->sharp);
             stats->mesh_fallback = best.fit->fallback;
             stats->repairs = uint32_t(best.fit->repairs);
         }

@@ -43,6 +43,15 @@ std::vector<Edge> interior_edges(const TriMesh& m) {
     return out;
 }
 
+Mesh to_mesh_with_sharp_edges(const TriMesh& m, const std::vector<uint8_t>& sharp) {
+    Mesh out = m.to_mesh();
+    if (sharp.empty()) return out;
+    const std::vector<Edge> edges = interior_edges(m);
+    for (size_t i = 0; i < sharp.size() && i < edges.size(); ++i)
+        if (sharp[i]) out.sharp_edges.push_back(edges[i]);
+    return out;
+}
+
 Wedges build_wedges(const TriMesh& m, const std::vector<uint8_t>& sharp) {
     const size_t nt = m.tris.size(), nv = m.vertices.size();
     Wedges w;

@@ -25,6 +25,10 @@ using Edge = std::array<int32_t, 2>;  // (a, b) with a < b
 // sharp flags are coded in.
 std::vector<Edge> interior_edges(const TriMesh& m);
 
+// The API's Mesh of `m` with its sharp edges listed (what encoder stats and
+// the decoder report).
+Mesh to_mesh_with_sharp_edges(const TriMesh& m, const std::vector<uint8_t>& sharp);
+
 struct Wedges {
     int unknowns = 0;                            // V + extra wedges
     std::vector<std::array<int32_t, 3>> corner;  // per triangle: unknown at each corner
