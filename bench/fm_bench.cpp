@@ -1,7 +1,8 @@
 // Fast marching benchmark: stencil construction and one full propagation on
 // the camera metric at 512^2, 1024^2 and 2048^2 (camera upscaled), and
 // anisotropic farthest point sampling with 1000 and 5000 seeds at 512^2.
-// One thread. Prints a Markdown table.
+// Also the accuracy against the exact distance of constant metrics (ratios
+// 1, 10, 100 at four angles, 201² and 401²). One thread. Prints Markdown.
 //   usage: gtri_fm_bench path/to/camera.png
 #include <OpenImageIO/imagebuf.h>
 #include <OpenImageIO/imagebufalgo.h>
@@ -11,6 +12,7 @@
 #include <cstdio>
 
 #include "fast_marching.h"
+#include "fm_accuracy.h"
 #include "metric.h"
 #include "sampling.h"
 
@@ -63,5 +65,14 @@ int main(int argc, char** argv) {
         double t = seconds_since(t0);
         std::printf("| %d seeds | %.3f | %.1f |\n", seeds, t, double(e.solves()) / (2.0 * 512 * 512));
     }
+    std::printf("\n| eigenvalue ratio | angle | mean rel. error 201² | max 201² | mean 401² | 401²/201² |\n"
+                "|---|---|---|---|---|---|\n");
+    for (double ratio : {1.0, 10.0, 100.0})
+        for (double angle : {0.0, 22.5, 30.0, 45.0}) {
+            Tensor2 H = rotated_tensor(1.0, ratio, angle);
+            DistanceError coarse = constant_metric_error(201, H), fine = constant_metric_error(401, H);
+            std::printf("| %g | %g° | %.2f%% | %.1f%% | %.2f%% | %.2f |\n", ratio, angle, 100 * coarse.mean,
+                        100 * coarse.max, 100 * fine.mean, fine.mean / coarse.mean);
+        }
     return 0;
 }

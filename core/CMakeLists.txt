@@ -7,6 +7,7 @@ add_library(gtri STATIC
   src/edge_optimizer.cpp
   src/encoder.cpp
   src/fast_marching.cpp
+  src/fm_accuracy.cpp
   src/flip_coder.cpp
   src/greedy_sampling.cpp
   src/mesh.cpp

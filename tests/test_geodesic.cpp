@@ -3,17 +3,14 @@
 #include <cmath>
 
 #include "fast_marching.h"
+#include "fm_accuracy.h"
 #include "sampling.h"
 #include "selling.h"
 #include "metric.h"
 
 using namespace gtri;
 
-static Tensor2 rotated(double l1, double l2, double angle_deg) {
-    double a = angle_deg * M_PI / 180.0, c = std::cos(a), s = std::sin(a);
-    // l1 along (c, s), l2 across.
-    return {l1 * c * c + l2 * s * s, (l1 - l2) * c * s, l1 * s * s + l2 * c * c};
-}
+static Tensor2 rotated(double l1, double l2, double angle_deg) { return rotated_tensor(l1, l2, angle_deg); }
 
 TEST(Selling, DecompositionReconstructsTheTensor) {
     for (double ratio : {1.0, 10.0, 100.0, 1000.0})
@@ -35,35 +32,6 @@ TEST(Selling, DecompositionReconstructsTheTensor) {
         }
 }
 
-namespace {
-struct ErrorStats {
-    double mean = 0, max = 0;
-};
-// Seed at the centre of an n x n grid with constant metric H; relative error
-// of U against sqrt(x^T H x) over the pixels at least 10 px (scaled with n)
-// from the seed.
-ErrorStats constant_metric_error(int n, const Tensor2& H) {
-    MetricField m = constant_metric(n, n, H, 1.0);
-    GeodesicEngine e(m);
-    const int c = n / 2;
-    e.add_seed(c * n + c, 0);
-    const double min_r = 10.0 * (n - 1) / 200.0;
-    ErrorStats s;
-    int count = 0;
-    for (int y = 0; y < n; ++y)
-        for (int x = 0; x < n; ++x) {
-            int dx = x - c, dy = y - c;
-            if (std::hypot(dx, dy) < min_r) continue;
-            double exact = std::sqrt(H.xx * dx * dx + 2 * H.xy * dx * dy + H.yy * dy * dy);
-            double rel = std::abs(e.distance()[size_t(y) * n + x] - exact) / exact;
-            s.mean += rel;
-            s.max = std::max(s.max, rel);
-            ++count;
-        }
-    s.mean /= count;
-    return s;
-}
-}  // namespace
 
 // Reference (issue 3): Mirebeau's HamiltonFastMarching, Riemann2, first order,
 // 201x201: mean relative error 1.3% (ratio 1), 1.0-1.6% (10), 0.7-1.4% (100);
@@ -72,11 +40,11 @@ TEST(FastMarching, ConstantMetricsMatchTheExactDistance) {
     for (double ratio : {1.0, 10.0, 100.0})
         for (double angle : {0.0, 22.5, 30.0, 45.0}) {
             Tensor2 H = rotated(1.0, ratio, angle);
-            ErrorStats coarse = constant_metric_error(201, H);
+            DistanceError coarse = constant_metric_error(201, H);
             const double mean_bound = ratio == 1.0 ? 0.013 : ratio == 10.0 ? 0.0125 : 0.011;
             EXPECT_LT(coarse.mean, mean_bound) << "ratio " << ratio << " angle " << angle;
             EXPECT_LT(coarse.max, 0.16) << "ratio " << ratio << " angle " << angle;
-            ErrorStats fine = constant_metric_error(401, H);
+            DistanceError fine = constant_metric_error(401, H);
             EXPECT_LT(fine.mean, 0.75 * coarse.mean) << "refinement, ratio " << ratio << " angle " << angle;
         }
 }

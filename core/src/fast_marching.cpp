@@ -3,7 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
-#include <queue>
+#include <stdexcept>
 
 #include "selling.h"
 
@@ -18,60 +18,68 @@ static constexpr int kSeedRadius = 2;
 GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height), pixel_(m.pixel) {
     const size_t n = size_t(w_) * size_t(h_);
     stencil_.resize(n);
-    seed_metric_ = m.H;
-    std::vector<int32_t> count(n + 1, 0);
-    border_band_.assign(n, 0);
+    seed_metric_.resize(n);
+    PixelVector<int32_t> start(n + 1, 0);
     auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < w_ && y < h_; };
+    // The reverse stencil of pixel y lists every x whose update reads U(y).
+    auto for_each_read = [&](size_t i, auto&& visit) {
+        const Stencil& st = stencil_[i];
+        const int x = int(i % size_t(w_)), y = int(i / size_t(w_));
+        for (int k = 0; k < st.n; ++k) {
+            const int dx = st.dx[k], dy = st.dy[k];
+            for (int sgn = -1; sgn <= 1; sgn += 2)
+                if (inside(x + sgn * dx, y + sgn * dy)) visit(size_t(int64_t(i) + sgn * st.off[k]));
+        }
+        if (st.border)
+            for (int dy = -1; dy <= 1; ++dy)
+                for (int dx = -1; dx <= 1; ++dx)
+                    if ((dx || dy) && inside(x + dx, y + dy)) visit(size_t(y + dy) * size_t(w_) + size_t(x + dx));
+    };
     for (size_t i = 0; i < n; ++i) {
         const Tensor2& H = m.H[i];
+        seed_metric_[i] = {float(H.xx), float(H.xy), float(H.yy)};
         double det = H.xx * H.yy - H.xy * H.xy;
         SellingStencil s;
         Tensor2 D{H.yy / det, -H.xy / det, H.xx / det};
-        if (!(det > 0) || !selling_decompose(D, s)) {
-            // Not positive definite (cannot come from make_metric): fall back
-            // to an isotropic stencil of the trace.
+        bool ok = det > 0 && selling_decompose(D, s);
+        for (int k = 0; ok && k < 3; ++k)
+            ok = std::abs(s.offset[size_t(k)][0]) <= 127 && std::abs(s.offset[size_t(k)][1]) <= 127;
+        if (!ok) {
+            // Not positive definite or absurdly anisotropic (cannot come from
+            // make_metric): fall back to an isotropic stencil of the trace.
             double r = 2.0 / std::max(H.xx + H.yy, 1e-300);
             s.offset = {{{1, 0}, {0, 1}, {1, -1}}};
             s.weight = {r, r, 0.0};
         }
         Stencil& st = stencil_[i];
+        st.n = 0;
+        st.border = 0;
         const int x = int(i % size_t(w_)), y = int(i / size_t(w_));
         for (int k = 0; k < 3; ++k) {
-            st.dx[k] = int16_t(s.offset[size_t(k)][0]);
-            st.dy[k] = int16_t(s.offset[size_t(k)][1]);
-            st.rho[k] = float(std::max(s.weight[size_t(k)], 0.0));
-            max_offset_ = std::max({max_offset_, std::abs(int(st.dx[k])), std::abs(int(st.dy[k]))});
-            if (st.rho[k] <= 0) continue;
-            for (int sgn = -1; sgn <= 1; sgn += 2) {
-                int nx = x + sgn * st.dx[k], ny = y + sgn * st.dy[k];
-                if (inside(nx, ny)) ++count[size_t(ny) * w_ + nx + 1];
-                else border_band_[i] = 1;
-            }
+            const int dx = s.offset[size_t(k)][0], dy = s.offset[size_t(k)][1];
+            const double rho = s.weight[size_t(k)];
+            if (!(rho > 0)) continue;
+            const int a = st.n;
+            st.dx[a] = int8_t(dx);
+            st.dy[a] = int8_t(dy);
+            st.off[a] = dy * w_ + dx;
+            st.rho[a] = float(rho);
+            st.n = uint8_t(a + 1);
+            max_offset_ = std::max({max_offset_, std::abs(dx), std::abs(dy)});
+            if (!inside(x + dx, y + dy) || !inside(x - dx, y - dy)) st.border = 1;
         }
-        if (border_band_[i])
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx)
-                    if ((dx || dy) && inside(x + dx, y + dy)) ++count[size_t(y + dy) * w_ + x + dx + 1];
+        // A pixel whose stencil leaves the grid also takes the 8-neighbour
+        // Dijkstra bound, so no pixel is unreachable.
+        if (st.n == 0) st.border = 1;
+        for_each_read(i, [&](size_t j) { ++start[j + 1]; });
     }
-    for (size_t i = 1; i <= n; ++i) count[i] += count[i - 1];
-    rev_start_ = count;
-    rev_.resize(size_t(count[n]));
-    for (size_t i = 0; i < n; ++i) {
-        const Stencil& st = stencil_[i];
-        const int x = int(i % size_t(w_)), y = int(i / size_t(w_));
-        for (int k = 0; k < 3; ++k) {
-            if (st.rho[k] <= 0) continue;
-            for (int sgn = -1; sgn <= 1; sgn += 2) {
-                int nx = x + sgn * st.dx[k], ny = y + sgn * st.dy[k];
-                if (inside(nx, ny)) rev_[size_t(count[size_t(ny) * w_ + nx]++)] = int32_t(i);
-            }
-        }
-        if (border_band_[i])
-            for (int dy = -1; dy <= 1; ++dy)
-                for (int dx = -1; dx <= 1; ++dx)
-                    if ((dx || dy) && inside(x + dx, y + dy))
-                        rev_[size_t(count[size_t(y + dy) * w_ + x + dx]++)] = int32_t(i);
-    }
+    // Counts to starts; the fill uses start[j + 1] as the write cursor of j's
+    // list, so afterwards start[j + 1] is where j's list ends, as CSR wants.
+    for (size_t i = 1; i <= n; ++i) start[i] += start[i - 1];
+    if (start[n] < 0 || size_t(start[n]) > size_t(INT32_MAX)) throw std::length_error("fast marching: grid too large");
+    rev_.resize(size_t(start[n]));
+    for (size_t i = 0; i < n; ++i) stencil_[i].rev_begin = start[i];
+    for (size_t i = 0; i < n; ++i) for_each_read(i, [&](size_t j) { rev_[size_t(start[j]++)] = int32_t(i); });
     clear();
 }
 
@@ -79,23 +87,72 @@ void GeodesicEngine::clear() {
     const size_t n = size_t(w_) * size_t(h_);
     U_.assign(n, kInf);
     label_.assign(n, -1);
-    done_.assign(n, 0);
-    wave_ = 0;
+    done_.assign((n + 63) / 64, 0);
     wave_pixels_.clear();
 }
 
+// The Selling scheme's update from the active terms (value v, weight r),
+// sorted by value: the root of sum_k r_k (u - v_k)^2 = h^2 over the largest
+// prefix of terms all below u.
+static inline double selling_update(int n, double* v, double* r, int32_t* src, double h2, int32_t& first) {
+    for (int a = 0; a < n; ++a)
+        for (int b = a + 1; b < n; ++b)
+            if (v[b] < v[a] || (v[b] == v[a] && src[b] < src[a])) {
+                std::swap(v[a], v[b]);
+                std::swap(r[a], r[b]);
+                std::swap(src[a], src[b]);
+            }
+    first = src[0];
+    double A = 0, B = 0, C = -h2, u = kInf;
+    for (int k = 0; k < n; ++k) {
+        A += r[k];
+        B += r[k] * v[k];
+        C += r[k] * v[k] * v[k];
+        double disc = B * B - A * C;
+        u = (B + std::sqrt(std::max(disc, 0.0))) / A;
+        if (k + 1 == n || u <= v[k + 1]) break;
+    }
+    return u;
+}
+
+// Interior pixels: every offset stays in the grid, no bounds checks.
 double GeodesicEngine::solve(int32_t i, int32_t& label) const {
+    const Stencil& st = stencil_[size_t(i)];
+    if (st.border) return solve_border(i, label);
+    double v[3], r[3];
+    int32_t src[3];
+    int n = 0;
+    for (int k = 0; k < st.n; ++k) {
+        const int32_t a = i + st.off[k], b = i - st.off[k];
+        const double ua = U_[size_t(a)], ub = U_[size_t(b)];
+        const bool pick_a = ua < ub || (ua == ub && a < b);
+        const double best = pick_a ? ua : ub;
+        if (best < kInf) {
+            v[n] = best;
+            r[n] = st.rho[k];
+            src[n] = pick_a ? a : b;
+            ++n;
+        }
+    }
+    if (n == 0) return kInf;
+    int32_t first;
+    double u = selling_update(n, v, r, src, pixel_ * pixel_, first);
+    label = label_[size_t(first)];
+    return u;
+}
+
+double GeodesicEngine::solve_border(int32_t i, int32_t& label) const {
     const Stencil& st = stencil_[size_t(i)];
     const int x = i % w_, y = i / w_;
     double v[3], r[3];
     int32_t src[3];
     int n = 0;
-    for (int k = 0; k < 3; ++k) {
-        if (st.rho[k] <= 0) continue;
+    for (int k = 0; k < st.n; ++k) {
+        const int dx = st.dx[k], dy = st.dy[k];
         double best = kInf;
         int32_t who = -1;
         for (int sgn = -1; sgn <= 1; sgn += 2) {
-            int nx = x + sgn * st.dx[k], ny = y + sgn * st.dy[k];
+            int nx = x + sgn * dx, ny = y + sgn * dy;
             if (nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
             int32_t j = ny * w_ + nx;
             if (U_[size_t(j)] < best || (U_[size_t(j)] == best && j < who)) {
@@ -112,42 +169,23 @@ double GeodesicEngine::solve(int32_t i, int32_t& label) const {
     }
     double fallback = kInf;
     int32_t fallback_src = -1;
-    if (border_band_[size_t(i)]) {
-        const Tensor2& H = seed_metric_[size_t(i)];
-        for (int dy = -1; dy <= 1; ++dy)
-            for (int dx = -1; dx <= 1; ++dx) {
-                int nx = x + dx, ny = y + dy;
-                if ((!dx && !dy) || nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
-                int32_t j = ny * w_ + nx;
-                double d = U_[size_t(j)] + pixel_ * std::sqrt(H.xx * dx * dx + 2 * H.xy * dx * dy + H.yy * dy * dy);
-                if (d < fallback) {
-                    fallback = d;
-                    fallback_src = j;
-                }
+    const MetricSample& H = seed_metric_[size_t(i)];
+    for (int dy = -1; dy <= 1; ++dy)
+        for (int dx = -1; dx <= 1; ++dx) {
+            int nx = x + dx, ny = y + dy;
+            if ((!dx && !dy) || nx < 0 || ny < 0 || nx >= w_ || ny >= h_) continue;
+            int32_t j = ny * w_ + nx;
+            double d = U_[size_t(j)] + pixel_ * std::sqrt(H.xx * dx * dx + 2 * H.xy * dx * dy + H.yy * dy * dy);
+            if (d < fallback) {
+                fallback = d;
+                fallback_src = j;
             }
-    }
-    if (n == 0) {
-        if (fallback_src >= 0) label = label_[size_t(fallback_src)];
-        return fallback;
-    }
-    // Sort the active terms by value (at most 3).
-    for (int a = 0; a < n; ++a)
-        for (int b = a + 1; b < n; ++b)
-            if (v[b] < v[a] || (v[b] == v[a] && src[b] < src[a])) {
-                std::swap(v[a], v[b]);
-                std::swap(r[a], r[b]);
-                std::swap(src[a], src[b]);
-            }
-    label = label_[size_t(src[0])];
-    const double h2 = pixel_ * pixel_;
-    double A = 0, B = 0, C = -h2, u = kInf;
-    for (int k = 0; k < n; ++k) {
-        A += r[k];
-        B += r[k] * v[k];
-        C += r[k] * v[k] * v[k];
-        double disc = B * B - A * C;
-        u = (B + std::sqrt(std::max(disc, 0.0))) / A;
-        if (k + 1 == n || u <= v[k + 1]) break;
+        }
+    double u = kInf;
+    if (n > 0) {
+        int32_t first;
+        u = selling_update(n, v, r, src, pixel_ * pixel_, first);
+        label = label_[size_t(first)];
     }
     if (fallback < u) {
         label = label_[size_t(fallback_src)];
@@ -169,15 +207,14 @@ void GeodesicEngine::undo_last_wave() {
 }
 
 void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::vector<int32_t>& labels) {
-    ++wave_;
     wave_pixels_.clear();
     undo_.clear();
-    using Item = std::pair<double, int32_t>;
-    std::priority_queue<Item, std::vector<Item>, std::greater<Item>> heap;
+    RadixHeap& heap = heap_;
+    heap.clear();
     for (size_t s = 0; s < pixels.size(); ++s) {
         const int32_t p = pixels[s];
         const int sx = p % w_, sy = p / w_;
-        const Tensor2& H = seed_metric_[size_t(p)];
+        const MetricSample& H = seed_metric_[size_t(p)];
         for (int dy = -kSeedRadius; dy <= kSeedRadius; ++dy)
             for (int dx = -kSeedRadius; dx <= kSeedRadius; ++dx) {
                 int x = sx + dx, y = sy + dy;
@@ -189,19 +226,20 @@ void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::ve
                     if (record_undo_) undo_.push_back({j, label_[size_t(j)], U_[size_t(j)]});
                     U_[size_t(j)] = d;
                     label_[size_t(j)] = labels[s];
-                    heap.push({d, j});
+                    heap.push(d, j);
                 }
             }
     }
     while (!heap.empty()) {
-        auto [val, y] = heap.top();
-        heap.pop();
-        if (val != U_[size_t(y)] || done_[size_t(y)] == wave_) continue;
-        done_[size_t(y)] = wave_;
+        // A pixel's first pop carries its smallest key, its current U; later
+        // pops of it are stale entries.
+        const int32_t y = heap.pop().second;
+        if (done(y)) continue;
+        done_[size_t(y) >> 6] |= uint64_t(1) << (y & 63);
         wave_pixels_.push_back(y);
-        for (int32_t e = rev_start_[size_t(y)]; e < rev_start_[size_t(y) + 1]; ++e) {
+        for (int32_t e = stencil_[size_t(y)].rev_begin, end = rev_end(y); e < end; ++e) {
             const int32_t x = rev_[size_t(e)];
-            if (done_[size_t(x)] == wave_) continue;
+            if (done(x)) continue;
             int32_t lab = -1;
             ++solves_;
             double u = solve(x, lab);
@@ -209,10 +247,11 @@ void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::ve
                 if (record_undo_) undo_.push_back({x, label_[size_t(x)], U_[size_t(x)]});
                 U_[size_t(x)] = u;
                 label_[size_t(x)] = lab;
-                heap.push({u, x});
+                heap.push(u, x);
             }
         }
     }
+    for (int32_t p : wave_pixels_) done_[size_t(p) >> 6] &= ~(uint64_t(1) << (p & 63));
 }
 
 }  // namespace gtri

@@ -11,7 +11,9 @@
 #include <cstdint>
 #include <vector>
 
+#include "huge_pages.h"
 #include "metric.h"
+#include "radix_heap.h"
 
 namespace gtri {
 
@@ -27,8 +29,8 @@ public:
     void add_seeds(const std::vector<int32_t>& pixels, const std::vector<int32_t>& labels);
     void add_seed(int32_t pixel, int32_t label) { add_seeds({pixel}, {label}); }
 
-    const std::vector<double>& distance() const { return U_; }
-    const std::vector<int32_t>& labels() const { return label_; }
+    const PixelVector<double>& distance() const { return U_; }
+    const PixelVector<int32_t>& labels() const { return label_; }
     // With undo recording on, the last wave can be taken back (a tentative
     // insertion: the meshing looks at a seed's cell before keeping it).
     void set_undo(bool on) { record_undo_ = on; }
@@ -41,24 +43,43 @@ public:
     int max_offset() const { return max_offset_; }
 
 private:
+    // Hot per-pixel data of the scheme: the active offsets as linear index
+    // steps (entries with rho 0 dropped, count n), and their x components
+    // and y components to check the grid bounds for pixels near the border.
     struct Stencil {
-        int16_t dx[3], dy[3];
+        int32_t off[3];
         float rho[3];
+        int8_t dx[3], dy[3];
+        uint8_t n;       // active terms
+        uint8_t border;  // some offset leaves the grid: bounds checks and the 8-neighbour bound
+        // Reverse stencil: rev_[rev_begin, next pixel's rev_begin) lists the
+        // pixels whose update reads this one. Kept here, not in a separate
+        // array, because a pixel is accepted soon after it was last solved,
+        // while its stencil is still in cache.
+        int32_t rev_begin;
+    };
+    int32_t rev_end(int32_t y) const {
+        return size_t(y) + 1 < stencil_.size() ? stencil_[size_t(y) + 1].rev_begin : int32_t(rev_.size());
+    }
+    // H in single precision: the exact start next to seeds and the
+    // 8-neighbour bound only need it to a few digits.
+    struct MetricSample {
+        float xx, xy, yy;
     };
     double solve(int32_t x, int32_t& label) const;
+    double solve_border(int32_t x, int32_t& label) const;
 
     int w_ = 0, h_ = 0;
     double pixel_ = 1.0;
-    std::vector<Stencil> stencil_;
-    // Pixels near the border whose stencil reaches outside the grid: they
-    // also take the 8-neighbour Dijkstra bound, so no pixel is unreachable.
-    std::vector<uint8_t> border_band_;
-    std::vector<int32_t> rev_start_, rev_;  // reverse stencils (CSR)
-    std::vector<Tensor2> seed_metric_;      // H, for the exact start near seeds
-    std::vector<double> U_;
-    std::vector<int32_t> label_;
-    std::vector<uint32_t> done_;            // wave stamp of the last acceptance
-    uint32_t wave_ = 0;
+    PixelVector<Stencil> stencil_;
+    PixelVector<int32_t> rev_;  // reverse stencils, concatenated in pixel order
+    PixelVector<MetricSample> seed_metric_;  // H, for the exact start near seeds
+    PixelVector<double> U_;
+    PixelVector<int32_t> label_;
+    // Pixels accepted by the current wave, one bit each (a 2048² grid's bits
+    // fit in a core's cache); cleared through wave_pixels_ when it ends.
+    PixelVector<uint64_t> done_;
+    bool done(int32_t p) const { return done_[size_t(p) >> 6] >> (p & 63) & 1; }
     std::vector<int32_t> wave_pixels_;
     uint64_t solves_ = 0;
     bool record_undo_ = false;
@@ -67,6 +88,7 @@ private:
         double U;
     };
     std::vector<Undo> undo_;
+    RadixHeap heap_;
     int max_offset_ = 0;
 };
 

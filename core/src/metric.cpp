@@ -22,33 +22,37 @@ void eigen_split(const Tensor2& T, double& mu1, double& mu2, double& e1x, double
     e1y = ay * inv;
 }
 
-// Separable Gaussian blur of a double plane, clamped borders.
+// Separable Gaussian blur of a double plane, clamped borders. Both passes run
+// tap by tap over whole rows so the inner loops are contiguous and vectorize.
 static void gaussian_blur(std::vector<double>& v, int w, int h, double sigma) {
     if (sigma <= 0) return;
-    int r = int(std::ceil(3.0 * sigma));
+    const int r = int(std::ceil(3.0 * sigma));
     std::vector<double> k(size_t(2 * r + 1));
     double s = 0;
     for (int i = -r; i <= r; ++i) s += k[size_t(i + r)] = std::exp(-0.5 * i * i / (sigma * sigma));
     for (double& x : k) x /= s;
-    std::vector<double> tmp(v.size());
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            double acc = 0;
-            for (int i = -r; i <= r; ++i) {
-                int xx = std::clamp(x + i, 0, w - 1);
-                acc += k[size_t(i + r)] * v[size_t(y) * w + xx];
-            }
-            tmp[size_t(y) * w + x] = acc;
+    const size_t W = size_t(w);
+    std::vector<double> tmp(v.size()), padded(W + 2 * size_t(r)), acc(W);
+    for (int y = 0; y < h; ++y) {
+        const double* row = &v[size_t(y) * W];
+        for (int x = -r; x < w + r; ++x) padded[size_t(x + r)] = row[std::clamp(x, 0, w - 1)];
+        double* out = &tmp[size_t(y) * W];
+        std::fill(out, out + W, 0.0);
+        for (int i = 0; i <= 2 * r; ++i) {
+            const double ki = k[size_t(i)];
+            const double* src = &padded[size_t(i)];
+            for (size_t x = 0; x < W; ++x) out[x] += ki * src[x];
         }
-    for (int y = 0; y < h; ++y)
-        for (int x = 0; x < w; ++x) {
-            double acc = 0;
-            for (int i = -r; i <= r; ++i) {
-                int yy = std::clamp(y + i, 0, h - 1);
-                acc += k[size_t(i + r)] * tmp[size_t(yy) * w + x];
-            }
-            v[size_t(y) * w + x] = acc;
+    }
+    for (int y = 0; y < h; ++y) {
+        std::fill(acc.begin(), acc.end(), 0.0);
+        for (int i = -r; i <= r; ++i) {
+            const double ki = k[size_t(i + r)];
+            const double* src = &tmp[size_t(std::clamp(y + i, 0, h - 1)) * W];
+            for (size_t x = 0; x < W; ++x) acc[x] += ki * src[x];
         }
+        std::copy(acc.begin(), acc.end(), &v[size_t(y) * W]);
+    }
 }
 
 std::vector<Tensor2> structure_tensor(const std::vector<const float*>& planes, int w, int h,

@@ -21,7 +21,7 @@ static inline bool better(double v, int32_t i, double bv, int32_t bi) {
     return v > bv || (v == bv && i < bi);
 }
 
-void GridMaxTracker::refresh_block(const std::vector<double>& values, int b) {
+void GridMaxTracker::refresh_block(const PixelVector<double>& values, int b) {
     const int bx = b % bw_, by = b / bw_;
     double best = -std::numeric_limits<double>::infinity();
     int32_t bi = std::numeric_limits<int32_t>::max();
@@ -46,7 +46,7 @@ void GridMaxTracker::lift(int node) {
     }
 }
 
-void GridMaxTracker::rebuild(const std::vector<double>& values) {
+void GridMaxTracker::rebuild(const PixelVector<double>& values) {
     for (int b = 0; b < bw_ * bh_; ++b) refresh_block(values, b);
     for (int node = leaves_ - 1; node >= 1; --node) {
         int l = 2 * node, r = l + 1;
@@ -56,7 +56,7 @@ void GridMaxTracker::rebuild(const std::vector<double>& values) {
     }
 }
 
-void GridMaxTracker::update(const std::vector<double>& values, const std::vector<int32_t>& pixels) {
+void GridMaxTracker::update(const PixelVector<double>& values, const std::vector<int32_t>& pixels) {
     ++now_;
     for (int32_t p : pixels) {
         int b = (p / w_) / kBlock * bw_ + (p % w_) / kBlock;

@@ -14,13 +14,13 @@ namespace gtri {
 class GridMaxTracker {
 public:
     GridMaxTracker(int w, int h);
-    void rebuild(const std::vector<double>& values);
+    void rebuild(const PixelVector<double>& values);
     // Re-reads the blocks holding these pixels.
-    void update(const std::vector<double>& values, const std::vector<int32_t>& pixels);
+    void update(const PixelVector<double>& values, const std::vector<int32_t>& pixels);
     // Pixel of the largest value (the smallest index among equals).
     int32_t argmax() const { return tree_idx_[1]; }
 private:
-    void refresh_block(const std::vector<double>& values, int b);
+    void refresh_block(const PixelVector<double>& values, int b);
     void lift(int leaf);
     int w_, h_, bw_, bh_, leaves_;
     std::vector<double> tree_val_;
