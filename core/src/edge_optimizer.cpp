@@ -1,6 +1,9 @@
 #include "edge_optimizer.h"
 
 #include <algorithm>
+#include <cmath>
+
+#include "raster.h"
 
 namespace gtri {
 
@@ -10,7 +13,8 @@ namespace {
 constexpr double kMinGain = 0.75;
 // Squared error of the linear interpolant on triangle (a, b, c) against the
 // pixels it covers (all edges inclusive: a shared edge counts in both
-// triangles of either configuration alike, so comparisons stay fair).
+// triangles of either configuration alike, so comparisons stay fair). Along a
+// row the interpolant is affine in x, so each pixel costs one add per channel.
 double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std::vector<const float*>& planes,
                     int w, const std::vector<std::vector<double>>& values) {
     const Point& A = m.vertices[size_t(a)];
@@ -19,22 +23,30 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std
     const int64_t area2 = orient(A, B, C);
     if (area2 <= 0) return 1e300;
     const double inv = 1.0 / double(area2);
-    const int ymin = std::min({A[1], B[1], C[1]}), ymax = std::max({A[1], B[1], C[1]});
-    const int xmin = std::min({A[0], B[0], C[0]}), xmax = std::max({A[0], B[0], C[0]});
+    // value(x, y) = (E0 va + E1 vb + E2 vc) / area2 with E_k the edge functions.
+    const double ax[3] = {-double(C[1] - B[1]), -double(A[1] - C[1]), -double(B[1] - A[1])};
+    const double by[3] = {double(C[0] - B[0]), double(A[0] - C[0]), double(B[0] - A[0])};
+    const Point* P[3] = {&B, &C, &A};
+    double cc[3];
+    for (int k = 0; k < 3; ++k) cc[k] = -(ax[k] * (*P[k])[0] + by[k] * (*P[k])[1]);
+    const bool inclusive[3] = {true, true, true};
     double sse = 0;
-    for (int y = ymin; y <= ymax; ++y)
-        for (int x = xmin; x <= xmax; ++x) {
-            const Point p{x, y};
-            const int64_t w0 = orient(B, C, p), w1 = orient(C, A, p), w2 = orient(A, B, p);
-            if (w0 < 0 || w1 < 0 || w2 < 0) continue;
-            const double b0 = double(w0) * inv, b1 = double(w1) * inv, b2 = 1.0 - b0 - b1;
-            const size_t i = size_t(y) * size_t(w) + size_t(x);
-            for (size_t ch = 0; ch < planes.size(); ++ch) {
-                const auto& v = values[ch];
-                const double d = planes[ch][i] - (b0 * v[size_t(a)] + b1 * v[size_t(b)] + b2 * v[size_t(c)]);
+    for (size_t ch = 0; ch < planes.size(); ++ch) {
+        const auto& v = values[ch];
+        const double va = v[size_t(a)], vb = v[size_t(b)], vc = v[size_t(c)];
+        const double gx = (ax[0] * va + ax[1] * vb + ax[2] * vc) * inv;
+        const double gy = (by[0] * va + by[1] * vb + by[2] * vc) * inv;
+        const double g0 = (cc[0] * va + cc[1] * vb + cc[2] * vc) * inv;
+        const float* plane = planes[ch];
+        triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
+            const float* row = plane + size_t(y) * size_t(w);
+            const double start = g0 + gy * y;
+            for (int x = lo; x <= hi; ++x) {
+                const double d = row[x] - (start + gx * x);
                 sse += d * d;
             }
-        }
+        });
+    }
     return sse;
 }
 }  // namespace
@@ -42,6 +54,16 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std
 size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& planes, int w,
                               const std::vector<std::vector<double>>& values, int passes) {
     size_t flips = 0;
+    // SSE of each current triangle, computed on first use; a flip rewrites
+    // its two triangles and forgets theirs.
+    std::vector<double> cached(mesh.tris.size(), -1.0);
+    auto current_sse = [&](int t) {
+        if (cached[size_t(t)] < 0) {
+            const auto& T = mesh.tris[size_t(t)];
+            cached[size_t(t)] = triangle_sse(mesh, T[0], T[1], T[2], planes, w, values);
+        }
+        return cached[size_t(t)];
+    };
     for (int pass = 0; pass < passes; ++pass) {
         size_t made = 0;
         for (size_t t = 0; t < mesh.tris.size(); ++t)
@@ -54,12 +76,12 @@ size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& pl
                 while (mesh.nbr[size_t(u)][size_t(j)] != int(t)) ++j;
                 const int32_t d = mesh.tris[size_t(u)][size_t(j)];
                 // Now: (a, b, c) + (d, c, b); flipped: (a, b, d) + (a, d, c).
-                const double now = triangle_sse(mesh, a, b, c, planes, w, values) +
-                                   triangle_sse(mesh, d, c, b, planes, w, values);
+                const double now = current_sse(int(t)) + current_sse(u);
                 const double flipped = triangle_sse(mesh, a, b, d, planes, w, values) +
                                        triangle_sse(mesh, a, d, c, planes, w, values);
                 if (flipped < now * kMinGain) {
                     mesh.flip(int(t), i);
+                    cached[t] = cached[size_t(u)] = -1.0;
                     ++made;
                 }
             }

@@ -15,6 +15,13 @@
 
 namespace gtri {
 
+// Calls span(y, lo, hi) for every row y of triangle A, B, C (counter-
+// clockwise, positive area) with the pixel centres lo..hi inside it; edge k
+// (opposite vertex k: B->C, C->A, A->B) counts its own pixels when
+// inclusive[k]. Exact integer arithmetic.
+template <class Span>
+void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span);
+
 // Calls visit(pixel_index, w0, w1, w2) for every non-vertex pixel centre inside
 // triangle t, with barycentric weights of the triangle's vertices 0, 1, 2.
 template <class Visit>
@@ -47,32 +54,21 @@ inline bool owns_edge(const Point& p, const Point& q) {
 }
 }  // namespace detail
 
-template <class Visit>
-void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
-    const auto& T = m.tris[size_t(t)];
-    const Point& A = m.vertices[size_t(T[0])];
-    const Point& B = m.vertices[size_t(T[1])];
-    const Point& C = m.vertices[size_t(T[2])];
-    const int64_t area2 = orient(A, B, C);
-    if (area2 <= 0) return;
-    // Edge k is opposite vertex k: e0 = B->C, e1 = C->A, e2 = A->B.
-    // E_k(x, y) = orient(P, Q, (x, y)) = ax*x + by*y + c, positive inside.
+template <class Span>
+void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span) {
+    // E_k(x, y) = orient(P, Q, (x, y)) = ea*x + eb*y + ec, positive inside.
     const Point* P[3] = {&B, &C, &A};
     const Point* Q[3] = {&C, &A, &B};
     int64_t ea[3], eb[3], ec[3];
-    bool inclusive[3];
     for (int k = 0; k < 3; ++k) {
         const Point& p = *P[k];
         const Point& q = *Q[k];
-        // orient(p, q, r) = (qx-px)(ry-py) - (qy-py)(rx-px)
         ea[k] = -(int64_t(q[1]) - p[1]);
         eb[k] = int64_t(q[0]) - p[0];
         ec[k] = -(ea[k] * p[0] + eb[k] * p[1]);
-        inclusive[k] = m.nbr[size_t(t)][k] < 0 || detail::owns_edge(p, q);
     }
     const int ymin = std::min({A[1], B[1], C[1]}), ymax = std::max({A[1], B[1], C[1]});
     const int xmin = std::min({A[0], B[0], C[0]}), xmax = std::max({A[0], B[0], C[0]});
-    const double inv = 1.0 / double(area2);
     for (int y = ymin; y <= ymax; ++y) {
         int64_t lo = xmin, hi = xmax;
         for (int k = 0; k < 3; ++k) {
@@ -81,16 +77,41 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
             if (a == 0) {
                 if (b < 0 || (b == 0 && !inclusive[k])) { lo = 1; hi = 0; }
             } else if (a > 0) {
-                // x > -b/a  or x >= -b/a
                 int64_t bound = inclusive[k] ? detail::ceil_div(-b, a) : detail::floor_div(-b, a) + 1;
                 lo = std::max(lo, bound);
             } else {
-                // x < b/(-a)  or x <= b/(-a)
                 int64_t bound = inclusive[k] ? detail::floor_div(b, -a) : detail::ceil_div(b, -a) - 1;
                 hi = std::min(hi, bound);
             }
         }
-        if (lo > hi) continue;
+        if (lo <= hi) span(y, int(lo), int(hi));
+    }
+}
+
+template <class Visit>
+void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
+    const auto& T = m.tris[size_t(t)];
+    const Point& A = m.vertices[size_t(T[0])];
+    const Point& B = m.vertices[size_t(T[1])];
+    const Point& C = m.vertices[size_t(T[2])];
+    const int64_t area2 = orient(A, B, C);
+    if (area2 <= 0) return;
+    // Edge k is opposite vertex k: e0 = B->C, e1 = C->A, e2 = A->B. The
+    // barycentric weight of vertex k is E_k / area2.
+    const Point* P[3] = {&B, &C, &A};
+    const Point* Q[3] = {&C, &A, &B};
+    int64_t ea[2], eb[2], ec[2];
+    for (int k = 0; k < 2; ++k) {
+        const Point& p = *P[k];
+        const Point& q = *Q[k];
+        ea[k] = -(int64_t(q[1]) - p[1]);
+        eb[k] = int64_t(q[0]) - p[0];
+        ec[k] = -(ea[k] * p[0] + eb[k] * p[1]);
+    }
+    bool inclusive[3];
+    for (int k = 0; k < 3; ++k) inclusive[k] = m.nbr[size_t(t)][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
+    const double inv = 1.0 / double(area2);
+    triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
         // Skip the triangle's own vertices on this row.
         int skip[3], nskip = 0;
         if (A[1] == y) skip[nskip++] = A[0];
@@ -99,7 +120,7 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
         int64_t w0 = ea[0] * lo + eb[0] * y + ec[0];
         int64_t w1 = ea[1] * lo + eb[1] * y + ec[1];
         const size_t row = size_t(y) * size_t(width);
-        for (int64_t x = lo; x <= hi; ++x) {
+        for (int x = lo; x <= hi; ++x) {
             bool vertex = false;
             for (int k = 0; k < nskip; ++k) vertex |= (skip[k] == x);
             if (!vertex) {
@@ -109,7 +130,7 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
             w0 += ea[0];
             w1 += ea[1];
         }
-    }
+    });
 }
 
 }  // namespace gtri

@@ -1,0 +1,63 @@
+// One encode through the C++ API with its statistics: where the bits go
+// (positions, connectivity, values, sharp edges), PSNR and time. For
+// studying the coder, not a benchmark of record (see rd_bench.py).
+//   usage: gtri_encode_probe image bpp [mesh auto|adaptive|geodesic|delaunay] [edges 0|1] [threads]
+#include <OpenImageIO/imagebuf.h>
+
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <cstring>
+
+#include "gtri/codec.h"
+
+int main(int argc, char** argv) {
+    if (argc < 3) {
+        std::fprintf(stderr, "usage: %s image bpp [auto|adaptive|geodesic|delaunay] [edges 0|1] [threads]\n", argv[0]);
+        return 2;
+    }
+    OIIO::ImageBuf buf(argv[1]);
+    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
+        std::fprintf(stderr, "%s\n", buf.geterror().c_str());
+        return 1;
+    }
+    const OIIO::ImageSpec& spec = buf.spec();
+    gtri::Image img;
+    img.resize(spec.width, spec.height, spec.nchannels);
+    std::vector<float> px(size_t(spec.width) * spec.height * spec.nchannels);
+    buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, px.data());
+    for (int c = 0; c < spec.nchannels; ++c)
+        for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i) img.plane(c)[i] = px[i * spec.nchannels + c];
+    gtri::EncodeInput in;
+    in.image = &img;
+    in.alpha_channel = spec.alpha_channel;
+    gtri::EncodeParams p;
+    p.target_bpp = std::atof(argv[2]);
+    if (argc > 3) {
+        const char* m = argv[3];
+        p.mesh = !std::strcmp(m, "adaptive")   ? gtri::MeshMode::Adaptive
+                 : !std::strcmp(m, "geodesic") ? gtri::MeshMode::Geodesic
+                 : !std::strcmp(m, "delaunay") ? gtri::MeshMode::Delaunay
+                                               : gtri::MeshMode::Auto;
+    }
+    if (argc > 4) p.edges = std::atoi(argv[4]) != 0;
+    if (argc > 5) p.threads = std::atoi(argv[5]);
+    std::vector<uint8_t> file;
+    gtri::EncodeStats st;
+    auto t0 = std::chrono::steady_clock::now();
+    gtri::Status s = gtri::encode(in, p, file, &st);
+    double sec = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+    if (!s) {
+        std::fprintf(stderr, "%s\n", s.message.c_str());
+        return 1;
+    }
+    const double V = st.vertices;
+    std::printf("%s bpp %.4f psnr %.2f vertices %u unknowns %u sharp %zu time %.2fs\n", argv[1],
+                8.0 * double(st.bytes) / (double(spec.width) * spec.height), st.psnr, st.vertices,
+                st.unknowns, st.mesh.sharp_edges.size(), sec);
+    std::printf("  bits/vertex: positions %.2f connectivity %.2f values %.2f sharp %.2f (total payload %.1f)\n",
+                double(st.position_bits) / V, double(st.connectivity_bits) / V, double(st.coefficient_bits) / V,
+                double(st.sharp_edge_bits) / V,
+                double(st.position_bits + st.connectivity_bits + st.coefficient_bits + st.sharp_edge_bits) / V);
+    return 0;
+}
