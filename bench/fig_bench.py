@@ -27,7 +27,7 @@ def main():
     ap.add_argument("--images", default="camera.png,phantom.png")
     ap.add_argument("--vertices", default="200,500,1000,2000")
     ap.add_argument("--alpha-vertices", default="230,260,300,1000")
-    ap.add_argument("--alphas", default="0,0.25,0.5,0.75,1.0,1.25")
+    ap.add_argument("--alphas", default="0,0.25,0.5,0.75,1.0,1.25,1.5,1.75")
     ap.add_argument("--out", default=os.path.join(REPO, "bench"))
     args = ap.parse_args()
     work = tmpdir()
@@ -37,7 +37,7 @@ def main():
         for n in [int(v) for v in args.vertices.split(",")]:
             for mesh in ("geodesic", "delaunay"):
                 q = point(src, work, n, mesh)
-                rows.append(("fig3", name, mesh, n, 1.0, q))
+                rows.append(("fig3", name, mesh, n, 1.5, q))
                 print("fig3 %s %s %d %.2f" % (name, mesh, n, q), flush=True)
         for n in [int(v) for v in args.alpha_vertices.split(",")]:
             for a in [float(x) for x in args.alphas.split(",")]:

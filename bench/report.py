@@ -77,7 +77,7 @@ def main(command):
     if os.path.exists(fig_path):
         rows = list(csv.DictReader(open(fig_path)))
         out += ["## Fig. 3: geodesic mesh against the Delaunay mesh of the same samples", "",
-                "`gtri:vertices N`, `compression gtri:100` (finest steps), the default α = 1.0. Peer: the authors' toolbox "
+                "`gtri:vertices N`, `compression gtri:100` (finest steps), the default α = 1.5. Peer: the authors' toolbox "
                 "pipeline (no quantisation).", "",
                 "| image | vertices | geodesic | delaunay | peer (geodesic) |", "|---|---|---|---|---|"]
         f3 = defaultdict(dict)

@@ -159,8 +159,9 @@ TEST(SharpEdges, TwoRegionsSplitByAnObliqueLineAreCodedNearlyExactly) {
 }
 
 TEST(SharpEdges, ADiscOnABackgroundIsCodedNearlyExactly) {
-    // Radius 40 on 128 x 128, 60 vertices, geodesic mesh. Measured: on
-    // 28.3 dB, off 24.3 dB (20 vertices: 23.7 / 15.1; 100: 31.1 / 25.2).
+    // Radius 40 on 128 x 128, 60 vertices, geodesic mesh. Measured with the
+    // geodesic default alpha 1.5: on 28.2 dB, off 25.6 dB (alpha 1.0: 28.3 /
+    // 24.3; the stronger anisotropy helps the continuous spline more).
     Image img = gtri_test::make_image(128, 128, 1, [](int x, int y, int) {
         const double dx = x - 60.5, dy = y - 66.0;
         return dx * dx + dy * dy < 40.0 * 40.0 ? 0.85f : 0.15f;
@@ -168,7 +169,7 @@ TEST(SharpEdges, ADiscOnABackgroundIsCodedNearlyExactly) {
     Coded on = encode_with(img, 60, true), off = encode_with(img, 60, false);
     const double p_on = decoded_psnr(on, img), p_off = decoded_psnr(off, img);
     EXPECT_GT(p_on, 27.5);
-    EXPECT_GT(p_on, p_off + 3.0) << "on " << p_on << " off " << p_off;
+    EXPECT_GT(p_on, p_off + 2.0) << "on " << p_on << " off " << p_off;
 }
 
 TEST(SharpEdges, EdgesOffWritesVersionOneFiles) {

@@ -108,27 +108,29 @@ public:
     // Farthest point meshing samples, corners first, up to `count`.
     void sample(int count) {
         const double alpha = params_.anisotropy >= 0 ? params_.anisotropy
-                             : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.0;
+                             : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.5;
         MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(alpha));
-        mesher_ = std::make_unique<FarthestPointMesher>(metric);
+        const int w = L_.grid_w, h = L_.grid_h;
+        const std::vector<int32_t> corners = {0, w - 1, (h - 1) * w, h * w - 1};
         if (params_.mesh == MeshMode::Adaptive) {
-            // A few geodesic farthest points to start, then error-driven.
-            mesher_->sample(std::min(count, std::max(16, count / 16)));
-            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, mesher_->samples(), count,
-                                             params_.edges ? params_.edge_threshold : 0.0);
+            // A few geodesic farthest points to start (no meshing, so no
+            // border rule: half the waves), then error-driven.
+            GeodesicEngine engine(metric);
+            std::vector<int32_t> seeds = farthest_point_sampling(engine, corners, std::min(count, std::max(16, count / 16)));
+            samples_ = error_driven_sampling(planes_, w, h, seeds, count, params_.edges ? params_.edge_threshold : 0.0);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
                 // The fit became exact before `count`; an exact vertex count
                 // was asked for, so farthest points make up the rest.
-                mesher_->sample(count);
-                std::vector<char> used(size_t(L_.grid_w) * L_.grid_h, 0);
+                std::vector<char> used(size_t(w) * h, 0);
                 for (int32_t p : samples_) used[size_t(p)] = 1;
-                for (int32_t p : mesher_->samples())
+                for (int32_t p : farthest_point_sampling(engine, corners, count))
                     if (int(samples_.size()) < count && !used[size_t(p)]) {
                         used[size_t(p)] = 1;
                         samples_.push_back(p);
                     }
             }
         } else {
+            mesher_ = std::make_unique<FarthestPointMesher>(metric);
             mesher_->sample(count);
             samples_ = mesher_->samples();
         }
@@ -238,30 +240,47 @@ public:
         return true;
     }
 
+    // Sample counts the step search may use: 4, then about 3 % apart. A fit
+    // depends on the count but not on the step, so steps searched on a
+    // common grid of counts share their fits.
+    int grid_floor(int m) const {
+        int g = 4;
+        while (true) {
+            const int next = std::max(g + 1, int(double(g) * 1.03));
+            if (next > m) return std::min(g, m);
+            g = next;
+        }
+    }
+    int grid_next(int m) const { return std::max(m + 1, int(double(m) * 1.03)); }
+
     // The largest sample count whose file fits `budget` bytes at step qy,
-    // starting the search at `guess`. File size grows nearly linearly with
-    // the count, so a secant step lands close in two or three trials; a
-    // bisection of the bracket takes over when it does not.
-    bool fill_budget(size_t budget, uint8_t qy, Trial& best, Kind kind, int guess) {
+    // starting the search at `guess` (on_grid: the largest such count of
+    // the grid above). File size grows nearly linearly with the count, so a
+    // secant step lands close in two or three trials; a bisection of the
+    // bracket takes over when it does not.
+    bool fill_budget(size_t budget, uint8_t qy, Trial& best, Kind kind, int guess, bool on_grid = false) {
         const double overhead = double(fixed_bytes_) + 16.0;
-        int lo = 0, hi = max_vertices() + 1;  // largest known to fit, smallest known not to
+        const int top = on_grid ? grid_floor(max_vertices()) : max_vertices();
+        auto snap = [&](int m) { return on_grid ? grid_floor(std::clamp(m, 4, top)) : std::clamp(m, 4, top); };
+        int lo = 0, hi = top + 1;  // largest known to fit, smallest known not to
         Trial t;
-        int m = std::clamp(guess, 4, max_vertices());
+        int m = snap(guess);
         for (int iter = 0; iter < 16; ++iter) {
             if (!run(m, qy, false, t, kind)) return false;
             const double size = double(t.file.size());
             if (t.file.size() <= budget) {
                 lo = std::max(lo, m);
-                if (size >= 0.985 * double(budget) || m == max_vertices()) break;
+                if (size >= 0.985 * double(budget) || m == top) break;
             } else {
                 hi = std::min(hi, m);
             }
-            if (hi - lo <= std::max(1, lo / 128)) break;
+            if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi - lo <= std::max(1, lo / 128)) break;
             int next = int(std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995));
             if (next <= lo || next >= hi) next = lo > 0 ? lo + (hi - lo) / 2 : std::max(4, hi / 2);
-            if (next == m) break;
-            m = std::clamp(next, 4, max_vertices());
-            if (m >= hi) break;
+            next = snap(next);
+            if (on_grid && next <= lo && lo > 0) next = grid_next(lo);
+            if (next == m || next >= hi) break;
+            m = next;
         }
         if (lo < 4) {
             // The search ran out without a fitting count: the smallest one.
@@ -280,7 +299,7 @@ public:
             auto it = tried.find(q);
             if (it != tried.end()) return it->second.file.empty() ? nullptr : &it->second;
             Trial t;
-            if (!fill_budget(budget, uint8_t(q), t, Kind::SamplesDelaunay, guess)) t.file.clear();
+            if (!fill_budget(budget, uint8_t(q), t, Kind::SamplesDelaunay, guess, true)) t.file.clear();
             else guess = t.samples;
             auto& slot = tried[q] = std::move(t);
             return slot.file.empty() ? nullptr : &slot;
@@ -315,11 +334,16 @@ public:
         }
         best = *cur;
         {
-            // The search ran on the samples' Delaunay meshes (cheap). Now the
-            // meshing proper at the chosen step: repairs and flips cost bits,
-            // so the sample count can only come down.
+            // The search ran on the samples' Delaunay meshes (cheap) and on
+            // the grid of counts. Now the meshing proper at the chosen step
+            // (repairs and flips cost bits, so the sample count can only come
+            // down), or the samples' mesh with the count filled off the grid.
             Trial g;
-            if (geodesic_meshing() && fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) best = std::move(g);
+            if (geodesic_meshing() && fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) {
+                best = std::move(g);
+            } else if (fill_budget(budget, best.q, g, Kind::SamplesDelaunay, best.samples) && g.sse <= best.sse) {
+                best = std::move(g);
+            }
         }
         shrink_if_exact(best);
         return Status::success();

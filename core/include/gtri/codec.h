@@ -82,10 +82,10 @@ struct EncodeParams {
     double target_bpp = 0.0;   // > 0: the file never exceeds bpp*w*h/8 bytes
     int vertices = 0;          // > 0: exact vertex count
     // alpha of the paper's eq. 5 (0 = isotropic); negative: the mode's
-    // default. The paper finds 0.75 best; for the geodesic meshes 1.0
-    // measures better at every vertex count of its Fig. 4 on camera and
-    // phantom, while the adaptive mesh (which only seeds from the metric)
-    // does better with 0.75 (bench/RESULTS.md).
+    // default. The paper finds 0.75 best; for the geodesic meshes 1.5
+    // measures better at every vertex count of its Fig. 3 on camera and
+    // phantom (bench/RESULTS.md, Fig. 4), while the adaptive mesh (which only
+    // seeds from the metric) does better with 0.75.
     double anisotropy = -1.0;
     MeshMode mesh = MeshMode::Auto;  // the winner on the benchmark (bench/RESULTS.md)
     // Sharp edges (format version 2): mesh edges the spline may jump across,
