@@ -2,6 +2,7 @@
 // (positions, connectivity, values, sharp edges), PSNR and time. For
 // studying the coder, not a benchmark of record (see rd_bench.py).
 //   usage: gtri_encode_probe image bpp [mesh auto|adaptive|geodesic|delaunay] [edges 0|1] [threads]
+//          [vertices N quality Q alpha A]   (bpp 0 with vertices N: an exact vertex count)
 #include <OpenImageIO/imagebuf.h>
 
 #include <chrono>
@@ -42,6 +43,9 @@ int main(int argc, char** argv) {
     }
     if (argc > 4) p.edges = std::atoi(argv[4]) != 0;
     if (argc > 5) p.threads = std::atoi(argv[5]);
+    if (argc > 6) p.vertices = std::atoi(argv[6]);
+    if (argc > 7) p.quality = std::atoi(argv[7]);
+    if (argc > 8) p.anisotropy = std::atof(argv[8]);
     std::vector<uint8_t> file;
     gtri::EncodeStats st;
     auto t0 = std::chrono::steady_clock::now();
@@ -52,9 +56,9 @@ int main(int argc, char** argv) {
         return 1;
     }
     const double V = st.vertices;
-    std::printf("%s bpp %.4f psnr %.2f vertices %u unknowns %u sharp %zu time %.2fs\n", argv[1],
-                8.0 * double(st.bytes) / (double(spec.width) * spec.height), st.psnr, st.vertices,
-                st.unknowns, st.mesh.sharp_edges.size(), sec);
+    std::printf("%s bpp %.4f psnr %.2f vertices %u unknowns %u sharp %zu time %.2fs flips %u fallback %d repairs %u\n",
+                argv[1], 8.0 * double(st.bytes) / (double(spec.width) * spec.height), st.psnr, st.vertices,
+                st.unknowns, st.mesh.sharp_edges.size(), sec, st.flips, int(st.mesh_fallback), st.repairs);
     std::printf("  bits/vertex: positions %.2f connectivity %.2f values %.2f sharp %.2f (total payload %.1f)\n",
                 double(st.position_bits) / V, double(st.connectivity_bits) / V, double(st.coefficient_bits) / V,
                 double(st.sharp_edge_bits) / V,

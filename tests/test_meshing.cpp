@@ -50,23 +50,28 @@ TEST(Meshing, ValidTriangulationOnEveryCorpusImage) {
     const char* names[] = {"aloe_depth.png", "astronaut.png", "camera.png", "chessboard_rgb16.png", "coffee.png",
                            "horse.png", "logo.png", "ml.png", "moon.png", "phantom.png", "pic5.png", "pic6.png",
                            "smarties.png"};
-    int fallbacks = 0, meshes = 0;
-    for (const char* name : names) {
-        Image img;
-        ASSERT_TRUE(load(name, img)) << name;
-        std::vector<const float*> planes;
-        for (int c = 0; c < img.channels; ++c) planes.push_back(img.plane(c));
-        FarthestPointMesher fpm(make_metric(planes, img.width, img.height, codec_metric_params(0.75)));
-        fpm.sample(5000);
-        for (int n : {200, 1000, 5000}) {
-            MeshingResult r = fpm.mesh_exact(n);
-            EXPECT_EQ(int(r.mesh.vertices.size()), std::min(n, img.width * img.height)) << name;
-            expect_valid(r.mesh, img.width, img.height, std::string(name) + " at " + std::to_string(n));
-            fallbacks += r.fallback;
-            ++meshes;
+    // The codec's geodesic default (the paper's 0.75 measured 35 of 39
+    // fallbacks, all meshes valid).
+    for (double alpha : {1.5}) {
+        int fallbacks = 0, meshes = 0;
+        for (const char* name : names) {
+            Image img;
+            ASSERT_TRUE(load(name, img)) << name;
+            std::vector<const float*> planes;
+            for (int c = 0; c < img.channels; ++c) planes.push_back(img.plane(c));
+            FarthestPointMesher fpm(make_metric(planes, img.width, img.height, codec_metric_params(alpha)));
+            fpm.sample(5000);
+            for (int n : {200, 1000, 5000}) {
+                MeshingResult r = fpm.mesh_exact(n);
+                EXPECT_EQ(int(r.mesh.vertices.size()), std::min(n, img.width * img.height)) << name;
+                expect_valid(r.mesh, img.width, img.height,
+                             std::string(name) + " at " + std::to_string(n) + ", alpha " + std::to_string(alpha));
+                fallbacks += r.fallback;
+                ++meshes;
+            }
         }
+        std::printf("meshing fallbacks at alpha %.2f: %d of %d meshes\n", alpha, fallbacks, meshes);
     }
-    std::printf("meshing fallbacks: %d of %d meshes\n", fallbacks, meshes);
 }
 
 TEST(Meshing, TrianglesAlongAnObliqueEdgeAreThinAndAligned) {

@@ -110,27 +110,25 @@ public:
         const double alpha = params_.anisotropy >= 0 ? params_.anisotropy
                              : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.5;
         MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(alpha));
-        const int w = L_.grid_w, h = L_.grid_h;
-        const std::vector<int32_t> corners = {0, w - 1, (h - 1) * w, h * w - 1};
+        mesher_ = std::make_unique<FarthestPointMesher>(metric);
         if (params_.mesh == MeshMode::Adaptive) {
-            // A few geodesic farthest points to start (no meshing, so no
-            // border rule: half the waves), then error-driven.
-            GeodesicEngine engine(metric);
-            std::vector<int32_t> seeds = farthest_point_sampling(engine, corners, std::min(count, std::max(16, count / 16)));
-            samples_ = error_driven_sampling(planes_, w, h, seeds, count, params_.edges ? params_.edge_threshold : 0.0);
+            // A few geodesic farthest points to start, then error-driven.
+            mesher_->sample(std::min(count, std::max(16, count / 16)));
+            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, mesher_->samples(), count,
+                                             params_.edges ? params_.edge_threshold : 0.0);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
                 // The fit became exact before `count`; an exact vertex count
                 // was asked for, so farthest points make up the rest.
-                std::vector<char> used(size_t(w) * h, 0);
+                mesher_->sample(count);
+                std::vector<char> used(size_t(L_.grid_w) * L_.grid_h, 0);
                 for (int32_t p : samples_) used[size_t(p)] = 1;
-                for (int32_t p : farthest_point_sampling(engine, corners, count))
+                for (int32_t p : mesher_->samples())
                     if (int(samples_.size()) < count && !used[size_t(p)]) {
                         used[size_t(p)] = 1;
                         samples_.push_back(p);
                     }
             }
         } else {
-            mesher_ = std::make_unique<FarthestPointMesher>(metric);
             mesher_->sample(count);
             samples_ = mesher_->samples();
         }
