@@ -23,6 +23,25 @@ def fnum(x, fmt="%.2f"):
     return "—" if x in (None, "") else fmt % float(x)
 
 
+def update_readme(data, rates):
+    """Rewrites the README's rate-distortion table (between its rd-table
+    markers): gtri / j2k / avif per image and rate."""
+    path = os.path.join(os.path.dirname(HERE), "README.md")
+    text = open(path).read()
+    begin, end = "<!-- rd-table:begin -->", "<!-- rd-table:end -->"
+    if begin not in text or end not in text:
+        return
+    rows = ["| image | " + " | ".join("%g bpp gtri / j2k / avif" % r if i == 0 else "%g bpp" % r
+                                      for i, r in enumerate(rates)) + " |", "|---|" + "---|" * len(rates)]
+    for image in data:
+        cells = []
+        for r in rates:
+            cells.append(" / ".join(fnum(data[image].get((r, c), (None, None))[1]) for c in ("gtri", "j2k", "avif")))
+        rows.append("| %s | %s |" % (image, " | ".join(cells)))
+    a, b = text.index(begin) + len(begin), text.index(end)
+    open(path, "w").write(text[:a] + "\n" + "\n".join(rows) + "\n" + text[b:])
+
+
 def main(command):
     os.makedirs(os.path.join(HERE, "plots"), exist_ok=True)
     out = ["# Benchmark results", "",
@@ -73,6 +92,7 @@ def main(command):
             plt.savefig(os.path.join(HERE, "plots", image.replace(".png", "_rd.png")), dpi=90)
             plt.close()
         out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (i, i.replace(".png", "_rd.png")) for i in data), ""]
+        update_readme(data, rates)
     fig_path = os.path.join(HERE, "fig_results.csv")
     if os.path.exists(fig_path):
         rows = list(csv.DictReader(open(fig_path)))

@@ -475,6 +475,10 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                 EncodeParams p = params;
                 p.mesh = candidates[k].mode;
                 p.edges = candidates[k].edges;
+                // Under rate control with sharp edges beside it, the geodesic
+                // mesh does better with alpha 1.0 than with its standalone
+                // default 1.5 (bench/notes.md, "alpha under rate control").
+                if (p.anisotropy < 0 && p.mesh == MeshMode::Geodesic) p.anisotropy = 1.0;
                 Encoder enc(in, p);
                 results[k].status = enc.encode(results[k].file, &results[k].stats);
             } catch (const std::bad_alloc&) {
@@ -484,7 +488,12 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             }
         };
         const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-        const size_t workers = std::max<size_t>(1, params.threads > 0 ? size_t(params.threads) : size_t(hw));
+        // A candidate needs about 150 bytes a pixel at its peak; past 2^22
+        // pixels (2048 x 2048) they run one at a time so that memory stays
+        // that of one (bench/notes.md, "Large images").
+        const bool large = int64_t(img.width) * img.height > (int64_t(1) << 22);
+        const size_t workers =
+            large ? 1 : std::max<size_t>(1, params.threads > 0 ? size_t(params.threads) : size_t(hw));
         const double exact_psnr = -10.0 * std::log10(kExactMse);
         int pick = -1;
         Status first_error = Status::success();

@@ -85,7 +85,8 @@ struct EncodeParams {
     // default. The paper finds 0.75 best; for the geodesic meshes 1.5
     // measures better at every vertex count of its Fig. 3 on camera and
     // phantom (bench/RESULTS.md, Fig. 4), while the adaptive mesh (which only
-    // seeds from the metric) does better with 0.75.
+    // seeds from the metric) does better with 0.75. Auto's geodesic
+    // candidates use 1.0, which measures better under rate control.
     double anisotropy = -1.0;
     MeshMode mesh = MeshMode::Auto;  // the winner on the benchmark (bench/RESULTS.md)
     // Sharp edges (format version 2): mesh edges the spline may jump across,

@@ -1,0 +1,91 @@
+#!/usr/bin/env python3
+"""Encode and decode wall time and peak memory (whole processes, /usr/bin/time)
+of gtri through oiiotool beside OpenJPEG's opj_compress / opj_decompress on
+the same input at 0.1 bpp: camera at 512² and camera upscaled to 1024²,
+2048² and 4096² (a smooth upscale, so the larger images have less detail per
+pixel than real photographs of that size). Fits the growth exponent of each
+time in the pixel count and prints Markdown.
+
+    GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/speed_bench.py [--sizes 512,1024,2048] [--timeout 900]
+"""
+import argparse
+import math
+import os
+import shutil
+import subprocess
+
+from common import PLUGIN_DIR, REPO, psnr, read_u8, tmpdir
+
+
+def timed(tfile, cmd, timeout):
+    """(seconds, peak RSS in MB) of one process, or None on timeout; /usr/bin/time
+    writes them to tfile."""
+    full = ["/usr/bin/time", "-f", "%e %M", "-o", tfile] + cmd
+    try:
+        r = subprocess.run(full, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=timeout,
+                           env=dict(os.environ, OIIO_LIBRARY_PATH=PLUGIN_DIR))
+    except subprocess.TimeoutExpired:
+        return None
+    if r.returncode != 0:
+        raise RuntimeError(" ".join(cmd) + "\n" + r.stdout + r.stderr)
+    sec, kb = open(tfile).read().split()[-2:]
+    return float(sec), float(kb) / 1024.0
+
+
+def slope(points):
+    """Least-squares slope of log(t) against log(N)."""
+    pts = [(math.log(n), math.log(t)) for n, t in points if t]
+    if len(pts) < 2:
+        return None
+    mx = sum(p[0] for p in pts) / len(pts)
+    my = sum(p[1] for p in pts) / len(pts)
+    sxx = sum((p[0] - mx) ** 2 for p in pts)
+    return sum((p[0] - mx) * (p[1] - my) for p in pts) / sxx
+
+
+def main():
+    ap = argparse.ArgumentParser()
+    ap.add_argument("--sizes", default="512,1024,2048,4096")
+    ap.add_argument("--bpp", type=float, default=0.1)
+    ap.add_argument("--timeout", type=float, default=900.0, help="seconds per gtri encode before giving up")
+    args = ap.parse_args()
+    work = tmpdir()
+    src = os.path.join(REPO, "testimages", "camera.png")
+    rows, growth = [], {"gtri enc": [], "gtri dec": [], "opj enc": [], "opj dec": []}
+    for n in [int(s) for s in args.sizes.split(",")]:
+        img = os.path.join(work, "in%d.pgm" % n)
+        subprocess.run(["oiiotool", src, "--resize", "%dx%d" % (n, n), "-o", img], check=True)
+        gt, gd_out = os.path.join(work, "o.gtri"), os.path.join(work, "g.pgm")
+        tag = lambda name: os.path.join(work, name + ".time")
+        enc = timed(tag("ge"), ["oiiotool", img, "--attrib", "gtri:bpp", str(args.bpp), "-o", gt], args.timeout)
+        dec = timed(tag("gd"), ["oiiotool", gt, "-o", gd_out], 600) if enc else None
+        j2k, jd_out = os.path.join(work, "o.j2k"), os.path.join(work, "j.pgm")
+        oenc = timed(tag("oe"), ["opj_compress", "-i", img, "-o", j2k, "-r", "%g" % (8.0 / args.bpp)], 600)
+        odec = timed(tag("od"), ["opj_decompress", "-i", j2k, "-o", jd_out], 600)
+        ref = read_u8(img)
+        gq = psnr(ref, read_u8(gd_out)) if dec else None
+        oq = psnr(ref, read_u8(jd_out))
+        gbpp = 8.0 * os.path.getsize(gt) / (n * n) if enc else None
+        obpp = 8.0 * os.path.getsize(j2k) / (n * n)
+        rows.append((n, enc, dec, gbpp, gq, oenc, odec, obpp, oq))
+        for key, v in (("gtri enc", enc), ("gtri dec", dec), ("opj enc", oenc), ("opj dec", odec)):
+            growth[key].append((n * n, v[0] if v else None))
+        print("done %d" % n, flush=True)
+    shutil.rmtree(work, ignore_errors=True)
+
+    f = lambda v, i, fmt: (fmt % v[i]) if v else "—"
+    print("\n| size | gtri encode s | MB | gtri decode s | MB | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | opj bpp | PSNR |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n, enc, dec, gbpp, gq, oenc, odec, obpp, oq in rows:
+        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
+            n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.2f"), f(dec, 1, "%.0f"),
+            "%.3f" % gbpp if gbpp else "timeout", "%.2f" % gq if gq else "—",
+            f(oenc, 0, "%.2f"), f(oenc, 1, "%.0f"), f(odec, 0, "%.2f"), f(odec, 1, "%.0f"), obpp, oq))
+    print("\nGrowth exponent of wall time in pixel count (least squares over the sizes that finished):")
+    for key, pts in growth.items():
+        s = slope(pts)
+        print("- %s: %s" % (key, "%.2f" % s if s is not None else "—"))
+
+
+if __name__ == "__main__":
+    main()
