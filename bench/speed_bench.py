@@ -59,6 +59,9 @@ def main():
         tag = lambda name: os.path.join(work, name + ".time")
         enc = timed(tag("ge"), ["oiiotool", img, "--attrib", "gtri:bpp", str(args.bpp), "-o", gt], args.timeout)
         dec = timed(tag("gd"), ["oiiotool", gt, "-o", gd_out], 600) if enc else None
+        # oiiotool's own cost (start-up, reading and writing the image), to
+        # tell it from gtri's decode.
+        base = timed(tag("b"), ["oiiotool", img, "-o", os.path.join(work, "b.pgm")], 600)
         j2k, jd_out = os.path.join(work, "o.j2k"), os.path.join(work, "j.pgm")
         oenc = timed(tag("oe"), ["opj_compress", "-i", img, "-o", j2k, "-r", "%g" % (8.0 / args.bpp)], 600)
         odec = timed(tag("od"), ["opj_decompress", "-i", j2k, "-o", jd_out], 600)
@@ -67,18 +70,18 @@ def main():
         oq = psnr(ref, read_u8(jd_out))
         gbpp = 8.0 * os.path.getsize(gt) / (n * n) if enc else None
         obpp = 8.0 * os.path.getsize(j2k) / (n * n)
-        rows.append((n, enc, dec, gbpp, gq, oenc, odec, obpp, oq))
+        rows.append((n, enc, dec, base, gbpp, gq, oenc, odec, obpp, oq))
         for key, v in (("gtri enc", enc), ("gtri dec", dec), ("opj enc", oenc), ("opj dec", odec)):
             growth[key].append((n * n, v[0] if v else None))
         print("done %d" % n, flush=True)
     shutil.rmtree(work, ignore_errors=True)
 
     f = lambda v, i, fmt: (fmt % v[i]) if v else "—"
-    print("\n| size | gtri encode s | MB | gtri decode s | MB | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | opj bpp | PSNR |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for n, enc, dec, gbpp, gq, oenc, odec, obpp, oq in rows:
-        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
-            n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.2f"), f(dec, 1, "%.0f"),
+    print("\n| size | gtri encode s | MB | gtri decode s | MB | oiiotool pgm→pgm s | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | opj bpp | PSNR |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n, enc, dec, base, gbpp, gq, oenc, odec, obpp, oq in rows:
+        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
+            n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.2f"), f(dec, 1, "%.0f"), f(base, 0, "%.2f"),
             "%.3f" % gbpp if gbpp else "timeout", "%.2f" % gq if gq else "—",
             f(oenc, 0, "%.2f"), f(oenc, 1, "%.0f"), f(odec, 0, "%.2f"), f(odec, 1, "%.0f"), obpp, oq))
     print("\nGrowth exponent of wall time in pixel count (least squares over the sizes that finished):")
