@@ -108,6 +108,16 @@ TEST(Codec, TinyAndDegenerateSizes) {
     Status s = encode(in, EncodeParams(), file);
     EXPECT_FALSE(s);
     EXPECT_NE(s.message.find("zero-size"), std::string::npos);
+    // Past the encoder's stated limit (2^26 pixels) a clear error, before
+    // the pixels are even looked at (none are given here).
+    Image huge;
+    huge.width = 8192;
+    huge.height = 8193;
+    huge.channels = 1;
+    in.image = &huge;
+    s = encode(in, EncodeParams(), file);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("at most 2^26 pixels"), std::string::npos) << s.message;
 }
 
 TEST(Codec, ConstantNoiseAndExtremeAspectImagesRoundTrip) {

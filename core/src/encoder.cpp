@@ -29,6 +29,7 @@ namespace gtri {
 namespace {
 
 constexpr int kDefaultQuality = 60;
+constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
 
 // Quality 1..100 -> target bits per pixel, doubling every 20 steps
 // (Q 50 ~ 0.11 bpp, Q 100 ~ 0.64 bpp).
@@ -436,6 +437,14 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
     if (uint32_t(img.width) > kMaxDimension || uint32_t(img.height) > kMaxDimension ||
         uint64_t(img.width) * uint64_t(img.height) > kMaxPixels)
         return Status::failure("gtri: image exceeds the size limit (65536 per side, 2^28 pixels)");
+    // The format holds 2^28 pixels; the encoder stops at 2^26 by design: it
+    // needs about 150 bytes and tens of microseconds a pixel (bench/notes.md,
+    // "Speed, memory and large images"), so 2^26 pixels already take some
+    // 10 GB and most of an hour.
+    if (uint64_t(img.width) * uint64_t(img.height) > kMaxEncodePixels)
+        return Status::failure("gtri: the encoder accepts at most 2^26 pixels (e.g. 8192 x 8192); this image has " +
+                               std::to_string(uint64_t(img.width) * uint64_t(img.height)) +
+                               " (decoding such files is supported)");
     if (img.data.size() != size_t(img.width) * img.height * img.channels)
         return Status::failure("gtri: pixel buffer does not match the image size");
     if (!in.channel_names.empty() && int(in.channel_names.size()) != img.channels)
