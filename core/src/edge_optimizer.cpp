@@ -24,19 +24,16 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std
     if (area2 <= 0) return 1e300;
     const double inv = 1.0 / double(area2);
     // value(x, y) = (E0 va + E1 vb + E2 vc) / area2 with E_k the edge functions.
-    const double ax[3] = {-double(C[1] - B[1]), -double(A[1] - C[1]), -double(B[1] - A[1])};
-    const double by[3] = {double(C[0] - B[0]), double(A[0] - C[0]), double(B[0] - A[0])};
-    const Point* P[3] = {&B, &C, &A};
-    double cc[3];
-    for (int k = 0; k < 3; ++k) cc[k] = -(ax[k] * (*P[k])[0] + by[k] * (*P[k])[1]);
+    const detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
+                                       detail::edge_function(A, B)};
     const bool inclusive[3] = {true, true, true};
     double sse = 0;
     for (size_t ch = 0; ch < planes.size(); ++ch) {
         const auto& v = values[ch];
         const double va = v[size_t(a)], vb = v[size_t(b)], vc = v[size_t(c)];
-        const double gx = (ax[0] * va + ax[1] * vb + ax[2] * vc) * inv;
-        const double gy = (by[0] * va + by[1] * vb + by[2] * vc) * inv;
-        const double g0 = (cc[0] * va + cc[1] * vb + cc[2] * vc) * inv;
+        const double gx = (double(E[0].a) * va + double(E[1].a) * vb + double(E[2].a) * vc) * inv;
+        const double gy = (double(E[0].b) * va + double(E[1].b) * vb + double(E[2].b) * vc) * inv;
+        const double g0 = (double(E[0].c) * va + double(E[1].c) * vb + double(E[2].c) * vc) * inv;
         const float* plane = planes[ch];
         triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
             const float* row = plane + size_t(y) * size_t(w);

@@ -52,28 +52,29 @@ inline bool owns_edge(const Point& p, const Point& q) {
     int dy = q[1] - p[1], dx = q[0] - p[0];
     return dy > 0 || (dy == 0 && dx > 0);
 }
+// The edge function of p -> q: orient(p, q, (x, y)) = a*x + b*y + c.
+struct EdgeFunction {
+    int64_t a, b, c;
+    int64_t operator()(int64_t x, int64_t y) const { return a * x + b * y + c; }
+};
+inline EdgeFunction edge_function(const Point& p, const Point& q) {
+    const int64_t a = -(int64_t(q[1]) - p[1]), b = int64_t(q[0]) - p[0];
+    return {a, b, -(a * p[0] + b * p[1])};
+}
 }  // namespace detail
 
 template <class Span>
 void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span) {
-    // E_k(x, y) = orient(P, Q, (x, y)) = ea*x + eb*y + ec, positive inside.
-    const Point* P[3] = {&B, &C, &A};
-    const Point* Q[3] = {&C, &A, &B};
-    int64_t ea[3], eb[3], ec[3];
-    for (int k = 0; k < 3; ++k) {
-        const Point& p = *P[k];
-        const Point& q = *Q[k];
-        ea[k] = -(int64_t(q[1]) - p[1]);
-        eb[k] = int64_t(q[0]) - p[0];
-        ec[k] = -(ea[k] * p[0] + eb[k] * p[1]);
-    }
+    // E_k(x, y), positive inside.
+    const detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
+                                       detail::edge_function(A, B)};
     const int ymin = std::min({A[1], B[1], C[1]}), ymax = std::max({A[1], B[1], C[1]});
     const int xmin = std::min({A[0], B[0], C[0]}), xmax = std::max({A[0], B[0], C[0]});
     for (int y = ymin; y <= ymax; ++y) {
         int64_t lo = xmin, hi = xmax;
         for (int k = 0; k < 3; ++k) {
-            // ea*x + (eb*y + ec) > 0  (>= 0 when inclusive)
-            const int64_t a = ea[k], b = eb[k] * y + ec[k];
+            // a*x + (b*y + c) > 0  (>= 0 when inclusive)
+            const int64_t a = E[k].a, b = E[k].b * y + E[k].c;
             if (a == 0) {
                 if (b < 0 || (b == 0 && !inclusive[k])) { lo = 1; hi = 0; }
             } else if (a > 0) {
@@ -100,14 +101,7 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
     // barycentric weight of vertex k is E_k / area2.
     const Point* P[3] = {&B, &C, &A};
     const Point* Q[3] = {&C, &A, &B};
-    int64_t ea[2], eb[2], ec[2];
-    for (int k = 0; k < 2; ++k) {
-        const Point& p = *P[k];
-        const Point& q = *Q[k];
-        ea[k] = -(int64_t(q[1]) - p[1]);
-        eb[k] = int64_t(q[0]) - p[0];
-        ec[k] = -(ea[k] * p[0] + eb[k] * p[1]);
-    }
+    const detail::EdgeFunction E0 = detail::edge_function(B, C), E1 = detail::edge_function(C, A);
     bool inclusive[3];
     for (int k = 0; k < 3; ++k) inclusive[k] = m.nbr[size_t(t)][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
     const double inv = 1.0 / double(area2);
@@ -117,8 +111,7 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
         if (A[1] == y) skip[nskip++] = A[0];
         if (B[1] == y) skip[nskip++] = B[0];
         if (C[1] == y) skip[nskip++] = C[0];
-        int64_t w0 = ea[0] * lo + eb[0] * y + ec[0];
-        int64_t w1 = ea[1] * lo + eb[1] * y + ec[1];
+        int64_t w0 = E0(lo, y), w1 = E1(lo, y);
         const size_t row = size_t(y) * size_t(width);
         for (int x = lo; x <= hi; ++x) {
             bool vertex = false;
@@ -127,8 +120,8 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
                 double b0 = double(w0) * inv, b1 = double(w1) * inv;
                 visit(row + size_t(x), b0, b1, 1.0 - b0 - b1);
             }
-            w0 += ea[0];
-            w1 += ea[1];
+            w0 += E0.a;
+            w1 += E1.a;
         }
     });
 }
