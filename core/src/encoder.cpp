@@ -110,20 +110,30 @@ public:
     void sample(int count) {
         const double alpha = params_.anisotropy >= 0 ? params_.anisotropy
                              : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.5;
-        MetricField metric = make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(alpha));
-        mesher_ = std::make_unique<FarthestPointMesher>(metric);
+        // The mesher keeps what it needs of the metric (its stencils); the
+        // metric itself goes as soon as the mesher is built.
+        auto make_mesher = [&] {
+            return std::make_unique<FarthestPointMesher>(
+                make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(alpha)));
+        };
+        mesher_ = make_mesher();
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
             mesher_->sample(std::min(count, std::max(16, count / 16)));
-            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, mesher_->samples(), count,
+            const std::vector<int32_t> seeds = mesher_->samples();
+            // The adaptive mesh needs no geodesics past its seeds: free the
+            // engine (about 85 bytes a pixel) before the error-driven part.
+            mesher_.reset();
+            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, seeds, count,
                                              params_.edges ? params_.edge_threshold : 0.0);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
                 // The fit became exact before `count`; an exact vertex count
                 // was asked for, so farthest points make up the rest.
-                mesher_->sample(count);
+                std::unique_ptr<FarthestPointMesher> fill = make_mesher();
+                fill->sample(count);
                 std::vector<char> used(size_t(L_.grid_w) * L_.grid_h, 0);
                 for (int32_t p : samples_) used[size_t(p)] = 1;
-                for (int32_t p : mesher_->samples())
+                for (int32_t p : fill->samples())
                     if (int(samples_.size()) < count && !used[size_t(p)]) {
                         used[size_t(p)] = 1;
                         samples_.push_back(p);
