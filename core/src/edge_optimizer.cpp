@@ -1,7 +1,6 @@
 #include "edge_optimizer.h"
 
 #include <algorithm>
-#include <cmath>
 
 #include "raster.h"
 

@@ -26,7 +26,7 @@ struct HugePageAllocator {
     T* allocate(size_t n) {
         if (n > size_t(-1) / sizeof(T)) throw std::bad_alloc();
         const size_t bytes = n * sizeof(T);
-        if (bytes < kThreshold || std::getenv("NOHP")) {
+        if (bytes < kThreshold) {
             if (void* p = std::malloc(bytes ? bytes : 1)) return static_cast<T*>(p);
             throw std::bad_alloc();
         }
@@ -46,7 +46,7 @@ struct HugePageAllocator {
         return reinterpret_cast<T*>(p);
     }
     void deallocate(T* p, size_t n) {
-        if (n * sizeof(T) < kThreshold || std::getenv("NOHP")) std::free(p);
+        if (n * sizeof(T) < kThreshold) std::free(p);
         else std::free(reinterpret_cast<void**>(p)[-1]);
     }
 
