@@ -252,15 +252,12 @@ public:
     // Sample counts the step search may use: 4, then about 3 % apart. A fit
     // depends on the count but not on the step, so steps searched on a
     // common grid of counts share their fits.
-    int grid_floor(int m) const {
+    static int grid_next(int m) { return std::max(m + 1, int(double(m) * 1.03)); }
+    static int grid_floor(int m) {
         int g = 4;
-        while (true) {
-            const int next = std::max(g + 1, int(double(g) * 1.03));
-            if (next > m) return std::min(g, m);
-            g = next;
-        }
+        while (grid_next(g) <= m) g = grid_next(g);
+        return std::min(g, m);
     }
-    int grid_next(int m) const { return std::max(m + 1, int(double(m) * 1.03)); }
 
     // The largest sample count whose file fits `budget` bytes at step qy,
     // starting the search at `guess` (on_grid: the largest such count of
