@@ -15,6 +15,7 @@ add_library(gtri STATIC
   src/metric.cpp
   src/payload.cpp
   src/planes.cpp
+  src/quantizer.cpp
   src/position_coder.cpp
   src/range_coder.cpp
   src/raster.cpp

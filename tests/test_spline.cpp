@@ -70,5 +70,7 @@ TEST(Spline, AffineImageSurvivesTheCodecUpToQuantisation) {
     ASSERT_TRUE(decode(file.data(), file.size(), out, info));
     double maxerr = 0;
     for (size_t i = 0; i < out.data.size(); ++i) maxerr = std::max(maxerr, double(std::abs(out.data[i] - img.data[i])));
-    EXPECT_LE(maxerr, std::exp2(-12) * 0.5 + 1e-5);
+    // The quantiser rounds each value down or up (quantizer.h): within one
+    // step of the exact fit.
+    EXPECT_LE(maxerr, std::exp2(-12) + 1e-5);
 }

@@ -7,14 +7,15 @@
 namespace gtri {
 
 namespace {
-constexpr int kContexts = 10;
+constexpr int kContexts = kCoefficientContexts;
 
 struct CoefficientModels {
     SIntModel residual[kContexts];
 };
 
-// Prediction and context from the neighbours of v coded before it.
-inline int32_t predict(const VertexGraph& g, const std::vector<int32_t>& q, size_t v, int32_t last, int& ctx) {
+}  // namespace
+
+int32_t predict_coefficient(const VertexGraph& g, const std::vector<int32_t>& q, size_t v, int32_t last, int& ctx) {
     int64_t sum = 0;
     int32_t lo = INT32_MAX, hi = INT32_MIN;
     int n = 0;
@@ -39,14 +40,13 @@ inline int32_t predict(const VertexGraph& g, const std::vector<int32_t>& q, size
     int64_t mean = sum >= 0 ? (sum + n / 2) / n : -((-sum + n / 2) / n);
     return int32_t(mean);
 }
-}  // namespace
 
 void encode_coefficients(RangeEncoder& rc, const VertexGraph& g, const std::vector<int32_t>& q) {
     auto m = std::make_unique<CoefficientModels>();
     int32_t last = 0;
     for (size_t v = 0; v < q.size(); ++v) {
         int ctx;
-        int32_t p = predict(g, q, v, last, ctx);
+        int32_t p = predict_coefficient(g, q, v, last, ctx);
         encode_sint(rc, m->residual[ctx], int32_t(int64_t(q[v]) - p));
         last = q[v];
     }
@@ -58,7 +58,7 @@ bool decode_coefficients(RangeDecoder& rc, const VertexGraph& g, size_t count, s
     int32_t last = 0;
     for (size_t v = 0; v < count; ++v) {
         int ctx;
-        int32_t p = predict(g, q, v, last, ctx);
+        int32_t p = predict_coefficient(g, q, v, last, ctx);
         int32_t r;
         if (!decode_sint(rc, m->residual[ctx], r) || rc.overrun()) return false;
         int64_t x = int64_t(p) + r;

@@ -18,6 +18,7 @@
 #include "payload.h"
 #include "planes.h"
 #include "position_coder.h"
+#include "quantizer.h"
 #include "raster.h"
 #include "sampling.h"
 #include "sharp_edges.h"
@@ -44,6 +45,8 @@ struct Fit {
     FlipRounds flip_rounds;  // dt -> mesh
     size_t flips = 0;
     std::vector<std::vector<double>> coefficients;  // [channel][unknown]
+    Eigen::SparseMatrix<double> gram;  // the fit's Gram matrix (quantizer.h)
+    VertexGraph graph;                 // the coefficient coder's neighbours
     std::vector<uint8_t> sharp;  // per interior edge of `mesh`; empty: none (version 1)
     bool fallback = false;  // the meshing fell back (see meshing.h)
     int repairs = 0;
@@ -180,7 +183,7 @@ public:
             TriMesh g = to_canonical_order(target);
             f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds);
         }
-        if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
+        if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram)) return nullptr;
         if (params_.mesh == MeshMode::Adaptive) {
             // Flip towards the image, refit, and code the flips as rounds.
             TriMesh target = f->mesh;
@@ -190,19 +193,32 @@ public:
             }
             f->mesh = f->dt;
             f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds);
-            if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
+            if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram)) return nullptr;
         }
         if (params_.edges) {
             std::vector<uint8_t> sharp = choose_sharp_edges(f->mesh, L_.grid_w, planes_, params_.edge_threshold);
             if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
                 std::vector<std::vector<double>> coef;
-                if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), L_.grid_w, L_.grid_h, planes_, coef)) return nullptr;
+                if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), L_.grid_w, L_.grid_h, planes_, coef, &f->gram)) return nullptr;
                 f->sharp = std::move(sharp);
                 f->coefficients = std::move(coef);
             }
         }
+        f->graph = unknown_graph(build_wedges(f->mesh, f->sharp));
         fits_[key] = f;
         return f;
+    }
+
+    // Lagrange multiplier of the quantiser (quantizer.h) at step `step`:
+    // kRdoqSlope step^2 times the mean weight of a coefficient (Phi's
+    // diagonal: the pixels its hat function covers), per channel weight.
+    // 0.2 measured best of 0 / 0.1 / 0.2 / 0.4 (bench/notes.md).
+    static constexpr double kRdoqSlope = 0.2;
+    // How much a coded channel's squared error weighs in the image's: the
+    // inverse YCoCg transform sums Y three times, Co twice, Cg three times.
+    double channel_weight(int c) const {
+        if (!L_.ycocg || c > 2) return 1.0;
+        return c == 1 ? 2.0 : 3.0;
     }
 
     std::vector<uint8_t> step_indices(uint8_t qy) const {
@@ -226,14 +242,11 @@ public:
         p.step_index = step_indices(qy);
         p.sharp = f->sharp;
         p.values.resize(size_t(L_.channels));
+        const double mean_weight = f->gram.rows() > 0 ? f->gram.diagonal().mean() : 0.0;
         for (int c = 0; c < L_.channels; ++c) {
-            double step = step_from_index(p.step_index[size_t(c)]);
-            auto& v = p.values[size_t(c)];
-            v.resize(f->coefficients[size_t(c)].size());
-            for (size_t i = 0; i < v.size(); ++i) {
-                double q = std::round(f->coefficients[size_t(c)][i] / step);
-                v[i] = int32_t(std::clamp(q, -536870912.0, 536870912.0));
-            }
+            const double step = step_from_index(p.step_index[size_t(c)]);
+            const double lambda = kRdoqSlope * step * step * mean_weight / channel_weight(c);
+            p.values[size_t(c)] = quantize_coefficients(f->gram, f->graph, f->coefficients[size_t(c)], step, lambda);
         }
         std::vector<uint8_t> payload;
         TriMesh work = f->dt;

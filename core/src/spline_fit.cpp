@@ -8,12 +8,12 @@
 namespace gtri {
 
 bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float*>& planes,
-                std::vector<std::vector<double>>& coefficients) {
-    return fit_spline(mesh, build_wedges(mesh, {}), w, h, planes, coefficients);
+                std::vector<std::vector<double>>& coefficients, Eigen::SparseMatrix<double>* gram) {
+    return fit_spline(mesh, build_wedges(mesh, {}), w, h, planes, coefficients, gram);
 }
 
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int /*h*/, const std::vector<const float*>& planes,
-                std::vector<std::vector<double>>& coefficients) {
+                std::vector<std::vector<double>>& coefficients, Eigen::SparseMatrix<double>* gram) {
     const int nv = wedges.unknowns;
     const int nc = int(planes.size());
     std::vector<Eigen::Triplet<double>> trip;
@@ -66,6 +66,7 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int /*h*/, con
     coefficients.assign(size_t(nc), std::vector<double>(size_t(nv)));
     for (int c = 0; c < nc; ++c)
         for (int i = 0; i < nv; ++i) coefficients[size_t(c)][size_t(i)] = a(i, c);
+    if (gram) *gram = std::move(Phi);
     return true;
 }
 

@@ -7,6 +7,8 @@
 #pragma once
 #include <vector>
 
+#include <Eigen/SparseCore>
+
 #include "mesh.h"
 #include "wedges.h"
 
@@ -14,12 +16,15 @@ namespace gtri {
 
 // planes[c] points at a w x h plane. Returns coefficients [c][vertex].
 // Returns false if the factorisation fails (should not happen on a valid mesh).
+// `gram`, if given, receives Phi: the squared error of any other
+// coefficients a is the fit's plus (a - a*)^T Phi (a - a*) per channel,
+// which is what the quantiser (quantizer.h) minimises.
 bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float*>& planes,
-                std::vector<std::vector<double>>& coefficients);
+                std::vector<std::vector<double>>& coefficients, Eigen::SparseMatrix<double>* gram = nullptr);
 // The same with sharp edges: one unknown per wedge (wedges.h), coefficients
 // [c][unknown]. A wedge whose triangles hold no pixel takes its vertex's
 // primary value (a weak tie), so it costs nothing to code.
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const std::vector<const float*>& planes,
-                std::vector<std::vector<double>>& coefficients);
+                std::vector<std::vector<double>>& coefficients, Eigen::SparseMatrix<double>* gram = nullptr);
 
 }  // namespace gtri
