@@ -150,7 +150,7 @@ TEST(SharpEdges, TwoRegionsSplitByAnObliqueLineAreCodedNearlyExactly) {
     Mesh mesh;
     FileInfo info;
     const double p_on = decoded_psnr(on, img, &mesh, &info), p_off = decoded_psnr(off, img);
-    EXPECT_EQ(info.version, 2);
+    EXPECT_EQ(info.version, 3);
     EXPECT_FALSE(mesh.sharp_edges.empty());
     EXPECT_EQ(mesh.sharp_edges, on.stats.mesh.sharp_edges);  // the decoder sees the encoder's sharp edges
     EXPECT_EQ(mesh.triangles, on.stats.mesh.triangles);
@@ -172,12 +172,15 @@ TEST(SharpEdges, ADiscOnABackgroundIsCodedNearlyExactly) {
     EXPECT_GT(p_on, p_off + 2.0) << "on " << p_on << " off " << p_off;
 }
 
-TEST(SharpEdges, EdgesOffWritesVersionOneFiles) {
+TEST(SharpEdges, EdgesOffWritesNoSharpEdge) {
     Image img = gtri_test::disc_image(64, 48);
     Coded off = encode_with(img, 80, false);
     FileInfo info;
-    decoded_psnr(off, img, nullptr, &info);
-    EXPECT_EQ(info.version, 1);
+    Mesh mesh;
+    decoded_psnr(off, img, &mesh, &info);
+    EXPECT_EQ(info.version, 3);
+    EXPECT_TRUE(mesh.sharp_edges.empty());
+    EXPECT_FALSE(mesh.triangles.empty());
 }
 
 TEST(SharpEdges, VersionOneFilesStillDecode) {
@@ -199,3 +202,43 @@ TEST(SharpEdges, VersionOneFilesStillDecode) {
     for (float v : out.data) lo = std::min<double>(lo, v), hi = std::max<double>(hi, v);
     EXPECT_GT(hi - lo, 0.5);  // the phantom, not a flat field
 }
+
+TEST(SharpEdges, VersionTwoFilesStillDecode) {
+    // Written by the version 2 encoder (session 3: 64 x 64 phantom, adaptive
+    // mesh, sharp edges on, 1.5 bpp), with that decoder's 8-bit output.
+    auto slurp = [](const char* name) {
+        std::vector<uint8_t> bytes;
+        FILE* f = std::fopen((std::string(GTRI_TESTIMAGES "/") + name).c_str(), "rb");
+        if (!f) return bytes;
+        bytes.resize(1 << 16);
+        bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f));
+        std::fclose(f);
+        return bytes;
+    };
+    const std::vector<uint8_t> file = slurp("v2_phantom64.gtri");
+    const std::vector<uint8_t> pgm = slurp("v2_phantom64_decoded.pgm");
+    ASSERT_FALSE(file.empty());
+    const std::string header = "P5\n64 64\n255\n";
+    ASSERT_EQ(pgm.size(), header.size() + 64 * 64);
+    ASSERT_EQ(std::string(pgm.begin(), pgm.begin() + long(header.size())), header);
+    Image out;
+    FileInfo info;
+    Mesh mesh;
+    Status s = decode(file.data(), file.size(), out, info, &mesh);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(info.version, 2);
+    EXPECT_FALSE(mesh.sharp_edges.empty());
+    ASSERT_EQ(out.width, 64);
+    ASSERT_EQ(out.height, 64);
+    ASSERT_EQ(out.channels, 1);
+    // The same pixels up to the 8-bit conversion's rounding of halves.
+    int differ = 0;
+    for (size_t i = 0; i < out.data.size(); ++i) {
+        const double v = std::clamp(double(out.data[i]), 0.0, 1.0) * 255.0;
+        const double d = std::fabs(v - double(pgm[header.size() + i]));
+        EXPECT_LT(d, 0.75) << "pixel " << i;
+        differ += d > 0.5;
+    }
+    EXPECT_LE(differ, 4) << "the version 2 decoder's pixels";
+}
+

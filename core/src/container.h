@@ -11,9 +11,10 @@ namespace gtri {
 
 constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // Version 1: the continuous spline. Version 2 adds sharp edges (a flag per
-// interior edge, one value per wedge). Writers use 1 when no edge is sharp,
-// so files that need nothing new stay readable by version 1 readers.
-constexpr uint8_t kVersion = 2;
+// interior edge, one value per wedge). Version 3 codes the positions with
+// neighbour contexts and a density prior, and says in one bit whether any
+// edge is sharp; it is what the encoder writes. Readers read all three.
+constexpr uint8_t kVersion = 3;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.

@@ -250,7 +250,7 @@ public:
         }
         std::vector<uint8_t> payload;
         TriMesh work = f->dt;
-        const int version = p.sharp.empty() ? 1 : 2;
+        const int version = kVersion;
         if (!write_payload(p, version, work, payload, &t.bits)) return false;
         t.file.clear();
         Header h = header_;

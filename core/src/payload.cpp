@@ -22,12 +22,15 @@ bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8
     for (uint8_t q : p.step_index) w.u8(q);
     size_t stream_start = out.size();
     RangeEncoder rc(out);
-    encode_positions(rc, p.vertices, p.grid_w, p.grid_h);
+    encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3);
     size_t after_pos = rc.bytes_so_far();
     if (!encode_flip_rounds(rc, dt, p.flip_rounds)) return false;
     size_t after_flips = rc.bytes_so_far();
     std::vector<uint8_t> sharp;
-    if (version >= 2) {
+    // Version 3 opens the section with one raw bit: any sharp edge at all.
+    const bool any_sharp = !p.sharp.empty();
+    if (version >= 3) rc.encode_direct(any_sharp ? 1u : 0u, 1);
+    if (version == 2 || (version >= 3 && any_sharp)) {
         const std::vector<Edge> edges = interior_edges(dt);
         if (p.sharp.size() != edges.size()) return false;
         encode_sharp_flags(rc, edges, dt.vertices.size(), p.sharp);
@@ -87,7 +90,7 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     p.grid_w = grid_w;
     p.grid_h = grid_h;
     RangeDecoder rc(data + r.pos, r.remaining());
-    if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, p.vertices))
+    if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, version >= 3, p.vertices))
         return Status::failure("corrupt gtri payload: vertex positions");
     // The four corners must be there or the mesh cannot cover the image.
     bool corners[4] = {false, false, false, false};
@@ -107,7 +110,8 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
         return Status::failure("corrupt gtri payload: boundary count mismatch");
     p.sharp.clear();
-    if (version >= 2) {
+    const bool any_sharp = version == 2 || (version >= 3 && rc.decode_direct(1) != 0);
+    if (any_sharp) {
         const std::vector<Edge> edges = interior_edges(mesh);
         if (!decode_sharp_flags(rc, edges, mesh.vertices.size(), p.sharp))
             return Status::failure("corrupt gtri payload: sharp edges");

@@ -39,7 +39,9 @@ struct PayloadBits {
 
 // `dt` is the Delaunay triangulation of payload.vertices; it ends as the
 // coded mesh. Returns false if a flip is not applicable (a bug upstream).
-// `version` 2 codes p.sharp after the flips (FORMAT.md); 1 requires it empty.
+// `version` 2 codes p.sharp after the flips (FORMAT.md); 1 requires it empty;
+// 3 codes it after one bit that says whether it is empty (and the positions
+// with the version 3 contexts).
 bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits = nullptr);
 
 Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,

@@ -1,6 +1,8 @@
 #include "position_coder.h"
 
 #include <algorithm>
+#include <cmath>
+#include <cstdint>
 #include <memory>
 
 namespace gtri {
@@ -21,9 +23,74 @@ void sort_canonical(std::vector<Point>& pts) {
 
 namespace {
 constexpr int kMaxLevels = 18;
+constexpr int kNeighbourContexts = 4;
 
 struct OccupancyModels {
-    BitModel bit[kMaxLevels][4][4];  // [level][child slot][occupied siblings so far]
+    // [level][child slot][occupied siblings so far][occupied neighbours]
+    BitModel bit[kMaxLevels][4][4][kNeighbourContexts];
+    OccupancyModels() = default;
+    // Version 3: the models start between 1/2 and what `count` vertices
+    // spread as a Poisson process over w x h pixels would give, `weight`
+    // (0..1) of the way. At low rates hundreds of models would otherwise
+    // each pay to learn their probability; the geodesic samples are close
+    // to the Poisson start, the clustered error-driven ones less so, so the
+    // encoder picks the weight.
+    OccupancyModels(size_t count, int w, int h, double weight) {
+        const double density = double(count) / (double(w) * double(h));
+        for (int l = 1; l < kMaxLevels; ++l) {
+            // A child of a level-l node is a cell of 4^(l-1) pixels.
+            const double p = -std::expm1(-density * std::ldexp(1.0, 2 * (l - 1)));
+            for (int c = 0; c < 4; ++c)
+                for (int o = 0; o < 4; ++o) {
+                    // With no sibling occupied yet, one of the remaining
+                    // 4 - c children must be (the parent is occupied).
+                    const double rest = 1.0 - std::pow(1.0 - p, double(4 - c));
+                    const double poisson = o > 0 ? p : rest > 0 ? std::min(1.0, p / rest) : 1.0;
+                    const double occ = weight * poisson + (1.0 - weight) * 0.5;
+                    const int p0 = int(std::lround(4096.0 * (1.0 - occ)));
+                    for (int n = 0; n < kNeighbourContexts; ++n) bit[l][c][o][n].p0 = uint16_t(std::clamp(p0, 31, 4096 - 31));
+                }
+        }
+    }
+};
+
+// Version 3: the prior weight is one of these, coded as 2 raw bits.
+constexpr double kPriorWeights[4] = {0.0, 1.0 / 3.0, 2.0 / 3.0, 1.0};
+
+// Which cells of each level are known to hold a vertex (version 3). The
+// traversal is depth first in Z order, so when a cell's bit is coded every
+// cell of its level with a smaller Morton code is decided, among them its
+// left, upper and upper-left neighbours: their occupancy is context.
+class OccupancyMaps {
+public:
+    OccupancyMaps(int w, int h, int levels, bool enabled) {
+        if (!enabled) return;
+        for (int l = 0; l < levels; ++l) {
+            const int cw = ((w - 1) >> l) + 1, ch = ((h - 1) >> l) + 1;
+            cols_.push_back(cw);
+            bits_.emplace_back((size_t(cw) * size_t(ch) + 63) / 64, 0);
+        }
+    }
+    // Cell (x, y) in pixels, side 2^level.
+    int neighbours(int x, int y, int level) const {
+        if (bits_.empty()) return 0;
+        const int cx = x >> level, cy = y >> level;
+        return get(level, cx - 1, cy) + get(level, cx, cy - 1) + get(level, cx - 1, cy - 1);
+    }
+    void mark(int x, int y, int level) {
+        if (bits_.empty()) return;
+        const size_t i = size_t(y >> level) * size_t(cols_[size_t(level)]) + size_t(x >> level);
+        bits_[size_t(level)][i >> 6] |= uint64_t(1) << (i & 63);
+    }
+
+private:
+    int get(int level, int cx, int cy) const {
+        if (cx < 0 || cy < 0) return 0;
+        const size_t i = size_t(cy) * size_t(cols_[size_t(level)]) + size_t(cx);
+        return int((bits_[size_t(level)][i >> 6] >> (i & 63)) & 1u);
+    }
+    std::vector<int> cols_;
+    std::vector<std::vector<uint64_t>> bits_;
 };
 
 int root_level(int w, int h) {
@@ -43,13 +110,16 @@ int children(int x0, int y0, int level, int w, int h, int cx[4], int cy[4]) {
 }
 }  // namespace
 
-void encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h) {
-    auto m = std::make_unique<OccupancyModels>();
+namespace {
+void encode_tree(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, bool v3, double weight) {
+    auto m = v3 ? std::make_unique<OccupancyModels>(pts.size(), w, h, weight) : std::make_unique<OccupancyModels>();
+    OccupancyMaps maps(w, h, root_level(w, h), v3);
     // Recursive over ranges of the Morton-sorted list: the points of a node
     // are a contiguous run.
     struct Rec {
         RangeEncoder& rc;
         OccupancyModels& m;
+        OccupancyMaps& maps;
         const std::vector<Point>& pts;
         int w, h;
         void node(int x0, int y0, int level, size_t lo, size_t hi) {
@@ -66,25 +136,49 @@ void encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, in
                     ++end;
                 bool occ = end > pos;
                 bool implied = (c == n - 1 && occupied == 0);
-                if (!implied) rc.encode(m.bit[level][c][std::min(occupied, 3)], occ);
+                if (!implied) rc.encode(m.bit[level][c][std::min(occupied, 3)][maps.neighbours(cx[c], cy[c], level - 1)], occ);
                 if (occ) {
                     ++occupied;
+                    maps.mark(cx[c], cy[c], level - 1);
                     node(cx[c], cy[c], level - 1, pos, end);
                 }
                 pos = end;
             }
         }
-    } rec{rc, *m, pts, w, h};
+    } rec{rc, *m, maps, pts, w, h};
     if (!pts.empty()) rec.node(0, 0, root_level(w, h), 0, pts.size());
 }
+}  // namespace
 
-bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, std::vector<Point>& out) {
+void encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, bool v3) {
+    if (!v3) return encode_tree(rc, pts, w, h, false, 0.0);
+    // The positions open the stream: try each prior, keep the shortest.
+    int best = 0;
+    size_t best_size = SIZE_MAX;
+    for (int k = 0; k < 4; ++k) {
+        std::vector<uint8_t> scratch;
+        RangeEncoder trial(scratch);
+        encode_tree(trial, pts, w, h, true, kPriorWeights[k]);
+        trial.finish();
+        if (scratch.size() < best_size) {
+            best_size = scratch.size();
+            best = k;
+        }
+    }
+    rc.encode_direct(uint32_t(best), 2);
+    encode_tree(rc, pts, w, h, true, kPriorWeights[best]);
+}
+
+bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out) {
     out.clear();
     out.reserve(count);
-    auto m = std::make_unique<OccupancyModels>();
+    const double weight = v3 ? kPriorWeights[rc.decode_direct(2) & 3u] : 0.0;
+    auto m = v3 ? std::make_unique<OccupancyModels>(count, w, h, weight) : std::make_unique<OccupancyModels>();
+    OccupancyMaps maps(w, h, root_level(w, h), v3);
     struct Rec {
         RangeDecoder& rc;
         OccupancyModels& m;
+        OccupancyMaps& maps;
         std::vector<Point>& out;
         size_t count;
         int w, h;
@@ -101,14 +195,17 @@ bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, std::vector<
             int occupied = 0;
             for (int c = 0; c < n && ok; ++c) {
                 bool implied = (c == n - 1 && occupied == 0);
-                bool occ = implied ? true : rc.decode(m.bit[level][c][std::min(occupied, 3)]) != 0;
+                bool occ = implied ? true
+                                   : rc.decode(m.bit[level][c][std::min(occupied, 3)]
+                                                    [maps.neighbours(cx[c], cy[c], level - 1)]) != 0;
                 if (occ) {
                     ++occupied;
+                    maps.mark(cx[c], cy[c], level - 1);
                     node(cx[c], cy[c], level - 1);
                 }
             }
         }
-    } rec{rc, *m, out, count, w, h};
+    } rec{rc, *m, maps, out, count, w, h};
     if (count > 0) rec.node(0, 0, root_level(w, h));
     return rec.ok && out.size() == count;
 }

@@ -1,6 +1,7 @@
 // Vertex positions as a quadtree occupancy code: from the root square down to
 // single pixels, each child of an occupied node says whether it holds a vertex
-// (context: depth, child slot, occupied siblings so far; the last child of a
+// (context: depth, child slot, occupied siblings so far, and from version 3
+// the occupied neighbours of the same level; the last child of a
 // node whose other children are empty is implied). The traversal order is the
 // Morton (Z) order, which is also the canonical vertex order of the file.
 #pragma once
@@ -16,8 +17,11 @@ uint64_t morton_key(const Point& p);
 // Sorts points into the canonical (Morton) order; removes duplicates.
 void sort_canonical(std::vector<Point>& pts);
 
-void encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h);
+// v3 (format version 3): the occupancy of the cell's left, upper and
+// upper-left neighbours of its level joins the context, and the models start
+// from a density prior whose weight the encoder chooses (2 raw bits first).
+void encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h, bool v3);
 // Decodes exactly `count` positions; false if the stream disagrees.
-bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, std::vector<Point>& out);
+bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out);
 
 }  // namespace gtri
