@@ -47,6 +47,7 @@ struct Fit {
     std::vector<std::vector<double>> coefficients;  // [channel][unknown]
     Eigen::SparseMatrix<double> gram;  // the fit's Gram matrix (quantizer.h)
     VertexGraph graph;                 // the coefficient coder's neighbours
+    int position_prior = 0;            // of dt.vertices (position_coder.h)
     std::vector<uint8_t> sharp;  // per interior edge of `mesh`; empty: none (version 1)
     bool fallback = false;  // the meshing fell back (see meshing.h)
     int repairs = 0;
@@ -205,6 +206,7 @@ public:
             }
         }
         f->graph = unknown_graph(build_wedges(f->mesh, f->sharp));
+        f->position_prior = choose_position_prior(f->dt.vertices, L_.grid_w, L_.grid_h);
         fits_[key] = f;
         return f;
     }
@@ -234,6 +236,7 @@ public:
         p.grid_w = L_.grid_w;
         p.grid_h = L_.grid_h;
         p.vertices = f->dt.vertices;
+        p.position_prior = f->position_prior;
         p.flip_rounds = f->flip_rounds;
         p.flip_count = f->flips;
         p.boundary_vertices = uint32_t(f->mesh.boundary_vertex_count());

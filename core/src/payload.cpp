@@ -22,7 +22,7 @@ bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8
     for (uint8_t q : p.step_index) w.u8(q);
     size_t stream_start = out.size();
     RangeEncoder rc(out);
-    encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3);
+    encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3, p.position_prior);
     size_t after_pos = rc.bytes_so_far();
     if (!encode_flip_rounds(rc, dt, p.flip_rounds)) return false;
     size_t after_flips = rc.bytes_so_far();

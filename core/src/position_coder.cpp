@@ -150,9 +150,8 @@ void encode_tree(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, 
 }
 }  // namespace
 
-void encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, bool v3) {
-    if (!v3) return encode_tree(rc, pts, w, h, false, 0.0);
-    // The positions open the stream: try each prior, keep the shortest.
+int choose_position_prior(const std::vector<Point>& pts, int w, int h) {
+    // Try each prior weight, keep the shortest code.
     int best = 0;
     size_t best_size = SIZE_MAX;
     for (int k = 0; k < 4; ++k) {
@@ -165,8 +164,14 @@ void encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, in
             best = k;
         }
     }
-    rc.encode_direct(uint32_t(best), 2);
-    encode_tree(rc, pts, w, h, true, kPriorWeights[best]);
+    return best;
+}
+
+void encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, bool v3, int prior) {
+    if (!v3) return encode_tree(rc, pts, w, h, false, 0.0);
+    if (prior < 0 || prior > 3) prior = choose_position_prior(pts, w, h);
+    rc.encode_direct(uint32_t(prior), 2);
+    encode_tree(rc, pts, w, h, true, kPriorWeights[prior]);
 }
 
 bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out) {

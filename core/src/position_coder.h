@@ -20,7 +20,10 @@ void sort_canonical(std::vector<Point>& pts);
 // v3 (format version 3): the occupancy of the cell's left, upper and
 // upper-left neighbours of its level joins the context, and the models start
 // from a density prior whose weight the encoder chooses (2 raw bits first).
-void encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h, bool v3);
+// `prior` 0..3 is the weight's index, as choose_position_prior() finds it
+// (the encoder keeps it per vertex set); -1: find it here.
+void encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h, bool v3, int prior = -1);
+int choose_position_prior(const std::vector<Point>& sorted, int w, int h);
 // Decodes exactly `count` positions; false if the stream disagrees.
 bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out);
 
