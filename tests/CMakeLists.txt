@@ -10,6 +10,7 @@ add_executable(gtri_unit_tests
   test_sharp_edges.cpp
   test_spline.cpp
   test_quantizer.cpp
+  test_position_coder.cpp
   test_util.cpp
 )
 target_link_libraries(gtri_unit_tests PRIVATE gtri GTest::gtest GTest::gtest_main)

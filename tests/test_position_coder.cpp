@@ -1,0 +1,97 @@
+// Vertex positions: the quadtree occupancy code of versions 1/2 and 3.
+#include <gtest/gtest.h>
+
+#include <random>
+
+#include "position_coder.h"
+#include "range_coder.h"
+
+using namespace gtri;
+
+namespace {
+
+std::vector<Point> random_points(int w, int h, int n, bool clustered, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<Point> pts = {{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}};
+    for (int i = 0; i < n; ++i) {
+        int x = int(rng() % unsigned(w)), y = int(rng() % unsigned(h));
+        if (clustered) y = std::clamp(int(0.4 * x * h / w) + int(rng() % 5u) - 2, 0, h - 1);  // along a line
+        pts.push_back({x, y});
+    }
+    sort_canonical(pts);
+    return pts;
+}
+
+// Jittered lattice: what farthest point sampling gives, well spread.
+std::vector<Point> spread_points(int w, int h, int step, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<Point> pts = {{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}};
+    for (int y = step / 2; y < h; y += step)
+        for (int x = step / 2; x < w; x += step)
+            pts.push_back({std::min(w - 1, x + int(rng() % 5u) - 2), std::min(h - 1, y + int(rng() % 5u) - 2)});
+    sort_canonical(pts);
+    return pts;
+}
+
+std::vector<uint8_t> code(const std::vector<Point>& pts, int w, int h, bool v3, int prior = -1) {
+    std::vector<uint8_t> out;
+    RangeEncoder rc(out);
+    encode_positions(rc, pts, w, h, v3, prior);
+    rc.finish();
+    return out;
+}
+
+}  // namespace
+
+TEST(PositionCoder, RoundTripsInBothVersionsAndEveryPrior) {
+    const int sizes[][2] = {{2, 2}, {3, 700}, {700, 3}, {257, 129}, {512, 512}};
+    unsigned seed = 1;
+    for (const auto& s : sizes) {
+        const int w = s[0], h = s[1];
+        for (int n : {0, 10, 300}) {
+            for (bool clustered : {false, true}) {
+                const std::vector<Point> pts = random_points(w, h, n, clustered, seed++);
+                for (int prior = -1; prior <= 4; ++prior) {
+                    for (bool v3 : {false, true}) {
+                        if (!v3 && prior != -1) continue;
+                        const std::vector<uint8_t> bytes = code(pts, w, h, v3, prior);
+                        RangeDecoder rd(bytes.data(), bytes.size());
+                        std::vector<Point> back;
+                        ASSERT_TRUE(decode_positions(rd, pts.size(), w, h, v3, back)) << w << "x" << h << " n " << n;
+                        EXPECT_EQ(back, pts) << w << "x" << h << " n " << n << " v3 " << v3 << " prior " << prior;
+                        EXPECT_FALSE(rd.overrun());
+                    }
+                }
+            }
+        }
+    }
+}
+
+TEST(PositionCoder, VersionThreeIsShorterOnSpreadAndClusteredSets) {
+    // The density prior pays on well-spread sets (geodesic samples), the
+    // neighbour contexts on clustered ones (error-driven samples); the
+    // encoder's choice of prior keeps it from losing on either.
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const std::vector<Point> spread = spread_points(512, 384, 24, seed);
+        const std::vector<Point> line = random_points(512, 384, 1500, true, seed);
+        for (const auto* pts : {&spread, &line}) {
+            const size_t v2 = code(*pts, 512, 384, false).size(), v3 = code(*pts, 512, 384, true).size();
+            EXPECT_LT(double(v3), 0.97 * double(v2)) << "seed " << seed << (pts == &spread ? " spread" : " clustered")
+                                                      << ": " << v3 << " vs " << v2 << " bytes";
+        }
+    }
+}
+
+TEST(PositionCoder, TruncatedOrWrongCountFails) {
+    const std::vector<Point> pts = random_points(300, 200, 400, false, 9);
+    const std::vector<uint8_t> bytes = code(pts, 300, 200, true);
+    for (size_t keep : {size_t(0), size_t(3), bytes.size() / 2}) {
+        RangeDecoder rd(bytes.data(), keep);
+        std::vector<Point> back;
+        const bool ok = decode_positions(rd, pts.size(), 300, 200, true, back);
+        EXPECT_TRUE(!ok || rd.overrun()) << "kept " << keep << " of " << bytes.size();
+    }
+    RangeDecoder rd(bytes.data(), bytes.size());
+    std::vector<Point> back;
+    EXPECT_FALSE(decode_positions(rd, pts.size() + 1, 300, 200, true, back));  // one more than coded
+}
