@@ -1,6 +1,8 @@
 // The encoder: sampling, triangulation, fit, quantisation and the
 // rate-distortion search over vertex count and quantiser step.
 #include <algorithm>
+#include <atomic>
+#include <functional>
 #include <cmath>
 #include <map>
 #include <memory>
@@ -387,6 +389,15 @@ public:
         }
     }
 
+    // Sharp edges on or off for the next encode(). The samples stay: the
+    // farthest point samples do not depend on the edges (the error-driven
+    // ones do, so only a geodesic encoder may be reused this way).
+    void set_edges(bool edges) {
+        params_.edges = edges;
+        fits_.clear();
+    }
+    bool samples_independent_of_edges() const { return params_.mesh != MeshMode::Adaptive && params_.vertices == 0; }
+
     Status encode(std::vector<uint8_t>& out, EncodeStats* stats) {
         const int64_t pixels = int64_t(L_.grid_w) * L_.grid_h;
         Trial best;
@@ -405,7 +416,7 @@ public:
             // No file spends fewer than ~8 bits a vertex (position, value, flips):
             // more samples than bits/7 are never used.
             int cap = int(std::clamp<double>(bits / 7.0 + 16.0, 4.0, double(pixels)));
-            sample(cap);
+            if (samples_.empty() || !samples_independent_of_edges()) sample(cap);
             Status s = encode_to_budget(budget, best);
             if (!s) {
                 // Only an explicit rate is a hard limit; a quality setting on
@@ -493,32 +504,64 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             candidates.push_back({MeshMode::Adaptive, true});
             candidates.push_back({MeshMode::Geodesic, true});
         }
-        // Candidates are independent: run them `threads` at a time, then
-        // choose exactly as a serial run would (in order, stopping once the
-        // best is exact), so the file does not depend on the thread count.
+        // Candidates are independent, except that the two geodesic ones
+        // share their farthest point samples (the costliest part). Tasks:
+        // the geodesic pair on one encoder, each adaptive candidate alone;
+        // run `threads` at a time, then choose exactly as a serial run would
+        // (in order, stopping once the best is exact), so the file does not
+        // depend on the thread count.
         struct Result {
             Status status = Status::failure("not run");
             EncodeStats stats;
             std::vector<uint8_t> file;
         };
         std::vector<Result> results(candidates.size());
-        auto run_candidate = [&](size_t k) {
+        const double exact_psnr = -10.0 * std::log10(kExactMse);
+        auto guarded = [&](size_t k, const std::function<void()>& f) {
             try {
-                EncodeParams p = params;
-                p.mesh = candidates[k].mode;
-                p.edges = candidates[k].edges;
-                // Under rate control with sharp edges beside it, the geodesic
-                // mesh does better with alpha 1.0 than with its standalone
-                // default 1.5 (bench/notes.md, "alpha under rate control").
-                if (p.anisotropy < 0 && p.mesh == MeshMode::Geodesic) p.anisotropy = 1.0;
-                Encoder enc(in, p);
-                results[k].status = enc.encode(results[k].file, &results[k].stats);
+                f();
             } catch (const std::bad_alloc&) {
                 results[k].status = Status::failure("gtri: out of memory while encoding");
             } catch (const std::exception& e) {
                 results[k].status = Status::failure(std::string("gtri: encoder error: ") + e.what());
             }
         };
+        auto params_for = [&](size_t k) {
+            EncodeParams p = params;
+            p.mesh = candidates[k].mode;
+            p.edges = candidates[k].edges;
+            // Under rate control with sharp edges beside it, the geodesic
+            // mesh does better with alpha 1.0 than with its standalone
+            // default 1.5 (bench/notes.md, "alpha under rate control").
+            if (p.anisotropy < 0 && p.mesh == MeshMode::Geodesic) p.anisotropy = 1.0;
+            return p;
+        };
+        auto is_exact = [&](size_t k) { return results[k].status && results[k].stats.psnr >= exact_psnr; };
+        // A task: candidate indices encoded one after another, on one
+        // encoder where they share samples.
+        auto run_task = [&](const std::vector<size_t>& ks) {
+            std::unique_ptr<Encoder> shared;
+            for (size_t k : ks) {
+                // An exact earlier result of the task makes the rest moot.
+                if (k != ks.front() && is_exact(ks.front())) return;
+                guarded(k, [&] {
+                    EncodeParams p = params_for(k);
+                    if (shared && shared->samples_independent_of_edges()) {
+                        shared->set_edges(p.edges);
+                    } else {
+                        shared = std::make_unique<Encoder>(in, p);
+                    }
+                    results[k].status = shared->encode(results[k].file, &results[k].stats);
+                });
+            }
+        };
+        std::vector<std::vector<size_t>> tasks;
+        std::vector<size_t> geodesic;
+        for (size_t k = 0; k < candidates.size(); ++k) {
+            if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0) geodesic.push_back(k);
+            else tasks.push_back({k});
+        }
+        if (!geodesic.empty()) tasks.insert(tasks.begin() + std::min<ptrdiff_t>(1, ptrdiff_t(tasks.size())), geodesic);
         const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
         // A candidate needs about 150 bytes a pixel at its peak; past 2^22
         // pixels (2048 x 2048) they run one at a time so that memory stays
@@ -526,28 +569,33 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         const bool large = int64_t(img.width) * img.height > (int64_t(1) << 22);
         const size_t workers =
             large ? 1 : std::max<size_t>(1, params.threads > 0 ? size_t(params.threads) : size_t(hw));
-        const double exact_psnr = -10.0 * std::log10(kExactMse);
+        if (workers <= 1) {
+            for (const auto& t : tasks) {
+                if (is_exact(0)) break;  // the first candidate cannot be beaten
+                run_task(t);
+            }
+        } else {
+            // Workers take tasks in order; the first one (the adaptive mesh
+            // without edges) is also the one whose exactness stops the rest.
+            std::atomic<size_t> next{0};
+            auto worker = [&] {
+                for (size_t t; (t = next.fetch_add(1)) < tasks.size();) run_task(tasks[t]);
+            };
+            std::vector<std::thread> pool;
+            for (size_t i = 1; i < std::min(workers, tasks.size()); ++i) pool.emplace_back(worker);
+            worker();
+            for (std::thread& t : pool) t.join();
+        }
         int pick = -1;
         Status first_error = Status::success();
-        bool done = false;
-        for (size_t wave = 0; wave < candidates.size() && !done; wave += workers) {
-            const size_t end = std::min(candidates.size(), wave + workers);
-            std::vector<std::thread> pool;
-            for (size_t k = wave + 1; k < end; ++k) pool.emplace_back(run_candidate, k);
-            run_candidate(wave);
-            for (std::thread& t : pool) t.join();
-            for (size_t k = wave; k < end; ++k) {
-                // An exact fit (constant or planar image) cannot be beaten.
-                if (pick >= 0 && results[size_t(pick)].stats.psnr >= exact_psnr) {
-                    done = true;
-                    break;
-                }
-                if (!results[k].status) {
-                    if (first_error) first_error = results[k].status;
-                    continue;
-                }
-                if (pick < 0 || results[k].stats.psnr > results[size_t(pick)].stats.psnr) pick = int(k);
+        for (size_t k = 0; k < candidates.size(); ++k) {
+            // An exact fit (constant or planar image) cannot be beaten.
+            if (pick >= 0 && results[size_t(pick)].stats.psnr >= exact_psnr) break;
+            if (!results[k].status) {
+                if (first_error) first_error = results[k].status;
+                continue;
             }
+            if (pick < 0 || results[k].stats.psnr > results[size_t(pick)].stats.psnr) pick = int(k);
         }
         if (pick < 0) return first_error;
         out = std::move(results[size_t(pick)].file);
