@@ -27,6 +27,10 @@ add_library(gtri STATIC
   src/sharp_edge_coder.cpp
 )
 target_include_directories(gtri PUBLIC include PRIVATE src)
+# The decoder's entropy models start from floating-point priors
+# (position_coder.cpp): no fused multiply-adds, so that every machine rounds
+# exactly alike (x86-64 has none by default; GCC on AArch64 would fuse).
+target_compile_options(gtri PRIVATE $<$<OR:$<CXX_COMPILER_ID:GNU>,$<CXX_COMPILER_ID:Clang>>:-ffp-contract=off>)
 target_link_libraries(gtri PUBLIC Eigen3::Eigen CGAL::CGAL Threads::Threads)
 # Tests reach the stages directly.
 target_include_directories(gtri INTERFACE $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/src>)

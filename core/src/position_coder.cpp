@@ -25,6 +25,23 @@ namespace {
 constexpr int kMaxLevels = 18;
 constexpr int kNeighbourContexts = 4;
 
+// exp(-x) for x >= 0 from IEEE basic operations only (halvings, a short
+// series, squarings), so that the decoder's model start is bit-identical on
+// every machine; libm's exp may differ in the last place between platforms,
+// and one flipped rounding below would desynchronise the stream.
+double exp_neg(double x) {
+    if (!(x < 64.0)) return 0.0;
+    int halvings = 0;
+    while (x > 1.0 / 16.0) {
+        x *= 0.5;
+        ++halvings;
+    }
+    double e = 1.0;  // Taylor series of exp(-x) to x^7, |x| <= 1/16
+    for (int k = 7; k >= 1; --k) e = 1.0 - (x / double(k)) * e;
+    for (int i = 0; i < halvings; ++i) e *= e;
+    return e;
+}
+
 struct OccupancyModels {
     // [level][child slot][occupied siblings so far][occupied neighbours]
     BitModel bit[kMaxLevels][4][4][kNeighbourContexts];
@@ -39,12 +56,14 @@ struct OccupancyModels {
         const double density = double(count) / (double(w) * double(h));
         for (int l = 1; l < kMaxLevels; ++l) {
             // A child of a level-l node is a cell of 4^(l-1) pixels.
-            const double p = -std::expm1(-density * std::ldexp(1.0, 2 * (l - 1)));
+            const double p = 1.0 - exp_neg(density * std::ldexp(1.0, 2 * (l - 1)));
             for (int c = 0; c < 4; ++c)
                 for (int o = 0; o < 4; ++o) {
                     // With no sibling occupied yet, one of the remaining
                     // 4 - c children must be (the parent is occupied).
-                    const double rest = 1.0 - std::pow(1.0 - p, double(4 - c));
+                    double none = 1.0;  // (1 - p)^(4 - c)
+                    for (int k = c; k < 4; ++k) none *= 1.0 - p;
+                    const double rest = 1.0 - none;
                     const double poisson = o > 0 ? p : rest > 0 ? std::min(1.0, p / rest) : 1.0;
                     const double occ = weight * poisson + (1.0 - weight) * 0.5;
                     const int p0 = int(std::lround(4096.0 * (1.0 - occ)));
