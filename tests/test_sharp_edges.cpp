@@ -203,9 +203,10 @@ TEST(SharpEdges, VersionOneFilesStillDecode) {
     EXPECT_GT(hi - lo, 0.5);  // the phantom, not a flat field
 }
 
-TEST(SharpEdges, VersionTwoFilesStillDecode) {
-    // Written by the version 2 encoder (session 3: 64 x 64 phantom, adaptive
-    // mesh, sharp edges on, 1.5 bpp), with that decoder's 8-bit output.
+namespace {
+// A file kept from an earlier encoder and that decoder's 8-bit output: the
+// decoder of today must give the same pixels.
+void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version) {
     auto slurp = [](const char* name) {
         std::vector<uint8_t> bytes;
         FILE* f = std::fopen((std::string(GTRI_TESTIMAGES "/") + name).c_str(), "rb");
@@ -215,8 +216,8 @@ TEST(SharpEdges, VersionTwoFilesStillDecode) {
         std::fclose(f);
         return bytes;
     };
-    const std::vector<uint8_t> file = slurp("v2_phantom64.gtri");
-    const std::vector<uint8_t> pgm = slurp("v2_phantom64_decoded.pgm");
+    const std::vector<uint8_t> file = slurp(gtri_name);
+    const std::vector<uint8_t> pgm = slurp(pgm_name);
     ASSERT_FALSE(file.empty());
     const std::string header = "P5\n64 64\n255\n";
     ASSERT_EQ(pgm.size(), header.size() + 64 * 64);
@@ -226,7 +227,7 @@ TEST(SharpEdges, VersionTwoFilesStillDecode) {
     Mesh mesh;
     Status s = decode(file.data(), file.size(), out, info, &mesh);
     ASSERT_TRUE(s) << s.message;
-    EXPECT_EQ(info.version, 2);
+    EXPECT_EQ(info.version, version);
     EXPECT_FALSE(mesh.sharp_edges.empty());
     ASSERT_EQ(out.width, 64);
     ASSERT_EQ(out.height, 64);
@@ -239,6 +240,18 @@ TEST(SharpEdges, VersionTwoFilesStillDecode) {
         EXPECT_LT(d, 0.75) << "pixel " << i;
         differ += d > 0.5;
     }
-    EXPECT_LE(differ, 4) << "the version 2 decoder's pixels";
+    EXPECT_LE(differ, 4) << "the recorded decoder's pixels";
+}
+}  // namespace
+
+TEST(SharpEdges, VersionTwoFilesStillDecode) {
+    // Written by the version 2 encoder (session 3: 64 x 64 phantom, adaptive
+    // mesh, sharp edges on, 1.5 bpp), with that decoder's 8-bit output.
+    expect_decodes_as_recorded("v2_phantom64.gtri", "v2_phantom64_decoded.pgm", 2);
 }
 
+TEST(SharpEdges, VersionThreeFilesDecodeAsRecorded) {
+    // Written by the first version 3 encoder (session 4, same settings as the
+    // version 2 file): guards the version 3 models and their priors.
+    expect_decodes_as_recorded("v3_phantom64.gtri", "v3_phantom64_decoded.pgm", 3);
+}
