@@ -569,17 +569,20 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         const bool large = int64_t(img.width) * img.height > (int64_t(1) << 22);
         const size_t workers =
             large ? 1 : std::max<size_t>(1, params.threads > 0 ? size_t(params.threads) : size_t(hw));
+        // The first task is the first candidate alone (the adaptive mesh
+        // without edges): when it is exact (constant or planar images),
+        // nothing after it can be chosen, so no further task starts.
+        std::atomic<bool> first_is_exact{false};
+        auto run_in_order = [&](size_t t) {
+            run_task(tasks[t]);
+            if (t == 0 && is_exact(0)) first_is_exact = true;
+        };
         if (workers <= 1) {
-            for (const auto& t : tasks) {
-                if (is_exact(0)) break;  // the first candidate cannot be beaten
-                run_task(t);
-            }
+            for (size_t t = 0; t < tasks.size() && !first_is_exact; ++t) run_in_order(t);
         } else {
-            // Workers take tasks in order; the first one (the adaptive mesh
-            // without edges) is also the one whose exactness stops the rest.
             std::atomic<size_t> next{0};
             auto worker = [&] {
-                for (size_t t; (t = next.fetch_add(1)) < tasks.size();) run_task(tasks[t]);
+                for (size_t t; !first_is_exact && (t = next.fetch_add(1)) < tasks.size();) run_in_order(t);
             };
             std::vector<std::thread> pool;
             for (size_t i = 1; i < std::min(workers, tasks.size()); ++i) pool.emplace_back(worker);

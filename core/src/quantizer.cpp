@@ -27,7 +27,7 @@ struct ResidualBits {
 
 class Descent {
 public:
-    Descent(const VertexGraph& g, std::vector<int32_t>& q, const ResidualBits& bits) : g_(g), q_(q), bits_(bits) {}
+    Descent(const VertexGraph& g, const std::vector<int32_t>& q, const ResidualBits& bits) : g_(g), q_(q), bits_(bits) {}
 
     // Bits of every residual that depends on q[i]: its own, those of its
     // later neighbours (they predict from it) and the next unknown's (it
@@ -49,7 +49,7 @@ private:
         return bits_(int64_t(q_[j]) - predict_coefficient(g_, q_, j, last, ctx));
     }
     const VertexGraph& g_;
-    std::vector<int32_t>& q_;
+    const std::vector<int32_t>& q_;
     const ResidualBits& bits_;
 };
 
