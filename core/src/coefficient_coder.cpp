@@ -7,7 +7,7 @@
 namespace gtri {
 
 namespace {
-constexpr int kContexts = kCoefficientContexts;
+constexpr int kContexts = 10;
 
 struct CoefficientModels {
     SIntModel residual[kContexts];

@@ -16,8 +16,6 @@ struct VertexGraph {
     std::vector<int32_t> start, list;
 };
 
-constexpr int kCoefficientContexts = 10;
-
 // The prediction of unknown v from its neighbours coded before it (the
 // previous value `last` when it has none), and the residual's context.
 int32_t predict_coefficient(const VertexGraph& g, const std::vector<int32_t>& q, size_t v, int32_t last, int& ctx);

@@ -7,7 +7,8 @@ namespace gtri {
 
 namespace {
 
-// The payload clamps values to this range (encoder.cpp, FORMAT.md).
+// Values are kept within +-2^29, well inside the +-2^30 the decoder
+// accepts (coefficient_coder.cpp).
 constexpr double kMaxValue = 536870912.0;
 
 // Bits of a residual under the coder's binarisation (range_coder.h): a zero
