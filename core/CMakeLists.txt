@@ -25,6 +25,7 @@ add_library(gtri STATIC
   src/wedges.cpp
   src/sharp_edges.cpp
   src/sharp_edge_coder.cpp
+  src/sharp_edge_rd.cpp
 )
 target_include_directories(gtri PUBLIC include PRIVATE src)
 # The decoder's entropy models start from floating-point priors

@@ -148,3 +148,31 @@ TEST(Meshing, GeodesicMeshBeatsTheDelaunayMeshOfTheSameSamples) {
         }
     }
 }
+
+TEST(Meshing, AnImageTheAdaptiveMeshFitsExactlyIsCodedExactlyWhenTheRateAllows) {
+    // The middle of phantom (160 x 160): constant ellipses with staircase
+    // outlines. The error-driven sampling stops when its fit is exact; the
+    // file must hold that exact fit: the sampling's meshes must triangulate
+    // the pixel grid's many co-circular points as the decoder does (they did
+    // not: 57.9 dB), and the rate search must try every sample. The file
+    // then stays below the target: nothing is left to spend bits on.
+    Image full, img;
+    ASSERT_TRUE(load("phantom.png", full));
+    img.resize(160, 160, 1);
+    for (int y = 0; y < 160; ++y)
+        for (int x = 0; x < 160; ++x)
+            img.plane(0)[size_t(y) * 160 + size_t(x)] = full.plane(0)[size_t(y + 120) * size_t(full.width) + size_t(x + 120)];
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.mesh = MeshMode::Adaptive;
+    p.edges = false;
+    p.target_bpp = 1.5;
+    std::vector<uint8_t> file;
+    ASSERT_TRUE(encode(in, p, file));
+    EXPECT_LE(file.size(), size_t(1.5 * 160 * 160 / 8));
+    Image out;
+    FileInfo info;
+    ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+    EXPECT_GT(gtri_test::psnr(out, img), 90.0);
+}

@@ -24,6 +24,7 @@
 #include "raster.h"
 #include "sampling.h"
 #include "sharp_edges.h"
+#include "sharp_edge_rd.h"
 #include "spline_fit.h"
 #include "wedges.h"
 
@@ -51,6 +52,8 @@ struct Fit {
     VertexGraph graph;                 // the coefficient coder's neighbours
     int position_prior = 0;            // of dt.vertices (position_coder.h)
     std::vector<uint8_t> sharp;  // per interior edge of `mesh`; empty: none (version 1)
+    // The sharp edges that pay at a step index (sharp_edge_rd.h), per index tried.
+    std::map<uint8_t, std::shared_ptr<const SharpSpline>> pruned;
     bool fallback = false;  // the meshing fell back (see meshing.h)
     int repairs = 0;
 };
@@ -88,6 +91,7 @@ struct Trial {
     uint8_t q = 0;
     PayloadBits bits;
     std::shared_ptr<Fit> fit;
+    std::shared_ptr<const SharpSpline> spline;  // the sharp edges kept, if the fit has any
 };
 
 class Encoder {
@@ -199,6 +203,7 @@ public:
             if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram)) return nullptr;
         }
         if (params_.edges) {
+            // The proposed sharp edges; run() keeps those that pay at its step.
             std::vector<uint8_t> sharp = choose_sharp_edges(f->mesh, L_.grid_w, planes_, params_.edge_threshold);
             if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
                 std::vector<std::vector<double>> coef;
@@ -225,6 +230,28 @@ public:
         return c == 1 ? 2.0 : 3.0;
     }
 
+    // The sharp edges of fit f that pay at step index qy (sharp_edge_rd.h),
+    // priced like the quantiser's bits; a flag taken as 2 bits saved.
+    static constexpr double kSharpFlagBits = 2.0;
+    std::shared_ptr<const SharpSpline> sharp_spline(Fit& f, uint8_t qy) {
+        auto it = f.pruned.find(qy);
+        if (it != f.pruned.end()) return it->second;
+        const std::vector<uint8_t> idx = step_indices(qy);
+        const double mean_weight = f.gram.rows() > 0 ? f.gram.diagonal().mean() : 0.0;
+        SharpEdgePrice price;
+        for (int c = 0; c < L_.channels; ++c) {
+            const double step = step_from_index(idx[size_t(c)]);
+            price.step.push_back(step);
+            price.lambda.push_back(kRdoqSlope * step * step * mean_weight / channel_weight(c));
+            price.weight.push_back(channel_weight(c));
+        }
+        price.flag_cost = kSharpFlagBits * price.lambda[0] * price.weight[0];
+        auto s = std::make_shared<SharpSpline>();
+        if (!prune_sharp_edges(f.mesh, f.sharp, f.coefficients, f.gram, price, *s)) return nullptr;
+        f.pruned[qy] = s;
+        return s;
+    }
+
     std::vector<uint8_t> step_indices(uint8_t qy) const {
         std::vector<uint8_t> s(size_t(L_.channels), qy);
         if (L_.ycocg) s[1] = s[2] = uint8_t(std::min(255, qy + 16));
@@ -245,13 +272,24 @@ public:
         t.vertices = int(p.vertices.size());
         t.samples = m;
         p.step_index = step_indices(qy);
-        p.sharp = f->sharp;
+        const std::vector<std::vector<double>>* coefficients = &f->coefficients;
+        const Eigen::SparseMatrix<double>* gram = &f->gram;
+        const VertexGraph* graph = &f->graph;
+        t.spline.reset();
+        if (!f->sharp.empty()) {
+            t.spline = sharp_spline(*f, qy);
+            if (!t.spline) return false;
+            coefficients = &t.spline->coefficients;
+            gram = &t.spline->gram;
+            graph = &t.spline->graph;
+            p.sharp = t.spline->sharp;
+        }
         p.values.resize(size_t(L_.channels));
-        const double mean_weight = f->gram.rows() > 0 ? f->gram.diagonal().mean() : 0.0;
+        const double mean_weight = gram->rows() > 0 ? gram->diagonal().mean() : 0.0;
         for (int c = 0; c < L_.channels; ++c) {
             const double step = step_from_index(p.step_index[size_t(c)]);
             const double lambda = kRdoqSlope * step * step * mean_weight / channel_weight(c);
-            p.values[size_t(c)] = quantize_coefficients(f->gram, f->graph, f->coefficients[size_t(c)], step, lambda);
+            p.values[size_t(c)] = quantize_coefficients(*gram, *graph, (*coefficients)[size_t(c)], step, lambda);
         }
         std::vector<uint8_t> payload;
         TriMesh work = f->dt;
@@ -298,7 +336,9 @@ public:
             } else {
                 hi = std::min(hi, m);
             }
-            if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi - lo <= std::max(1, lo / 128)) break;
+            // Close enough to a count known not to fit (top + 1 is not known:
+            // the samples ran out, so top itself is the one to try).
+            if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi <= top && hi - lo <= std::max(1, lo / 128)) break;
             int next = int(std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995));
             if (next <= lo || next >= hi) next = lo > 0 ? lo + (hi - lo) / 2 : std::max(4, hi / 2);
             next = snap(next);
@@ -434,12 +474,13 @@ public:
             stats->position_bits = best.bits.positions;
             stats->connectivity_bits = best.bits.connectivity;
             stats->sharp_edge_bits = best.bits.sharp_edges;
-            stats->unknowns = uint32_t(best.fit->coefficients.empty() ? 0 : best.fit->coefficients[0].size());
+            const auto& coefficients = best.spline ? best.spline->coefficients : best.fit->coefficients;
+            stats->unknowns = uint32_t(coefficients.empty() ? 0 : coefficients[0].size());
             stats->coefficient_bits = best.bits.coefficients;
             double n = double(L_.width) * L_.height * L_.channels;
             double mse = best.sse / n;
             stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
-            stats->mesh = to_mesh_with_sharp_edges(best.fit->mesh, best.fit->sharp);
+            stats->mesh = to_mesh_with_sharp_edges(best.fit->mesh, best.spline ? best.spline->sharp : best.fit->sharp);
             stats->mesh_fallback = best.fit->fallback;
             stats->repairs = uint32_t(best.fit->repairs);
         }

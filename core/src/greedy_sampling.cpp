@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "delaunay.h"
+#include "position_coder.h"
 #include "raster.h"
 #include "sharp_edges.h"
 #include "spline_fit.h"
@@ -68,6 +69,9 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
     while (int(order.size()) < count) {
         std::vector<Point> pts(order.size());
         for (size_t i = 0; i < order.size(); ++i) pts[i] = {order[i] % w, order[i] / w};
+        // In the file's order: co-circular points (the pixel grid is full of
+        // them) then triangulate as the encoder and decoder will.
+        sort_canonical(pts);
         TriMesh mesh;
         std::vector<std::vector<double>> coef;
         if (!delaunay_triangulate(pts, mesh)) break;

@@ -90,8 +90,9 @@ struct EncodeParams {
     double anisotropy = -1.0;
     MeshMode mesh = MeshMode::Auto;  // the winner on the benchmark (bench/RESULTS.md)
     // Sharp edges (format version 2): mesh edges the spline may jump across,
-    // chosen where fitting each side alone shows a step of at least
-    // edge_threshold (unit value range). Off: the paper's continuous spline.
+    // proposed where fitting each side alone shows a step of at least
+    // edge_threshold (unit value range) and kept where the error they remove
+    // is worth their bits at the chosen step. Off: the paper's continuous spline.
     bool edges = true;
     double edge_threshold = 0.05;
     // Worker threads for the mesh candidates of MeshMode::Auto (each
