@@ -533,17 +533,21 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         }
         // No mesh wins everywhere (bench/notes.md): the error-driven mesh at
         // most rates, the paper's geodesic mesh at the lowest, where its
-        // triangles follow image edges; sharp edges help on some images and
-        // rates and not on others, as they are chosen by a jump threshold, not
-        // yet by rate-distortion. Try each, keep the best.
+        // triangles follow image edges. With sharp edges on, the adaptive
+        // mesh is tried with and without them (its sampling differs: with
+        // them it puts vertices on steps) and the geodesic mesh with them
+        // only: chosen by rate-distortion, they never lost to the same mesh
+        // without them (bench/notes.md, session 5). Keep the best.
         struct Candidate {
             MeshMode mode;
             bool edges;
         };
-        std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}, {MeshMode::Geodesic, false}};
+        std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}};
         if (params.edges) {
             candidates.push_back({MeshMode::Adaptive, true});
             candidates.push_back({MeshMode::Geodesic, true});
+        } else {
+            candidates.push_back({MeshMode::Geodesic, false});
         }
         // Candidates are independent, except that the two geodesic ones
         // share their farthest point samples (the costliest part). Tasks:
