@@ -6,6 +6,7 @@
 #include <cmath>
 #include <map>
 #include <memory>
+#include <mutex>
 #include <new>
 #include <thread>
 
@@ -94,9 +95,30 @@ struct Trial {
     std::shared_ptr<const SharpSpline> spline;  // the sharp edges kept, if the fit has any
 };
 
+// The adaptive mesh's geodesic seeds do not depend on the sharp edges, so
+// the two adaptive candidates of `auto` draw them once (the first to need
+// them; the other waits for them or finds them ready).
+class SeedCache {
+public:
+    std::vector<int32_t> get(int count, const std::function<std::vector<int32_t>()>& draw) {
+        std::lock_guard<std::mutex> lock(mutex_);
+        if (count_ != count) {
+            seeds_ = draw();
+            count_ = count;
+        }
+        return seeds_;
+    }
+
+private:
+    std::mutex mutex_;
+    int count_ = -1;
+    std::vector<int32_t> seeds_;
+};
+
 class Encoder {
 public:
-    Encoder(const EncodeInput& in, const EncodeParams& p) : in_(in), params_(p) {
+    Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr)
+        : in_(in), params_(p), seed_cache_(seeds) {
         const Image& img = *in.image;
         L_ = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
         coded_ = to_coded_planes(img, L_);
@@ -126,14 +148,17 @@ public:
             return std::make_unique<FarthestPointMesher>(
                 make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(alpha)));
         };
-        mesher_ = make_mesher();
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
-            mesher_->sample(std::min(count, std::max(16, count / 16)));
-            const std::vector<int32_t> seeds = mesher_->samples();
-            // The adaptive mesh needs no geodesics past its seeds: free the
-            // engine (about 85 bytes a pixel) before the error-driven part.
-            mesher_.reset();
+            auto draw = [&] {
+                std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
+                mesher->sample(std::min(count, std::max(16, count / 16)));
+                // The adaptive mesh needs no geodesics past its seeds: the
+                // engine (about 85 bytes a pixel) goes before the error-driven part.
+                return mesher->samples();
+            };
+            const int seed_count = std::min(count, std::max(16, count / 16));
+            const std::vector<int32_t> seeds = seed_cache_ ? seed_cache_->get(seed_count, draw) : draw();
             samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, seeds, count,
                                              params_.edges ? params_.edge_threshold : 0.0);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
@@ -150,6 +175,7 @@ public:
                     }
             }
         } else {
+            mesher_ = make_mesher();
             mesher_->sample(count);
             samples_ = mesher_->samples();
         }
@@ -190,7 +216,9 @@ public:
             TriMesh g = to_canonical_order(target);
             f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds);
         }
-        if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram)) return nullptr;
+        SplineSums sums = spline_sums(f->mesh, L_.grid_w, planes_);
+        if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram))
+            return nullptr;
         if (params_.mesh == MeshMode::Adaptive) {
             // Flip towards the image, refit, and code the flips as rounds.
             TriMesh target = f->mesh;
@@ -200,14 +228,18 @@ public:
             }
             f->mesh = f->dt;
             f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds);
-            if (!fit_spline(f->mesh, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram)) return nullptr;
+            sums = spline_sums(f->mesh, L_.grid_w, planes_);
+            if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients,
+                            &f->gram))
+                return nullptr;
         }
         if (params_.edges) {
             // The proposed sharp edges; run() keeps those that pay at its step.
             std::vector<uint8_t> sharp = choose_sharp_edges(f->mesh, L_.grid_w, planes_, params_.edge_threshold);
             if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
                 std::vector<std::vector<double>> coef;
-                if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), L_.grid_w, L_.grid_h, planes_, coef, &f->gram)) return nullptr;
+                if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), sums, L_.grid_w, L_.grid_h, planes_, coef, &f->gram))
+                    return nullptr;
                 f->sharp = std::move(sharp);
                 f->coefficients = std::move(coef);
             }
@@ -496,6 +528,7 @@ private:
     Header header_;
     std::vector<std::string> names_;
     size_t fixed_bytes_ = 0;  // container + metadata: the part of the file that does not grow with the mesh
+    SeedCache* seed_cache_ = nullptr;  // shared with the other adaptive candidate, if any
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     std::map<int64_t, std::shared_ptr<Fit>> fits_;
@@ -584,6 +617,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         auto is_exact = [&](size_t k) { return results[k].status && results[k].stats.psnr >= exact_psnr; };
         // A task: candidate indices encoded one after another, on one
         // encoder where they share samples.
+        SeedCache adaptive_seeds;
         auto run_task = [&](const std::vector<size_t>& ks) {
             std::unique_ptr<Encoder> shared;
             for (size_t k : ks) {
@@ -594,7 +628,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                     if (shared && shared->samples_independent_of_edges()) {
                         shared->set_edges(p.edges);
                     } else {
-                        shared = std::make_unique<Encoder>(in, p);
+                        shared = std::make_unique<Encoder>(in, p, &adaptive_seeds);
                     }
                     results[k].status = shared->encode(results[k].file, &results[k].stats);
                 });

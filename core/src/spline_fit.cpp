@@ -12,30 +12,53 @@ bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float
     return fit_spline(mesh, build_wedges(mesh, {}), w, h, planes, coefficients, gram);
 }
 
-bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int /*h*/, const std::vector<const float*>& planes,
+bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const std::vector<const float*>& planes,
                 std::vector<std::vector<double>>& coefficients, Eigen::SparseMatrix<double>* gram) {
-    const int nv = wedges.unknowns;
+    return fit_spline(mesh, wedges, spline_sums(mesh, w, planes), w, h, planes, coefficients, gram);
+}
+
+SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes) {
+    SplineSums S;
     const int nc = int(planes.size());
-    std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(mesh.tris.size() * 9);
-    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(nv, nc);
+    S.channels = nc;
+    S.M.resize(mesh.tris.size());
+    S.L.assign(mesh.tris.size() * 3 * size_t(nc), 0.0);
     for (size_t t = 0; t < mesh.tris.size(); ++t) {
         double M[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-        double L[3][4] = {{0, 0, 0, 0}, {0, 0, 0, 0}, {0, 0, 0, 0}};
+        double* L = S.L.data() + t * 3 * size_t(nc);
         raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
             const double b[3] = {b0, b1, b2};
             for (int i = 0; i < 3; ++i) {
                 for (int j = i; j < 3; ++j) M[i][j] += b[i] * b[j];
-                for (int c = 0; c < nc; ++c) L[i][c] += b[i] * planes[size_t(c)][p];
+                for (int c = 0; c < nc; ++c) L[i * nc + c] += b[i] * planes[size_t(c)][p];
             }
         });
+        S.M[t] = {M[0][0], M[0][1], M[0][2], M[1][1], M[1][2], M[2][2]};
+    }
+    return S;
+}
+
+bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sums, int w, int /*h*/,
+                const std::vector<const float*>& planes, std::vector<std::vector<double>>& coefficients,
+                Eigen::SparseMatrix<double>* gram) {
+    const int nv = wedges.unknowns;
+    const int nc = int(planes.size());
+    if (sums.channels != nc || sums.M.size() != mesh.tris.size()) return false;
+    std::vector<Eigen::Triplet<double>> trip;
+    trip.reserve(mesh.tris.size() * 9);
+    Eigen::MatrixXd F = Eigen::MatrixXd::Zero(nv, nc);
+    // Upper triangle of the symmetric 3 x 3 block, row by row.
+    static constexpr int kAt[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+    for (size_t t = 0; t < mesh.tris.size(); ++t) {
+        const auto& M = sums.M[t];
+        const double* L = sums.L.data() + t * 3 * size_t(nc);
         const auto& T = wedges.corner[t];
         for (int i = 0; i < 3; ++i) {
             for (int j = 0; j < 3; ++j) {
-                double v = i <= j ? M[i][j] : M[j][i];
+                const double v = M[size_t(kAt[i][j])];
                 if (v != 0.0) trip.emplace_back(T[i], T[j], v);
             }
-            for (int c = 0; c < nc; ++c) F(T[i], c) += L[i][c];
+            for (int c = 0; c < nc; ++c) F(T[i], c) += L[i * nc + c];
         }
     }
     // Each vertex pixel: its own hat function is 1 there, the others 0.

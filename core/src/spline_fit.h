@@ -5,6 +5,7 @@
 // its own hat function is 1 (a spline vanishing on all pixels vanishes at all
 // vertices).
 #pragma once
+#include <array>
 #include <vector>
 
 #include <Eigen/SparseCore>
@@ -26,5 +27,19 @@ bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float
 // primary value (a weak tie), so it costs nothing to code.
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const std::vector<const float*>& planes,
                 std::vector<std::vector<double>>& coefficients, Eigen::SparseMatrix<double>* gram = nullptr);
+
+// The pixel sums of the fit per triangle (Gram block and right-hand side in
+// its barycentric coordinates): the rasterisation, which is most of a fit's
+// cost. They do not depend on the wedges, so one rasterisation serves the
+// fits of one mesh with and without sharp edges.
+struct SplineSums {
+    int channels = 0;
+    std::vector<std::array<double, 6>> M;  // per triangle: M00 M01 M02 M11 M12 M22
+    std::vector<double> L;                 // per triangle, corner, channel
+};
+SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes);
+bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sums, int w, int h,
+                const std::vector<const float*>& planes, std::vector<std::vector<double>>& coefficients,
+                Eigen::SparseMatrix<double>* gram = nullptr);
 
 }  // namespace gtri
