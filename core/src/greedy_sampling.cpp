@@ -66,12 +66,16 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
         // Only a real step pulls: a gradient of at least the sharp threshold.
         return best_g >= float(edge_threshold * edge_threshold) ? best : p;
     };
+    bool canonical = false;
     while (int(order.size()) < count) {
         std::vector<Point> pts(order.size());
         for (size_t i = 0; i < order.size(); ++i) pts[i] = {order[i] % w, order[i] / w};
-        // In the file's order: co-circular points (the pixel grid is full of
-        // them) then triangulate as the encoder and decoder will.
-        sort_canonical(pts);
+        // Once the fit is exact, check it on the file's triangulation: the
+        // pixel grid is full of co-circular points, whose Delaunay
+        // triangulation depends on the insertion order, and the file's is the
+        // canonical order's. (Only then: the insertion order's meshes sample
+        // better while there is error left, measured in bench/notes.md.)
+        if (canonical) sort_canonical(pts);
         TriMesh mesh;
         std::vector<std::vector<double>> coef;
         if (!delaunay_triangulate(pts, mesh)) break;
@@ -118,7 +122,10 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
             order.push_back(at);
             ++added;
         }
-        if (added == 0) break;  // the fit is exact everywhere
+        if (added == 0) {
+            if (canonical) break;  // the fit is exact everywhere
+            canonical = true;
+        }
     }
     return order;
 }
