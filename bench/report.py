@@ -93,6 +93,51 @@ def main(command):
             plt.close()
         out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (i, i.replace(".png", "_rd.png")) for i in data), ""]
         update_readme(data, rates)
+    rate_path = os.path.join(HERE, "rate_results.csv")
+    if os.path.exists(rate_path):
+        rows = list(csv.DictReader(open(rate_path)))
+        targets = sorted({float(r["target_bpp"]) for r in rows})
+        out += ["## Rate control", "",
+                "`gtri:bpp` through oiiotool on every corpus image (`python3 bench/rate_bench.py --rates %s`): "
+                "bits per pixel of the file / target. The target is to be met from below within 5 %%; a file "
+                "further below holds the image exactly (PSNR 99: nothing left to spend bits on)."
+                % ",".join("%g" % t for t in targets), "",
+                "| image | " + " | ".join("%g" % t for t in targets) + " |", "|" + "---|" * (len(targets) + 1)]
+        by_image = defaultdict(dict)
+        for r in rows:
+            by_image[r["image"]][float(r["target_bpp"])] = r
+        for image, cells in by_image.items():
+            txt = []
+            for t in targets:
+                r = cells.get(t)
+                if not r or not r["bpp"]:
+                    txt.append("—")
+                    continue
+                ratio = float(r["bpp"]) / t
+                exact = r["psnr"] and float(r["psnr"]) >= 99.0
+                txt.append("%.3f%s" % (ratio, " (exact)" if exact else ""))
+            out.append("| %s | %s |" % (image, " | ".join(txt)))
+        out.append("")
+    quality_path = os.path.join(HERE, "quality_results.csv")
+    if os.path.exists(quality_path):
+        rows = list(csv.DictReader(open(quality_path)))
+        out += ["## Quality setting", "",
+                "`compression gtri:Q` through oiiotool, PSNR as above; an inversion is a Q whose PSNR is below "
+                "the best of the lower Q (by how much).", "",
+                "| image | Q range | inversions | largest drop (dB) |", "|---|---|---|---|"]
+        by_image = defaultdict(list)
+        for r in rows:
+            by_image[r["image"]].append((int(r["quality"]), float(r["psnr"])))
+        for image, pts in by_image.items():
+            pts.sort()
+            best, inv, drop = -1e9, 0, 0.0
+            for q, p in pts:
+                if p < best:
+                    inv += 1
+                    drop = max(drop, best - p)
+                best = max(best, p)
+            out.append("| %s | %d–%d | %d | %.2f |" % (image, pts[0][0], pts[-1][0], inv, drop))
+        out.append("")
     fig_path = os.path.join(HERE, "fig_results.csv")
     if os.path.exists(fig_path):
         rows = list(csv.DictReader(open(fig_path)))

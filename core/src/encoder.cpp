@@ -53,8 +53,10 @@ struct Fit {
     VertexGraph graph;                 // the coefficient coder's neighbours
     int position_prior = 0;            // of dt.vertices (position_coder.h)
     std::vector<uint8_t> sharp;  // per interior edge of `mesh`; empty: none (version 1)
-    // The sharp edges that pay at a step index (sharp_edge_rd.h), per index tried.
-    std::map<uint8_t, std::shared_ptr<const SharpSpline>> pruned;
+    // The sharp edges that pay at a step index (sharp_edge_rd.h), for the
+    // index tried last (a size trial and its measurement come in pairs).
+    uint8_t pruned_step = 0;
+    std::shared_ptr<const SharpSpline> pruned;
     bool fallback = false;  // the meshing fell back (see meshing.h)
     int repairs = 0;
 };
@@ -266,8 +268,7 @@ public:
     // priced like the quantiser's bits; a flag taken as 2 bits saved.
     static constexpr double kSharpFlagBits = 2.0;
     std::shared_ptr<const SharpSpline> sharp_spline(Fit& f, uint8_t qy) {
-        auto it = f.pruned.find(qy);
-        if (it != f.pruned.end()) return it->second;
+        if (f.pruned && f.pruned_step == qy) return f.pruned;
         const std::vector<uint8_t> idx = step_indices(qy);
         const double mean_weight = f.gram.rows() > 0 ? f.gram.diagonal().mean() : 0.0;
         SharpEdgePrice price;
@@ -280,7 +281,8 @@ public:
         price.flag_cost = kSharpFlagBits * price.lambda[0] * price.weight[0];
         auto s = std::make_shared<SharpSpline>();
         if (!prune_sharp_edges(f.mesh, f.sharp, f.coefficients, f.gram, price, *s)) return nullptr;
-        f.pruned[qy] = s;
+        f.pruned = s;
+        f.pruned_step = qy;
         return s;
     }
 

@@ -1,8 +1,10 @@
 #include "sharp_edge_rd.h"
 
 #include <Eigen/IterativeLinearSolvers>
+#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
+#include <memory>
 
 #include "wedges.h"
 
@@ -115,6 +117,7 @@ bool refit_merged(const TriMesh& mesh, const Wedges& w, const Wedges& merged, Sh
     solver.setMaxIterations(400);
     solver.compute(G);
     if (solver.info() != Eigen::Success) return false;
+    std::unique_ptr<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>> direct;  // if CG stalls
     const Eigen::VectorXd diag = s.gram.diagonal();
     const Eigen::VectorXd weight = P.transpose() * diag;
     for (auto& a : s.coefficients) {
@@ -123,8 +126,13 @@ bool refit_merged(const TriMesh& mesh, const Wedges& w, const Wedges& merged, Sh
         // Start: each merged value the weighted mean of the values it joins.
         Eigen::VectorXd guess = P.transpose() * old.cwiseProduct(diag);
         for (Eigen::Index i = 0; i < guess.size(); ++i) guess[i] = weight[i] > 0 ? guess[i] / weight[i] : 0.0;
-        const Eigen::VectorXd x = solver.solveWithGuess(F, guess);
-        if (solver.info() != Eigen::Success) return false;
+        Eigen::VectorXd x = solver.solveWithGuess(F, guess);
+        if (solver.info() != Eigen::Success) {
+            if (!direct) direct = std::make_unique<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(G);
+            if (direct->info() != Eigen::Success) return false;
+            x = direct->solve(F);
+            if (direct->info() != Eigen::Success) return false;
+        }
         a.assign(x.data(), x.data() + x.size());
     }
     s.gram = std::move(G);
