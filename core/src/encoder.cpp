@@ -34,6 +34,8 @@ namespace gtri {
 namespace {
 
 constexpr int kDefaultQuality = 60;
+// Below this rate `auto` also tries the geodesic mesh at alpha 1.5.
+constexpr double kLowRateBpp = 0.075;
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
 
 // Quality 1..100 -> target bits per pixel, doubling every 20 steps
@@ -576,6 +578,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         struct Candidate {
             MeshMode mode;
             bool edges;
+            double anisotropy = -1.0;  // < 0: the rule of params_for
         };
         std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}};
         if (params.edges) {
@@ -584,6 +587,14 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         } else {
             candidates.push_back({MeshMode::Geodesic, false});
         }
+        // At the lowest rates the geodesic mesh's standalone alpha 1.5 beats
+        // the 1.0 of `auto` on some images and loses on others (bench/notes.md,
+        // session 5); files there are small and fast to make, so both run.
+        const double target_bpp = params.target_bpp > 0 ? params.target_bpp
+                                  : params.vertices > 0 ? 0.0
+                                                        : bpp_for_quality(params.quality > 0 ? params.quality : kDefaultQuality);
+        if (params.edges && params.anisotropy < 0 && target_bpp > 0 && target_bpp < kLowRateBpp)
+            candidates.push_back({MeshMode::Geodesic, true, 1.5});
         // Candidates are independent, except that the two geodesic ones
         // share their farthest point samples (the costliest part). Tasks:
         // the geodesic pair on one encoder, each adaptive candidate alone;
@@ -614,6 +625,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             // mesh does better with alpha 1.0 than with its standalone
             // default 1.5 (bench/notes.md, "alpha under rate control").
             if (p.anisotropy < 0 && p.mesh == MeshMode::Geodesic) p.anisotropy = 1.0;
+            if (candidates[k].anisotropy >= 0) p.anisotropy = candidates[k].anisotropy;
             return p;
         };
         auto is_exact = [&](size_t k) { return results[k].status && results[k].stats.psnr >= exact_psnr; };
@@ -639,7 +651,9 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         std::vector<std::vector<size_t>> tasks;
         std::vector<size_t> geodesic;
         for (size_t k = 0; k < candidates.size(); ++k) {
-            if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0) geodesic.push_back(k);
+            // (Only geodesic candidates of one metric share samples.)
+            if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0 && candidates[k].anisotropy < 0)
+                geodesic.push_back(k);
             else tasks.push_back({k});
         }
         if (!geodesic.empty()) tasks.insert(tasks.begin() + std::min<ptrdiff_t>(1, ptrdiff_t(tasks.size())), geodesic);
