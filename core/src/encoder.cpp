@@ -154,14 +154,14 @@ public:
         };
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
+            const int seed_count = std::min(count, std::max(16, count / 16));
             auto draw = [&] {
                 std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
-                mesher->sample(std::min(count, std::max(16, count / 16)));
+                mesher->sample(seed_count);
                 // The adaptive mesh needs no geodesics past its seeds: the
                 // engine (about 85 bytes a pixel) goes before the error-driven part.
                 return mesher->samples();
             };
-            const int seed_count = std::min(count, std::max(16, count / 16));
             const std::vector<int32_t> seeds = seed_cache_ ? seed_cache_->get(seed_count, draw) : draw();
             samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, seeds, count,
                                              params_.edges ? params_.edge_threshold : 0.0);
