@@ -98,7 +98,7 @@ def main(command):
         rows = list(csv.DictReader(open(rate_path)))
         targets = sorted({float(r["target_bpp"]) for r in rows})
         out += ["## Rate control", "",
-                "`gtri:bpp` through oiiotool on every corpus image (`python3 bench/rate_bench.py --rates %s`): "
+                "`gtri:bpp` through oiiotool on every corpus image (`GTRI_PLUGIN_DIR=<plugin> python3 bench/rate_bench.py --rates %s --quality`, plugin noted in notes.md): "
                 "bits per pixel of the file / target. The target is to be met from below within 5 %%; a file "
                 "further below holds the image exactly (PSNR 99: nothing left to spend bits on)."
                 % ",".join("%g" % t for t in targets), "",
