@@ -152,10 +152,11 @@ TEST(Meshing, GeodesicMeshBeatsTheDelaunayMeshOfTheSameSamples) {
 TEST(Meshing, AnImageTheAdaptiveMeshFitsExactlyIsCodedExactlyWhenTheRateAllows) {
     // The middle of phantom (160 x 160): constant ellipses with staircase
     // outlines. The error-driven sampling stops when its fit is exact; the
-    // file must hold that exact fit: the sampling's meshes must triangulate
-    // the pixel grid's many co-circular points as the decoder does (they did
-    // not: 57.9 dB), and the rate search must try every sample. The file
-    // then stays below the target: nothing is left to spend bits on.
+    // file must hold that exact fit: the sampling must check it on the
+    // file's triangulation of the pixel grid's many co-circular points (the
+    // canonical order's; without that check: 62 dB), and the rate search must
+    // try every sample. The file then stays below the target: nothing is
+    // left to spend bits on.
     Image full, img;
     ASSERT_TRUE(load("phantom.png", full));
     img.resize(160, 160, 1);
