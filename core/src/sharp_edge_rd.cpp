@@ -176,8 +176,9 @@ bool prune_sharp_edges(const TriMesh& mesh, const std::vector<uint8_t>& sharp,
         std::sort(drops.begin(), drops.end(), [](const Drop& a, const Drop& b) {
             return a.margin < b.margin || (a.margin == b.margin && a.edge < b.edge);
         });
-        // An independent set: no two dropped edges share a vertex, so each
-        // one's estimate still holds when the others go.
+        // An independent set: no two dropped edges share a vertex, so no two
+        // drops merge the same values (their estimates interact only through
+        // neighbouring values, which the refit then settles).
         std::vector<uint8_t> touched(mesh.vertices.size(), 0);
         for (const Drop& d : drops) {
             const Edge& e = edges[d.edge];
