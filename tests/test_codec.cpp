@@ -1,5 +1,7 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <functional>
 #include <random>
 
@@ -69,6 +71,38 @@ TEST(Codec, RateTargetIsNeverExceededAndPsnrRisesWithRate) {
         double q = gtri_test::psnr(out, img);
         EXPECT_GT(q, last) << "at " << bpp << " bpp";
         last = q;
+    }
+}
+
+TEST(Codec, QualityLandsInItsPsnrWindowSoHigherQualityIsNeverWorse) {
+    // Grey: the disc over a smooth texture; RGB: two colours split by an
+    // oblique step over a ramp. Both rounded to 8 bits, as files are.
+    Image disc = gtri_test::disc_image(96, 96);
+    Image grey = gtri_test::make_image(96, 96, 1, [&](int x, int y, int) {
+        float v = float(disc.plane(0)[size_t(y) * 96 + x] * 0.8 + 0.1 * std::sin(x * 0.21) * std::cos(y * 0.17) + 0.05);
+        return float(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)) / 255.0f;
+    });
+    Image rgb = gtri_test::make_image(80, 64, 3, [](int x, int y, int c) {
+        float v = (2 * x + y > 120 ? 0.7f : 0.2f) + 0.1f * float(c) + 0.003f * float(x + c * y);
+        return float(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)) / 255.0f;
+    });
+    EXPECT_DOUBLE_EQ(quality_psnr(50), 32.5);
+    EXPECT_LT(quality_psnr(99), quality_psnr(100));
+    for (const Image* img : {&grey, &rgb}) {
+        double last = 0;
+        for (int q : {20, 35, 36, 37, 50, 51, 65}) {
+            EncodeParams p;
+            p.quality = q;
+            auto file = encode_ok(*img, p);
+            Image out;
+            FileInfo info;
+            ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+            const double db = gtri_test::psnr_8bit(out, *img);
+            EXPECT_GE(db, quality_psnr(q)) << img->channels << " channels, Q " << q;
+            EXPECT_LT(db, quality_psnr(q + 1)) << img->channels << " channels, Q " << q;
+            EXPECT_GE(db, last) << img->channels << " channels, Q " << q;
+            last = db;
+        }
     }
 }
 

@@ -156,7 +156,9 @@ TEST(Meshing, AnImageTheAdaptiveMeshFitsExactlyIsCodedExactlyWhenTheRateAllows) 
     // file's triangulation of the pixel grid's many co-circular points (the
     // canonical order's; without that check: 62 dB), and the rate search must
     // try every sample. The file then stays below the target: nothing is
-    // left to spend bits on.
+    // left to spend bits on. (Exact as the 8-bit file is read: the encoder
+    // measures its trials so, and may keep a smaller file whose float
+    // values are off by less than half a level.)
     Image full, img;
     ASSERT_TRUE(load("phantom.png", full));
     img.resize(160, 160, 1);
@@ -175,5 +177,5 @@ TEST(Meshing, AnImageTheAdaptiveMeshFitsExactlyIsCodedExactlyWhenTheRateAllows) 
     Image out;
     FileInfo info;
     ASSERT_TRUE(decode(file.data(), file.size(), out, info));
-    EXPECT_GT(gtri_test::psnr(out, img), 90.0);
+    EXPECT_GT(gtri_test::psnr_8bit(out, img), 90.0);
 }

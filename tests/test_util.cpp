@@ -12,6 +12,12 @@ double psnr(const gtri::Image& a, const gtri::Image& b) {
     return mse > 0 ? 10 * std::log10(1.0 / mse) : 99.0;
 }
 
+double psnr_8bit(const gtri::Image& decoded, const gtri::Image& ref) {
+    gtri::Image q = decoded;
+    for (float& v : q.data) v = float(std::lround(std::min(1.0f, std::max(0.0f, v)) * 255.0f)) / 255.0f;
+    return psnr(q, ref);
+}
+
 gtri::Image disc_image(int w, int h) {
     return make_image(w, h, 1, [&](int x, int y, int) {
         double dx = x - w * 0.45, dy = y - h * 0.55;

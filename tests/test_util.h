@@ -18,6 +18,9 @@ inline gtri::Image make_image(int w, int h, int c, const std::function<float(int
 }
 
 double psnr(const gtri::Image& a, const gtri::Image& b);  // peak 1
+// PSNR of `decoded` as an 8-bit reader gets it (clamped to [0, 1] and
+// rounded, as the plugin rounds) against `ref`.
+double psnr_8bit(const gtri::Image& decoded, const gtri::Image& ref);
 
 gtri::Image disc_image(int w, int h);      // a bright disc with a smooth background
 gtri::Image oblique_edge_image(int w, int h, double angle_deg, double offset = 0.0);

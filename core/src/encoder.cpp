@@ -4,6 +4,7 @@
 #include <atomic>
 #include <functional>
 #include <cmath>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -33,14 +34,11 @@ namespace gtri {
 
 namespace {
 
-constexpr int kDefaultQuality = 60;
+// With neither a rate nor a quality asked for: this rate.
+constexpr double kDefaultBpp = 0.16;
 // Below this rate `auto` also tries the geodesic mesh at alpha 1.5.
 constexpr double kLowRateBpp = 0.075;
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
-
-// Quality 1..100 -> target bits per pixel, doubling every 20 steps
-// (Q 50 ~ 0.11 bpp, Q 100 ~ 0.64 bpp).
-double bpp_for_quality(int q) { return 0.02 * std::exp2(double(q) / 20.0); }
 
 // Quality -> luma step index when the vertex count is fixed by the caller.
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
@@ -94,6 +92,7 @@ struct Trial {
     int vertices = 0;  // in the file
     int samples = 0;   // sample count the trial was run with
     uint8_t q = 0;
+    int kind = 0;      // Encoder::Kind of the trial mesh
     PayloadBits bits;
     std::shared_ptr<Fit> fit;
     std::shared_ptr<const SharpSpline> spline;  // the sharp edges kept, if the fit has any
@@ -144,6 +143,7 @@ public:
 
     // Farthest point meshing samples, corners first, up to `count`.
     void sample(int count) {
+        requested_samples_ = count;
         const double alpha = params_.anisotropy >= 0 ? params_.anisotropy
                              : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.5;
         // The mesher keeps what it needs of the metric (its stencils); the
@@ -337,7 +337,8 @@ public:
         write_container(h, names_, in_.metadata, payload, t.file);
         t.q = qy;
         t.fit = f;
-        if (measure) t.sse = squared_error(render_payload(f->mesh, p), L_, *in_.image);
+        t.kind = int(kind);
+        if (measure) t.sse = squared_error(render_payload(f->mesh, p), L_, *in_.image, in_.pixel_type);
         return true;
     }
 
@@ -465,6 +466,169 @@ public:
         }
     }
 
+    // Quality: the smallest file whose decoded PSNR lies in [floor_db,
+    // ceiling_db) (quality_psnr(Q) and quality_psnr(Q + 1)). The floor is
+    // the quality asked for; the ceiling is what makes quality monotone in
+    // Q whatever the search finds: every file of Q lies below every file of
+    // Q + 1. The search: on the grid of counts, the smallest count that
+    // reaches the floor at each step index, a hill-climb on the step for the
+    // smallest file, the count refined off the grid (and the meshing proper),
+    // then a coarser step if the file overshoots the ceiling.
+    enum class QualityResult { Done, NeedSamples, Failed };
+    QualityResult encode_to_quality(double floor_db, double ceiling_db, Trial& best) {
+        const double n = double(L_.width) * L_.height * L_.channels;
+        const double sse_max = n * std::pow(10.0, -floor_db / 10.0);
+        const double sse_min = std::isfinite(ceiling_db) ? n * std::pow(10.0, -ceiling_db / 10.0) : -1.0;
+        auto meets = [&](const Trial& t) { return t.sse <= sse_max; };
+        const int top = max_vertices();
+        const int lowest = std::min(4, top);
+        std::vector<int> grid;
+        for (int g = lowest; g < top; g = grid_next(g)) grid.push_back(g);
+        grid.push_back(top);
+
+        // The smallest entry of `counts` whose trial at step qy meets the
+        // floor (the error falls nearly monotonically with the count):
+        // galloping from index `guess`, then bisection. false: none does
+        // (or a trial failed: `error`).
+        bool error = false;
+        auto smallest = [&](const std::vector<int>& counts, uint8_t qy, Kind kind, long guess, Trial& out) {
+            long fail = -1, meet = long(counts.size());  // largest known to fail, smallest known to meet
+            auto test = [&](long i) {
+                Trial t;
+                if (!run(counts[size_t(i)], qy, true, t, kind)) {
+                    error = true;
+                    return false;
+                }
+                if (!meets(t)) {
+                    fail = std::max(fail, i);
+                    return false;
+                }
+                if (i < meet) {
+                    meet = i;
+                    out = std::move(t);
+                }
+                return true;
+            };
+            const long last = long(counts.size()) - 1;
+            long i = std::clamp(guess, 0L, last);
+            if (test(i)) {
+                for (long stride = 1; i > 0 && !error;) {
+                    const long j = std::max(0L, i - stride);
+                    if (!test(j)) break;
+                    i = j;
+                    stride *= 2;
+                }
+            } else {
+                for (long stride = 1; i < last && !error;) {
+                    const long j = std::min(last, i + stride);
+                    if (test(j)) break;
+                    i = j;
+                    stride *= 2;
+                }
+            }
+            while (!error && meet <= last && meet - fail > 1) test(fail + (meet - fail) / 2);
+            return !error && meet <= last;
+        };
+
+        // Step index whose quantisation noise (step^2 / 12) alone is the
+        // floor's error: the search starts there and goes finer.
+        const double mse = sse_max / n;
+        const int q_start = std::clamp(int(std::lround(16.0 * (std::log2(std::sqrt(12.0 * mse)) + 16.0))) - 8, 0, 255);
+        std::map<int, Trial> tried;
+        long guess = long(grid.size()) / 2;
+        auto eval = [&](int q) -> const Trial* {
+            q = std::clamp(q, 0, 255);
+            auto it = tried.find(q);
+            if (it != tried.end()) return it->second.file.empty() ? nullptr : &it->second;
+            Trial t;
+            if (!smallest(grid, uint8_t(q), Kind::SamplesDelaunay, guess, t)) t.file.clear();
+            else guess = long(std::lower_bound(grid.begin(), grid.end(), t.samples) - grid.begin());
+            auto& slot = tried[q] = std::move(t);
+            return slot.file.empty() ? nullptr : &slot;
+        };
+        auto better = [](const Trial* a, const Trial* b) {
+            return a->file.size() < b->file.size() || (a->file.size() == b->file.size() && a->sse < b->sse);
+        };
+        {
+            // Within reach? Every sample at a step whose noise is 1/16 of
+            // the floor's error (finer steps buy nothing more).
+            Trial t;
+            if (!run(top, uint8_t(std::max(0, q_start - 32)), true, t, Kind::SamplesDelaunay))
+                return QualityResult::Failed;
+            if (!meets(t)) {
+                best = std::move(t);
+                return requested_samples_ > top || top >= int64_t(L_.grid_w) * L_.grid_h ? QualityResult::Done
+                                                                                           : QualityResult::NeedSamples;
+            }
+        }
+        int q = q_start;
+        const Trial* cur = eval(q);
+        while (!cur && !error && q > 0) cur = eval(q = std::max(0, q - 8));
+        if (error || !cur) return QualityResult::Failed;
+        for (int stride : {16, 8, 4}) {
+            bool moved = true;
+            while (moved) {
+                moved = false;
+                for (int d : {-stride, stride}) {
+                    const Trial* t = eval(q + d);
+                    if (error) return QualityResult::Failed;
+                    if (t && better(t, cur)) {
+                        cur = t;
+                        q = std::clamp(q + d, 0, 255);
+                        moved = true;
+                        break;
+                    }
+                }
+            }
+        }
+        if (cur->samples >= top && requested_samples_ == top && top < int64_t(L_.grid_w) * L_.grid_h)
+            return QualityResult::NeedSamples;  // more samples may make a smaller file
+        best = *cur;
+        const uint8_t qy = best.q;
+        {
+            // Off the grid: the smallest count between the grid's previous
+            // entry and the one found; or the meshing proper, on the grid.
+            const auto at = std::lower_bound(grid.begin(), grid.end(), best.samples);
+            const int from = at == grid.begin() ? lowest : *(at - 1) + 1;
+            std::vector<int> counts;
+            for (int m = from; m <= best.samples; ++m) counts.push_back(m);
+            Trial t;
+            if (!geodesic_meshing() && smallest(counts, qy, Kind::SamplesDelaunay, long(counts.size()) - 1, t) &&
+                t.file.size() <= best.file.size())
+                best = std::move(t);
+            if (geodesic_meshing()) {
+                // (On the grid: each count is a meshing of its own.)
+                Trial g;
+                const long at_best = long(std::lower_bound(grid.begin(), grid.end(), best.samples) - grid.begin());
+                if (smallest(grid, qy, Kind::Geodesic, at_best, g)) best = std::move(g);
+            }
+            if (error) return QualityResult::Failed;
+        }
+        // Over the ceiling: coarser steps at the count found, each with the
+        // few more vertices it may need to reach the floor again. A file that
+        // is exact with the fewest vertices there are stays (a constant or
+        // planar image is not made worse to sit under a ceiling).
+        const bool exact_minimum = best.sse <= kExactMse * n && best.samples <= lowest;
+        if (best.sse < sse_min && !exact_minimum) {
+            const Kind kind = Kind(best.kind);
+            const int m0 = best.samples;
+            bool done = false;
+            for (int d = 1; d <= 32 && !done && qy + d <= 255; ++d) {
+                for (int m = m0; m <= std::min(top, m0 + 8); ++m) {
+                    Trial t;
+                    if (!run(m, uint8_t(qy + d), true, t, kind)) return QualityResult::Failed;
+                    if (!meets(t)) continue;    // one more vertex
+                    if (t.sse >= sse_min) {     // in the window
+                        best = std::move(t);
+                        done = true;
+                    }
+                    break;  // meets: in the window or still over it (a coarser step next)
+                }
+            }
+        }
+        return QualityResult::Done;
+    }
+
     // Sharp edges on or off for the next encode(). The samples stay: the
     // farthest point samples do not depend on the edges (the error-driven
     // ones do, so only a geodesic encoder may be reused this way).
@@ -484,9 +648,27 @@ public:
             uint8_t qy = q > 0 ? step_index_for_quality(q) : uint8_t(128);
             if (!run(std::min(m, max_vertices()), qy, true, best, geodesic_meshing() ? Kind::GeodesicExact : Kind::SamplesDelaunay))
                 return Status::failure("gtri: triangulation failed");
+        } else if (params_.target_bpp <= 0 && params_.quality > 0) {
+            const int q = std::min(params_.quality, 100);
+            const double ceiling = q >= 100 ? std::numeric_limits<double>::infinity() : quality_psnr(q + 1);
+            // The vertex count a quality needs is not known beforehand:
+            // samples four times as many as the last time until the floor is
+            // within reach (both samplings are deterministic).
+            int cap = int(std::min<int64_t>(pixels, 1024));
+            if (samples_.empty() || !samples_independent_of_edges() || requested_samples_ < cap) sample(cap);
+            for (;;) {
+                QualityResult r = encode_to_quality(quality_psnr(q), ceiling, best);
+                if (r == QualityResult::Failed) return Status::failure("gtri: triangulation failed");
+                if (r == QualityResult::Done) break;
+                // (Sampled again from the start: the error-driven sampling
+                // seeds with cap/16 farthest points, and continuing from the
+                // smaller cap's order made camera at Q 40 0.35 bpp, not 0.30.)
+                cap = int(std::min<int64_t>(pixels, int64_t(cap) * 4));
+                fits_.clear();
+                sample(cap);
+            }
         } else {
-            double bpp = params_.target_bpp > 0 ? params_.target_bpp
-                                                : bpp_for_quality(params_.quality > 0 ? params_.quality : kDefaultQuality);
+            double bpp = params_.target_bpp > 0 ? params_.target_bpp : kDefaultBpp;
             double bits = bpp * double(L_.width) * double(L_.height);
             size_t budget = size_t(std::floor(bits / 8.0));
             // No file spends fewer than ~8 bits a vertex (position, value, flips):
@@ -535,10 +717,13 @@ private:
     SeedCache* seed_cache_ = nullptr;  // shared with the other adaptive candidate, if any
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
+    int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
     std::map<int64_t, std::shared_ptr<Fit>> fits_;
 };
 
 }  // namespace
+
+double quality_psnr(int quality) { return 15.0 + 0.35 * double(std::clamp(quality, 1, 100)); }
 
 Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uint8_t>& out, EncodeStats* stats) {
     if (!in.image) return Status::failure("gtri: no image given");
@@ -591,8 +776,8 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         // the 1.0 of `auto` on some images and loses on others (bench/notes.md,
         // session 5); files there are small and fast to make, so both run.
         const double target_bpp = params.target_bpp > 0 ? params.target_bpp
-                                  : params.vertices > 0 ? 0.0
-                                                        : bpp_for_quality(params.quality > 0 ? params.quality : kDefaultQuality);
+                                  : params.vertices > 0 || params.quality > 0 ? 0.0
+                                                                             : kDefaultBpp;
         if (params.edges && params.anisotropy < 0 && target_bpp > 0 && target_bpp < kLowRateBpp)
             candidates.push_back({MeshMode::Geodesic, true, 1.5});
         // Candidates are independent, except that the two geodesic ones
@@ -684,6 +869,23 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             worker();
             for (std::thread& t : pool) t.join();
         }
+        // Under a quality setting the smallest file of those in the quality's
+        // PSNR window wins (then of those above its floor); under a rate, the
+        // best PSNR.
+        const bool by_quality = params.target_bpp <= 0 && params.vertices <= 0 && params.quality > 0;
+        auto rank = [&](size_t k) {
+            if (!by_quality) return 0;
+            const int q = std::min(params.quality, 100);
+            const double p = results[k].stats.psnr;
+            if (p < quality_psnr(q)) return 2;
+            return q < 100 && p >= quality_psnr(q + 1) ? 1 : 0;
+        };
+        auto beats = [&](size_t k, size_t j) {
+            if (!by_quality) return results[k].stats.psnr > results[j].stats.psnr;
+            if (rank(k) != rank(j)) return rank(k) < rank(j);
+            if (rank(k) == 2) return results[k].stats.psnr > results[j].stats.psnr;
+            return results[k].file.size() < results[j].file.size();
+        };
         int pick = -1;
         Status first_error = Status::success();
         for (size_t k = 0; k < candidates.size(); ++k) {
@@ -693,7 +895,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                 if (first_error) first_error = results[k].status;
                 continue;
             }
-            if (pick < 0 || results[k].stats.psnr > results[size_t(pick)].stats.psnr) pick = int(k);
+            if (pick < 0 || beats(k, size_t(pick))) pick = int(k);
         }
         if (pick < 0) return first_error;
         out = std::move(results[size_t(pick)].file);

@@ -72,8 +72,9 @@ void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Im
     }
 }
 
-double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref) {
+double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref, PixelType as) {
     const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
+    const float quantum = as == PixelType::UInt8 ? 255.0f : as == PixelType::UInt16 ? 65535.0f : 0.0f;
     double sse = 0;
     for (int y = 0; y < L.height; ++y)
         for (int x = 0; x < L.width; ++x) {
@@ -87,6 +88,7 @@ double squared_error(const std::vector<float>& coded, const PlaneLayout& L, cons
                 v[2] = t - Co;
             }
             for (int c = 0; c < L.channels; ++c) {
+                if (quantum > 0) v[c] = float(std::lround(std::clamp(v[c], 0.0f, 1.0f) * quantum)) / quantum;
                 double d = double(v[c]) - double(sanitize(ref.plane(c)[ri]));
                 sse += d * d;
             }

@@ -24,7 +24,9 @@ std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L);
 void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Image& out);
 
 // Sum of squared errors against `ref`, in the image domain (after the
-// inverse transform), over the image's own pixels.
-double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref);
+// inverse transform), over the image's own pixels, of the values a reader
+// gets as pixel type `as`: integer types clamped to [0, 1] and rounded to
+// their quantum as the plugin rounds them, float types as rendered.
+double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref, PixelType as);
 
 }  // namespace gtri

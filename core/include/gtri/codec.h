@@ -77,8 +77,17 @@ struct FileInfo {
 // Auto: adaptive and geodesic both tried, the lower error kept (twice the time).
 enum class MeshMode : uint8_t { Geodesic = 0, Delaunay = 1, Adaptive = 2, Auto = 3 };
 
+// The PSNR (dB, peak 1, all channels of the decoded pixels in the file's
+// pixel type) that quality Q asks for: 15 + 0.35 Q, so Q 50 is 32.5 dB and
+// Q 100 is 50 dB. Encoding at Q gives the smallest file the search finds
+// with a PSNR in [quality_psnr(Q), quality_psnr(Q + 1)), so a higher Q never
+// gives a lower PSNR.
+double quality_psnr(int quality);
+
 struct EncodeParams {
-    int quality = -1;          // 1..100, higher is better; -1: default
+    // 1..100, higher is better (quality_psnr); -1: none. Without a rate,
+    // a quality or a vertex count the encoder aims at 0.16 bpp.
+    int quality = -1;
     double target_bpp = 0.0;   // > 0: the file never exceeds bpp*w*h/8 bytes
     int vertices = 0;          // > 0: exact vertex count
     // alpha of the paper's eq. 5 (0 = isotropic); negative: the mode's
