@@ -70,7 +70,7 @@ def quality(args, work):
     with open(os.path.join(args.out, "quality_results.csv"), "w") as f:
         f.write("image,quality,bpp,psnr\n")
         for r in rows:
-            f.write("%s,%d,%.4f,%.2f\n" % r)
+            f.write("%s,%d,%.4f,%.4f\n" % r)
 
 
 def main():

@@ -122,21 +122,26 @@ def main(command):
     if os.path.exists(quality_path):
         rows = list(csv.DictReader(open(quality_path)))
         out += ["## Quality setting", "",
-                "`compression gtri:Q` through oiiotool, PSNR as above; an inversion is a Q whose PSNR is below "
+                "`compression gtri:Q` through oiiotool, PSNR as above. Q asks for a PSNR in its window "
+                "[15 + 0.35·Q, 15 + 0.35·(Q + 1)) dB; an inversion is a Q whose PSNR is below "
                 "the best of the lower Q (by how much).", "",
-                "| image | Q range | inversions | largest drop (dB) |", "|---|---|---|---|"]
+                "| image | Q range | in the window | inversions | largest drop (dB) | bpp |", "|---|---|---|---|---|---|"]
         by_image = defaultdict(list)
         for r in rows:
-            by_image[r["image"]].append((int(r["quality"]), float(r["psnr"])))
+            by_image[r["image"]].append((int(r["quality"]), float(r["psnr"]), float(r["bpp"])))
         for image, pts in by_image.items():
             pts.sort()
             best, inv, drop = -1e9, 0, 0.0
-            for q, p in pts:
+            for q, p, _ in pts:
                 if p < best:
                     inv += 1
                     drop = max(drop, best - p)
                 best = max(best, p)
-            out.append("| %s | %d–%d | %d | %.2f |" % (image, pts[0][0], pts[-1][0], inv, drop))
+            inside = sum(1 for q, p, _ in pts
+                         if 15 + 0.35 * q - 5e-5 <= p and (q >= 100 or p < 15 + 0.35 * (q + 1) + 5e-5))
+            out.append("| %s | %d–%d | %d of %d | %d | %.2f | %.3f–%.3f |" % (
+                image, pts[0][0], pts[-1][0], inside, len(pts), inv, drop,
+                min(b for _, _, b in pts), max(b for _, _, b in pts)))
         out.append("")
     fig_path = os.path.join(HERE, "fig_results.csv")
     if os.path.exists(fig_path):
