@@ -105,23 +105,22 @@ class SeedCache {
 public:
     std::vector<int32_t> get(int count, const std::function<std::vector<int32_t>()>& draw) {
         std::lock_guard<std::mutex> lock(mutex_);
-        if (count_ != count) {
-            seeds_ = draw();
-            count_ = count;
-        }
-        return seeds_;
+        auto it = seeds_.find(count);
+        if (it == seeds_.end()) it = seeds_.emplace(count, draw()).first;
+        return it->second;
     }
 
 private:
     std::mutex mutex_;
-    int count_ = -1;
-    std::vector<int32_t> seeds_;
+    std::map<int, std::vector<int32_t>> seeds_;  // by count
 };
 
 class Encoder {
 public:
-    Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr)
-        : in_(in), params_(p), seed_cache_(seeds) {
+    // seed_divisor: the adaptive mesh starts from count / seed_divisor
+    // geodesic farthest points.
+    Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr, int seed_divisor = 16)
+        : in_(in), params_(p), seed_cache_(seeds), seed_divisor_(seed_divisor) {
         const Image& img = *in.image;
         L_ = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
         coded_ = to_coded_planes(img, L_);
@@ -154,7 +153,7 @@ public:
         };
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
-            const int seed_count = std::min(count, std::max(16, count / 16));
+            const int seed_count = std::min(count, std::max(16, count / seed_divisor_));
             auto draw = [&] {
                 std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
                 mesher->sample(seed_count);
@@ -714,7 +713,8 @@ private:
     Header header_;
     std::vector<std::string> names_;
     size_t fixed_bytes_ = 0;  // container + metadata: the part of the file that does not grow with the mesh
-    SeedCache* seed_cache_ = nullptr;  // shared with the other adaptive candidate, if any
+    SeedCache* seed_cache_ = nullptr;  // shared with the other adaptive candidates, if any
+    int seed_divisor_ = 16;
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
@@ -764,6 +764,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             MeshMode mode;
             bool edges;
             double anisotropy = -1.0;  // < 0: the rule of params_for
+            int seed_divisor = 16;     // adaptive: count / seed_divisor geodesic seeds
         };
         std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}};
         if (params.edges) {
@@ -772,6 +773,12 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         } else {
             candidates.push_back({MeshMode::Geodesic, false});
         }
+        // The adaptive meshes again with more seeds: which samples an image
+        // rewards is chaotic (seeds at count/6 instead of /16 moved single
+        // points by -2.9 to +2.5 dB, +0.9 summed), so both run and the
+        // better stays.
+        candidates.push_back({MeshMode::Adaptive, false, -1.0, 6});
+        if (params.edges) candidates.push_back({MeshMode::Adaptive, true, -1.0, 6});
         // At the lowest rates the geodesic mesh's standalone alpha 1.5 beats
         // the 1.0 of `auto` on some images and loses on others (bench/notes.md,
         // session 5); files there are small and fast to make, so both run.
@@ -827,7 +834,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                     if (shared && shared->samples_independent_of_edges()) {
                         shared->set_edges(p.edges);
                     } else {
-                        shared = std::make_unique<Encoder>(in, p, &adaptive_seeds);
+                        shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor);
                     }
                     results[k].status = shared->encode(results[k].file, &results[k].stats);
                 });
