@@ -98,21 +98,29 @@ struct Trial {
     std::shared_ptr<const SharpSpline> spline;  // the sharp edges kept, if the fit has any
 };
 
-// The adaptive mesh's geodesic seeds do not depend on the sharp edges, so
-// the two adaptive candidates of `auto` draw them once (the first to need
-// them; the other waits for them or finds them ready).
+// The adaptive mesh's geodesic seeds do not depend on the sharp edges, and
+// farthest point sampling is greedy, so fewer seeds are a prefix of more:
+// the adaptive candidates of `auto` (with and without sharp edges, two seed
+// densities) draw once, as many as the densest needs (the first to ask;
+// the others wait or find them ready), and take prefixes.
 class SeedCache {
 public:
-    std::vector<int32_t> get(int count, const std::function<std::vector<int32_t>()>& draw) {
+    explicit SeedCache(int densest_divisor) : densest_divisor_(densest_divisor) {}
+    int densest_divisor() const { return densest_divisor_; }
+    std::vector<int32_t> get(int count, int draw_count, const std::function<std::vector<int32_t>(int)>& draw) {
         std::lock_guard<std::mutex> lock(mutex_);
-        auto it = seeds_.find(count);
-        if (it == seeds_.end()) it = seeds_.emplace(count, draw()).first;
-        return it->second;
+        if (drawn_ < count) {
+            drawn_ = std::max(count, draw_count);
+            seeds_ = draw(drawn_);
+        }
+        return std::vector<int32_t>(seeds_.begin(), seeds_.begin() + std::min<ptrdiff_t>(count, ptrdiff_t(seeds_.size())));
     }
 
 private:
     std::mutex mutex_;
-    std::map<int, std::vector<int32_t>> seeds_;  // by count
+    const int densest_divisor_;
+    int drawn_ = 0;  // the count drawn (seeds_ may hold fewer: every pixel a seed)
+    std::vector<int32_t> seeds_;
 };
 
 class Encoder {
@@ -153,15 +161,18 @@ public:
         };
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
-            const int seed_count = std::min(count, std::max(16, count / seed_divisor_));
-            auto draw = [&] {
+            auto seeds_for = [&](int divisor) { return std::min(count, std::max(16, count / divisor)); };
+            const int seed_count = seeds_for(seed_divisor_);
+            auto draw = [&](int n) {
                 std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
-                mesher->sample(seed_count);
+                mesher->sample(n);
                 // The adaptive mesh needs no geodesics past its seeds: the
                 // engine (about 85 bytes a pixel) goes before the error-driven part.
                 return mesher->samples();
             };
-            const std::vector<int32_t> seeds = seed_cache_ ? seed_cache_->get(seed_count, draw) : draw();
+            const std::vector<int32_t> seeds =
+                seed_cache_ ? seed_cache_->get(seed_count, seeds_for(seed_cache_->densest_divisor()), draw)
+                            : draw(seed_count);
             samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, seeds, count,
                                              params_.edges ? params_.edge_threshold : 0.0);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
@@ -823,7 +834,9 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         auto is_exact = [&](size_t k) { return results[k].status && results[k].stats.psnr >= exact_psnr; };
         // A task: candidate indices encoded one after another, on one
         // encoder where they share samples.
-        SeedCache adaptive_seeds;
+        int densest = 16;
+        for (const Candidate& c : candidates) densest = std::min(densest, c.seed_divisor);
+        SeedCache adaptive_seeds(densest);
         auto run_task = [&](const std::vector<size_t>& ks) {
             std::unique_ptr<Encoder> shared;
             for (size_t k : ks) {

@@ -74,7 +74,8 @@ struct FileInfo {
 // Geodesic: the paper (farthest point meshing, geodesic Voronoi dual, flips).
 // Delaunay: the Delaunay triangulation of the same samples (paper's Fig. 3).
 // Adaptive: error-driven vertices on a Delaunay mesh (beyond the paper).
-// Auto: adaptive and geodesic both tried, the lower error kept (twice the time).
+// Auto: adaptive (with and without sharp edges, two seed densities) and
+// geodesic meshes all tried; the best kept (encoder.cpp, encode()).
 enum class MeshMode : uint8_t { Geodesic = 0, Delaunay = 1, Adaptive = 2, Auto = 3 };
 
 // The PSNR (dB, peak 1, all channels of the decoded pixels in the file's
