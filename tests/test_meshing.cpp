@@ -1,5 +1,6 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <OpenImageIO/imageio.h>
 
 #include <cmath>
@@ -72,6 +73,27 @@ TEST(Meshing, ValidTriangulationOnEveryCorpusImage) {
         }
         std::printf("meshing fallbacks at alpha %.2f: %d of %d meshes\n", alpha, fallbacks, meshes);
     }
+}
+
+TEST(Meshing, FewerFarthestPointsAreAPrefixOfMore) {
+    // The encoder draws the adaptive meshes' seeds once, as many as the
+    // densest candidate needs, and gives the others a prefix: that is only
+    // the same as drawing fewer if the sampling is greedy all the way.
+    Image img = gtri_test::disc_image(96, 80);
+    std::vector<int32_t> few, many;
+    {
+        FarthestPointMesher fpm(make_metric({img.plane(0)}, 96, 80, codec_metric_params(0.75)));
+        fpm.sample(37);
+        few = fpm.samples();
+    }
+    {
+        FarthestPointMesher fpm(make_metric({img.plane(0)}, 96, 80, codec_metric_params(0.75)));
+        fpm.sample(150);
+        many = fpm.samples();
+    }
+    ASSERT_EQ(few.size(), 37u);
+    ASSERT_EQ(many.size(), 150u);
+    EXPECT_TRUE(std::equal(few.begin(), few.end(), many.begin()));
 }
 
 TEST(Meshing, TrianglesAlongAnObliqueEdgeAreThinAndAligned) {
