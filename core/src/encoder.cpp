@@ -10,6 +10,7 @@
 #include <mutex>
 #include <new>
 #include <thread>
+#include <tuple>
 
 #include "container.h"
 #include "delaunay.h"
@@ -304,10 +305,31 @@ public:
         return s;
     }
 
+    // One trial: the file of the first m samples' mesh of `kind` at step
+    // index qy, and (measure) its squared error as read back. Trials are
+    // memoised: the searches come back to the same (count, step) often, and
+    // a measurement usually follows the size trial it picks.
     bool run(int m, uint8_t qy, bool measure, Trial& t, Kind kind) {
+        const auto key = std::make_tuple(m, int(kind), int(qy));
+        auto it = runs_.find(key);
+        if (it == runs_.end()) {
+            RunMemo r;
+            if (!code_trial(m, qy, r.trial, r.payload, kind)) return false;
+            it = runs_.emplace(key, std::move(r)).first;
+        }
+        RunMemo& r = it->second;
+        if (measure && !r.measured) {
+            r.trial.sse = squared_error(render_payload(r.trial.fit->mesh, r.payload), L_, *in_.image, in_.pixel_type);
+            r.measured = true;
+            r.payload = Payload();
+        }
+        t = r.trial;
+        return true;
+    }
+
+    bool code_trial(int m, uint8_t qy, Trial& t, Payload& p, Kind kind) {
         std::shared_ptr<Fit> f = fit_for(m, kind);
         if (!f) return false;
-        Payload p;
         p.grid_w = L_.grid_w;
         p.grid_h = L_.grid_h;
         p.vertices = f->dt.vertices;
@@ -348,7 +370,9 @@ public:
         t.q = qy;
         t.fit = f;
         t.kind = int(kind);
-        if (measure) t.sse = squared_error(render_payload(f->mesh, p), L_, *in_.image, in_.pixel_type);
+        // What a measurement needs (the render): the values, not the geometry.
+        p.vertices.clear();
+        p.flip_rounds = FlipRounds();
         return true;
     }
 
@@ -645,6 +669,7 @@ public:
     void set_edges(bool edges) {
         params_.edges = edges;
         fits_.clear();
+        runs_.clear();
     }
     bool samples_independent_of_edges() const { return params_.mesh != MeshMode::Adaptive && params_.vertices == 0; }
 
@@ -675,6 +700,7 @@ public:
                 // smaller cap's order made camera at Q 40 0.35 bpp, not 0.30.)
                 cap = int(std::min<int64_t>(pixels, int64_t(cap) * 4));
                 fits_.clear();
+                runs_.clear();
                 sample(cap);
             }
         } else {
@@ -730,6 +756,12 @@ private:
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
     std::map<int64_t, std::shared_ptr<Fit>> fits_;
+    struct RunMemo {
+        Trial trial;
+        Payload payload;  // the values, until measured
+        bool measured = false;
+    };
+    std::map<std::tuple<int, int, int>, RunMemo> runs_;  // (count, kind, step index)
 };
 
 }  // namespace
