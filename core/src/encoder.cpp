@@ -59,6 +59,7 @@ struct Fit {
     // index tried last (a size trial and its measurement come in pairs).
     uint8_t pruned_step = 0;
     std::shared_ptr<const SharpSpline> pruned;
+    std::shared_ptr<const PayloadHead> head;  // the payload's positions and flips, once coded
     bool fallback = false;  // the meshing fell back (see meshing.h)
     int repairs = 0;
 };
@@ -361,9 +362,16 @@ public:
             p.values[size_t(c)] = quantize_coefficients(*gram, *graph, (*coefficients)[size_t(c)], step, lambda);
         }
         std::vector<uint8_t> payload;
-        TriMesh work = f->dt;
         const int version = kVersion;
-        if (!write_payload(p, version, work, payload, &t.bits)) return false;
+        if (!f->head) {
+            // Positions and flips: coded once per mesh. (The flips turn the
+            // Delaunay triangulation into f->mesh, the mesh the tail codes on.)
+            auto head = std::make_shared<PayloadHead>();
+            TriMesh work = f->dt;
+            if (!write_payload_head(p, version, work, *head)) return false;
+            f->head = std::move(head);
+        }
+        if (!write_payload_tail(p, version, f->mesh, *f->head, payload, &t.bits, graph)) return false;
         t.file.clear();
         Header h = header_;
         h.version = uint8_t(version);

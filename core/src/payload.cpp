@@ -13,45 +13,63 @@
 
 namespace gtri {
 
-bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits) {
+bool write_payload_head(const Payload& p, int version, TriMesh& dt, PayloadHead& head) {
+    std::vector<uint8_t> stream;
+    RangeEncoder rc(stream);
+    encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3, p.position_prior);
+    head.vertices = p.vertices.size();
+    head.position_bytes = rc.bytes_so_far();
+    if (!encode_flip_rounds(rc, dt, p.flip_rounds)) return false;
+    head.flip_bytes = rc.bytes_so_far();
+    head.coder = rc.snapshot();
+    return true;
+}
+
+bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, const PayloadHead& head,
+                        std::vector<uint8_t>& out, PayloadBits* bits, const VertexGraph* graph) {
     if (version < 2 && !p.sharp.empty()) return false;
     ByteWriter w(out);
-    w.varint(p.vertices.size());
+    w.varint(head.vertices);
     w.varint(p.flip_count);
     w.varint(p.boundary_vertices);
     for (uint8_t q : p.step_index) w.u8(q);
-    size_t stream_start = out.size();
-    RangeEncoder rc(out);
-    encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3, p.position_prior);
-    size_t after_pos = rc.bytes_so_far();
-    if (!encode_flip_rounds(rc, dt, p.flip_rounds)) return false;
-    size_t after_flips = rc.bytes_so_far();
+    const size_t stream_start = out.size();
+    RangeEncoder rc(out, head.coder);
     std::vector<uint8_t> sharp;
     // Version 3 opens the section with one raw bit: any sharp edge at all.
     const bool any_sharp = !p.sharp.empty();
     if (version >= 3) rc.encode_direct(any_sharp ? 1u : 0u, 1);
     if (version == 2 || (version >= 3 && any_sharp)) {
-        const std::vector<Edge> edges = interior_edges(dt);
+        const std::vector<Edge> edges = interior_edges(coded);
         if (p.sharp.size() != edges.size()) return false;
-        encode_sharp_flags(rc, edges, dt.vertices.size(), p.sharp);
+        encode_sharp_flags(rc, edges, coded.vertices.size(), p.sharp);
         sharp = p.sharp;
     }
-    size_t after_sharp = rc.bytes_so_far();
-    const Wedges wedges = build_wedges(dt, sharp);
-    VertexGraph g = unknown_graph(wedges);
+    const size_t after_sharp = rc.bytes_so_far();
+    VertexGraph built;
+    if (!graph) {
+        built = unknown_graph(build_wedges(coded, sharp));
+        graph = &built;
+    }
+    const size_t unknowns = graph->start.empty() ? 0 : graph->start.size() - 1;
     for (const auto& ch : p.values) {
-        if (ch.size() != size_t(wedges.unknowns)) return false;
-        encode_coefficients(rc, g, ch);
+        if (ch.size() != unknowns) return false;
+        encode_coefficients(rc, *graph, ch);
     }
     rc.finish();
     if (bits) {
-        bits->positions = after_pos * 8;
-        bits->connectivity = (after_flips - after_pos) * 8;
-        bits->sharp_edges = (after_sharp - after_flips) * 8;
-        size_t total = out.size() - stream_start;
+        bits->positions = head.position_bytes * 8;
+        bits->connectivity = (head.flip_bytes - head.position_bytes) * 8;
+        bits->sharp_edges = (after_sharp - head.flip_bytes) * 8;
+        const size_t total = out.size() - stream_start;
         bits->coefficients = total > after_sharp ? (total - after_sharp) * 8 : 0;
     }
     return true;
+}
+
+bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits) {
+    PayloadHead head;
+    return write_payload_head(p, version, dt, head) && write_payload_tail(p, version, dt, head, out, bits);
 }
 
 Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,

@@ -10,6 +10,8 @@
 #include "gtri/codec.h"
 #include "flip_coder.h"
 #include "mesh.h"
+#include "range_coder.h"
+#include "wedges.h"
 
 namespace gtri {
 
@@ -44,6 +46,21 @@ struct PayloadBits {
 // 3 codes it after one bit that says whether it is empty (and the positions
 // with the version 3 contexts).
 bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits = nullptr);
+
+// The same in two parts. The stream's head (positions, flips) depends only
+// on the mesh, so an encoder trying several quantiser steps on one mesh codes
+// it once and resumes from it: write_payload_head turns `dt` into the coded
+// mesh and keeps the coder's state; write_payload_tail writes the whole
+// payload (counts, steps, the head, sharp edges, coefficients) from it.
+// `graph`, if given, must be unknown_graph(build_wedges(coded, p.sharp)).
+struct PayloadHead {
+    uint64_t vertices = 0;
+    size_t position_bytes = 0, flip_bytes = 0;  // coder size estimates after each section
+    RangeEncoder::Snapshot coder;
+};
+bool write_payload_head(const Payload& p, int version, TriMesh& dt, PayloadHead& head);
+bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, const PayloadHead& head,
+                        std::vector<uint8_t>& out, PayloadBits* bits = nullptr, const VertexGraph* graph = nullptr);
 
 Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
                            PayloadPrefix& prefix);

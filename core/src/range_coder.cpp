@@ -44,6 +44,21 @@ void RangeEncoder::encode_direct(uint32_t value, int nbits) {
     }
 }
 
+RangeEncoder::Snapshot RangeEncoder::snapshot() const {
+    Snapshot s;
+    s.emitted.assign(out_.begin() + long(start_), out_.end());
+    s.low = low_;
+    s.cache_size = cache_size_;
+    s.range = range_;
+    s.cache = cache_;
+    return s;
+}
+
+RangeEncoder::RangeEncoder(std::vector<uint8_t>& out, const Snapshot& s)
+    : out_(out), start_(out.size()), low_(s.low), range_(s.range), cache_(s.cache), cache_size_(s.cache_size) {
+    out_.insert(out_.end(), s.emitted.begin(), s.emitted.end());
+}
+
 void RangeEncoder::finish() {
     for (int i = 0; i < 5; ++i) shift_low();
     // The first byte LZMA-style coders emit is always the initial cache (0):

@@ -27,6 +27,19 @@ struct BitModel {
 class RangeEncoder {
 public:
     explicit RangeEncoder(std::vector<uint8_t>& out) : out_(out), start_(out.size()) {}
+    // A coder stopped after some symbols: what it emitted into its output
+    // since it started, and its registers. Resuming from it (into another
+    // output, after the same prefix or a different one) continues the same
+    // stream, byte for byte.
+    struct Snapshot {
+        std::vector<uint8_t> emitted;
+        uint64_t low = 0, cache_size = 1;
+        uint32_t range = 0xFFFFFFFFu;
+        uint8_t cache = 0;
+    };
+    Snapshot snapshot() const;
+    // Appends s.emitted to `out` and carries on from s.
+    RangeEncoder(std::vector<uint8_t>& out, const Snapshot& s);
     void encode(BitModel& m, int bit);
     void encode_direct(uint32_t value, int nbits);  // equiprobable bits, MSB first
     void finish();
