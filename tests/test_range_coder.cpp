@@ -110,3 +110,41 @@ TEST(RangeCoder, TruncatedStreamIsDetected) {
     }
     EXPECT_TRUE(dec.overrun());
 }
+
+// The encoder codes a mesh's positions once and resumes from a snapshot for
+// every quantiser step: the resumed stream, after any prefix, must be the
+// uninterrupted one byte for byte, so carry and pending bytes must survive.
+TEST(RangeCoder, ResumedFromSnapshotIsTheUninterruptedStream) {
+    std::mt19937 rng(99);
+    // (A carry pending at the snapshot, cache_size > 1, comes about once in
+    // 256 snapshots of random bits: hence many short trials.)
+    for (int trial = 0; trial < 4000; ++trial) {
+        const int head = int(rng() % 400), tail = int(rng() % 400);
+        std::vector<int> bits(size_t(head + tail));
+        // Long runs of skewed bits make 0xFF bytes and pending carries likely.
+        std::bernoulli_distribution skew(trial % 4 ? 0.5 : 0.02);
+        for (int& b : bits) b = skew(rng);
+        std::vector<uint8_t> whole = {7, 7, 7};
+        BitModel m1;
+        {
+            RangeEncoder enc(whole);
+            for (int b : bits) enc.encode(m1, b);
+            enc.finish();
+        }
+        std::vector<uint8_t> scratch;
+        BitModel m2;
+        RangeEncoder::Snapshot snap;
+        {
+            RangeEncoder enc(scratch);
+            for (int i = 0; i < head; ++i) enc.encode(m2, bits[size_t(i)]);
+            snap = enc.snapshot();
+        }
+        std::vector<uint8_t> resumed = {7, 7, 7};
+        {
+            RangeEncoder enc(resumed, snap);
+            for (int i = head; i < head + tail; ++i) enc.encode(m2, bits[size_t(i)]);
+            enc.finish();
+        }
+        ASSERT_EQ(resumed, whole) << "trial " << trial << " head " << head;
+    }
+}
