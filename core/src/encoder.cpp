@@ -491,6 +491,10 @@ public:
         cur = climb_steps(q, cur, strides, eval, [](const Trial* a, const Trial* b) { return a->sse < b->sse; },
                           [] { return false; });
         best = *cur;
+        tried.clear();
+        // The geodesic meshes come next: the samples' meshes and their trials
+        // go first (with the geodesic engine alive, they were the peak).
+        if (geodesic_meshing()) forget(Kind::SamplesDelaunay);
         {
             // The search ran on the samples' Delaunay meshes (cheap) and on
             // the grid of counts. Now the meshing proper at the chosen step
@@ -505,6 +509,13 @@ public:
         }
         shrink_if_exact(best);
         return Status::success();
+    }
+
+    // Drops the cached fits and trials of one kind (they are rebuilt, the
+    // same, if asked for again).
+    void forget(Kind kind) {
+        for (auto it = fits_.begin(); it != fits_.end();) it = it->first % 4 == int64_t(kind) ? fits_.erase(it) : ++it;
+        for (auto it = runs_.begin(); it != runs_.end();) it = std::get<1>(it->first) == int(kind) ? runs_.erase(it) : ++it;
     }
 
     // Filling the budget is right while vertices buy accuracy. When the
