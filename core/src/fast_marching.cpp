@@ -28,7 +28,7 @@ GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height)
         for (int k = 0; k < st.n; ++k) {
             const int dx = st.dx[k], dy = st.dy[k];
             for (int sgn = -1; sgn <= 1; sgn += 2)
-                if (inside(x + sgn * dx, y + sgn * dy)) visit(size_t(int64_t(i) + sgn * st.off[k]));
+                if (inside(x + sgn * dx, y + sgn * dy)) visit(size_t(int64_t(i) + sgn * (int64_t(dy) * w_ + dx)));
         }
         if (st.border)
             for (int dy = -1; dy <= 1; ++dy)
@@ -62,7 +62,6 @@ GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height)
             const int a = st.n;
             st.dx[a] = int8_t(dx);
             st.dy[a] = int8_t(dy);
-            st.off[a] = dy * w_ + dx;
             st.rho[a] = float(rho);
             st.n = uint8_t(a + 1);
             max_offset_ = std::max({max_offset_, std::abs(dx), std::abs(dy)});
@@ -79,7 +78,12 @@ GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height)
     if (start[n] < 0 || size_t(start[n]) > size_t(INT32_MAX)) throw std::length_error("fast marching: grid too large");
     rev_.resize(size_t(start[n]));
     for (size_t i = 0; i < n; ++i) stencil_[i].rev_begin = start[i];
-    for (size_t i = 0; i < n; ++i) for_each_read(i, [&](size_t j) { rev_[size_t(start[j]++)] = int32_t(i); });
+    for (size_t i = 0; i < n; ++i)
+        for_each_read(i, [&](size_t j) {
+            const int64_t dx = int64_t(i % size_t(w_)) - int64_t(j % size_t(w_));
+            const int64_t dy = int64_t(i / size_t(w_)) - int64_t(j / size_t(w_));
+            rev_[size_t(start[j]++)] = {int8_t(dx), int8_t(dy)};
+        });
     clear();
 }
 
@@ -123,7 +127,8 @@ double GeodesicEngine::solve(int32_t i, int32_t& label) const {
     int32_t src[3];
     int n = 0;
     for (int k = 0; k < st.n; ++k) {
-        const int32_t a = i + st.off[k], b = i - st.off[k];
+        const int32_t off = st.dy[k] * w_ + st.dx[k];
+        const int32_t a = i + off, b = i - off;
         const double ua = U_[size_t(a)], ub = U_[size_t(b)];
         const bool pick_a = ua < ub || (ua == ub && a < b);
         const double best = pick_a ? ua : ub;
@@ -238,7 +243,7 @@ void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::ve
         done_[size_t(y) >> 6] |= uint64_t(1) << (y & 63);
         wave_pixels_.push_back(y);
         for (int32_t e = stencil_[size_t(y)].rev_begin, end = rev_end(y); e < end; ++e) {
-            const int32_t x = rev_[size_t(e)];
+            const int32_t x = y + rev_[size_t(e)].dy * w_ + rev_[size_t(e)].dx;
             if (done(x)) continue;
             int32_t lab = -1;
             ++solves_;

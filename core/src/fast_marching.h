@@ -43,11 +43,10 @@ public:
     int max_offset() const { return max_offset_; }
 
 private:
-    // Hot per-pixel data of the scheme: the active offsets as linear index
-    // steps (entries with rho 0 dropped, count n), and their x components
-    // and y components to check the grid bounds for pixels near the border.
+    // Hot per-pixel data of the scheme: the active offsets (entries with
+    // rho 0 dropped, count n) and their weights. 24 bytes: the engine's
+    // memory is what bounds the largest image (bench/notes.md).
     struct Stencil {
-        int32_t off[3];
         float rho[3];
         int8_t dx[3], dy[3];
         uint8_t n;       // active terms
@@ -58,6 +57,7 @@ private:
         // while its stencil is still in cache.
         int32_t rev_begin;
     };
+    static_assert(sizeof(Stencil) == 24, "the stencil grew");
     int32_t rev_end(int32_t y) const {
         return size_t(y) + 1 < stencil_.size() ? stencil_[size_t(y) + 1].rev_begin : int32_t(rev_.size());
     }
@@ -72,7 +72,12 @@ private:
     int w_ = 0, h_ = 0;
     double pixel_ = 1.0;
     PixelVector<Stencil> stencil_;
-    PixelVector<int32_t> rev_;  // reverse stencils, concatenated in pixel order
+    // A reverse stencil entry: the reading pixel's position relative to
+    // the one read (stencil offsets stay within +-127 per axis).
+    struct RevOffset {
+        int8_t dx, dy;
+    };
+    PixelVector<RevOffset> rev_;  // reverse stencils, concatenated in pixel order
     PixelVector<MetricSample> seed_metric_;  // H, for the exact start near seeds
     PixelVector<double> U_;
     PixelVector<int32_t> label_;
