@@ -170,7 +170,7 @@ public:
                 std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
                 mesher->sample(n);
                 // The adaptive mesh needs no geodesics past its seeds: the
-                // engine (about 85 bytes a pixel) goes before the error-driven part.
+                // engine (about 60 bytes a pixel) goes before the error-driven part.
                 return mesher->samples();
             };
             const std::vector<int32_t> seeds =

@@ -95,6 +95,12 @@ void GeodesicEngine::clear() {
     wave_pixels_.clear();
 }
 
+void GeodesicEngine::release_scratch() {
+    heap_ = RadixHeap();
+    std::vector<int32_t>().swap(wave_pixels_);
+    std::vector<Undo>().swap(undo_);
+}
+
 // The Selling scheme's update from the active terms (value v, weight r),
 // sorted by value: the root of sum_k r_k (u - v_k)^2 = h^2 over the largest
 // prefix of terms all below u.

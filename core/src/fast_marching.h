@@ -37,6 +37,10 @@ public:
     void undo_last_wave();
     // Pixels whose distance the last wave lowered.
     const std::vector<int32_t>& last_wave() const { return wave_pixels_; }
+    // Frees the wave's working memory (queue, wave list, undo record): a
+    // wave from many seeds at once fills them with a good part of the grid,
+    // which would otherwise stay allocated beside what the caller builds next.
+    void release_scratch();
     // Total local solves so far (a work counter for tests and benchmarks).
     uint64_t solves() const { return solves_; }
     // Largest |offset| component of any stencil (diagnostics).

@@ -66,6 +66,7 @@ void FarthestPointMesher::sample(int count) {
         order_.push_back(q);
         tracker.update(engine_.distance(), touched_);
     }
+    engine_.release_scratch();
 }
 
 bool FarthestPointMesher::dual(const std::vector<int32_t>& seeds, TriMesh& out, std::vector<int32_t>& bad) {
@@ -346,6 +347,7 @@ MeshingResult FarthestPointMesher::mesh(int m, bool repairs_allowed) {
     for (int i = 0; i < m; ++i) labels[size_t(i)] = i;
     engine_.clear();
     engine_.add_seeds(seeds, labels);
+    engine_.release_scratch();
     r.samples = m;
     // Each round may add at most this many repair points, so a bad region
     // cannot blow the vertex budget up.

@@ -63,7 +63,16 @@ private:
     }
     size_t bucket(uint64_t k) const { return k == last_ ? 0 : size_t(64 - __builtin_clzll(k ^ last_)); }
 
-    std::array<std::vector<std::pair<uint64_t, int32_t>>, 65> buckets_;
+    // 12 bytes, not 16: a full wave over a large grid holds millions of
+    // entries at once (x86 and ARMv8 load the unaligned key at full speed).
+#pragma pack(push, 4)
+    struct Entry {
+        uint64_t first;
+        int32_t second;
+    };
+#pragma pack(pop)
+    static_assert(sizeof(Entry) == 12, "entry padding");
+    std::array<std::vector<Entry>, 65> buckets_;
     size_t size_ = 0;
     uint64_t last_ = 0;
 };
