@@ -4,7 +4,8 @@ of gtri through oiiotool beside OpenJPEG's opj_compress / opj_decompress on
 the same input at 0.1 bpp: camera at 512² and camera upscaled to 1024²,
 2048² and 4096² (a smooth upscale, so the larger images have less detail per
 pixel than real photographs of that size). Fits the growth exponent of each
-time in the pixel count and prints Markdown.
+time in the pixel count and prints Markdown. Also times gtri::decode in memory
+(build/bench/gtri_decode_probe), the codec without oiiotool around it.
 
     GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/speed_bench.py [--sizes 512,1024,2048] [--timeout 900]
 """
@@ -15,6 +16,10 @@ import shutil
 import subprocess
 
 from common import PLUGIN_DIR, REPO, psnr, read_u8, tmpdir
+
+# The in-memory decode timer (bench/decode_probe.cpp); GTRI_DECODE_PROBE
+# names a frozen copy to go with a frozen plugin.
+DECODE_PROBE = os.environ.get("GTRI_DECODE_PROBE", os.path.join(REPO, "build", "bench", "gtri_decode_probe"))
 
 
 def timed(tfile, cmd, timeout):
@@ -59,6 +64,12 @@ def main():
         tag = lambda name: os.path.join(work, name + ".time")
         enc = timed(tag("ge"), ["oiiotool", img, "--attrib", "gtri:bpp", str(args.bpp), "-o", gt], args.timeout)
         dec = timed(tag("gd"), ["oiiotool", gt, "-o", gd_out], 600) if enc else None
+        # The codec's own decode (gtri::decode in memory, best of 3), without
+        # oiiotool's start-up and image writing.
+        core = None
+        if enc and os.path.exists(DECODE_PROBE):
+            out = subprocess.run([DECODE_PROBE, gt, "3"], stdout=subprocess.PIPE, text=True, check=True).stdout
+            core = float(out.split()[-2])
         # oiiotool's own cost (start-up, reading and writing the image), to
         # tell it from gtri's decode.
         base = timed(tag("b"), ["oiiotool", img, "-o", os.path.join(work, "b.pgm")], 600)
@@ -70,18 +81,19 @@ def main():
         oq = psnr(ref, read_u8(jd_out))
         gbpp = 8.0 * os.path.getsize(gt) / (n * n) if enc else None
         obpp = 8.0 * os.path.getsize(j2k) / (n * n)
-        rows.append((n, enc, dec, base, gbpp, gq, oenc, odec, obpp, oq))
+        rows.append((n, enc, dec, core, base, gbpp, gq, oenc, odec, obpp, oq))
         for key, v in (("gtri enc", enc), ("gtri dec", dec), ("opj enc", oenc), ("opj dec", odec)):
             growth[key].append((n * n, v[0] if v else None))
         print("done %d" % n, flush=True)
     shutil.rmtree(work, ignore_errors=True)
 
     f = lambda v, i, fmt: (fmt % v[i]) if v else "—"
-    print("\n| size | gtri encode s | MB | gtri decode s | MB | oiiotool pgm→pgm s | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | opj bpp | PSNR |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for n, enc, dec, base, gbpp, gq, oenc, odec, obpp, oq in rows:
-        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
-            n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.2f"), f(dec, 1, "%.0f"), f(base, 0, "%.2f"),
+    print("\n| size | gtri encode s | MB | gtri decode s | MB | gtri::decode s | oiiotool pgm→pgm s | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | opj bpp | PSNR |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n, enc, dec, core, base, gbpp, gq, oenc, odec, obpp, oq in rows:
+        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
+            n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.2f"), f(dec, 1, "%.0f"),
+            "%.3f" % core if core else "—", f(base, 0, "%.2f"),
             "%.3f" % gbpp if gbpp else "timeout", "%.2f" % gq if gq else "—",
             f(oenc, 0, "%.2f"), f(oenc, 1, "%.0f"), f(odec, 0, "%.2f"), f(odec, 1, "%.0f"), obpp, oq))
     print("\nGrowth exponent of wall time in pixel count (least squares over the sizes that finished):")

@@ -66,9 +66,10 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         PlaneLayout L = layout_of(c);
         Payload p;
         TriMesh mesh;
-        s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh);
+        Wedges wedges;
+        s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh, &wedges);
         if (!s) return s;
-        from_coded_planes(render_payload(mesh, p), L, out);
+        from_coded_planes(render_payload(mesh, p, &wedges), L, out);
         if (mesh_out) *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
         return Status::success();
     } catch (const std::bad_alloc&) {

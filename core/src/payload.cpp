@@ -94,7 +94,7 @@ Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int gri
 }
 
 Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
-                    Payload& p, TriMesh& mesh) {
+                    Payload& p, TriMesh& mesh, Wedges* wedges_out) {
     PayloadPrefix prefix;
     Status s = read_payload_prefix(data, size, grid_w, grid_h, channels, prefix);
     if (!s) return s;
@@ -134,20 +134,23 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         if (!decode_sharp_flags(rc, edges, mesh.vertices.size(), p.sharp))
             return Status::failure("corrupt gtri payload: sharp edges");
     }
-    const Wedges wedges = build_wedges(mesh, p.sharp);
+    Wedges wedges = build_wedges(mesh, p.sharp);
     VertexGraph g = unknown_graph(wedges);
     p.values.resize(size_t(channels));
     for (int c = 0; c < channels; ++c)
         if (!decode_coefficients(rc, g, size_t(wedges.unknowns), p.values[size_t(c)]))
             return Status::failure("corrupt gtri payload: coefficients");
     if (rc.overrun()) return Status::failure("truncated gtri payload");
+    if (wedges_out) *wedges_out = std::move(wedges);
     return Status::success();
 }
 
-std::vector<float> render_payload(const TriMesh& mesh, const Payload& p) {
+std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known) {
     const size_t gn = size_t(p.grid_w) * size_t(p.grid_h);
     std::vector<float> planes(gn * p.values.size());
-    const Wedges wedges = build_wedges(mesh, p.sharp);
+    Wedges built;
+    if (!known) built = build_wedges(mesh, p.sharp);
+    const Wedges& wedges = known ? *known : built;
     std::vector<float> vals(size_t(wedges.unknowns));
     for (size_t c = 0; c < p.values.size(); ++c) {
         const double step = step_from_index(p.step_index[c]);

@@ -65,13 +65,14 @@ bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, con
 Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
                            PayloadPrefix& prefix);
 // Full parse: positions, Delaunay, flips, coefficients. `mesh` receives the
-// coded triangulation.
+// coded triangulation, `wedges` (optional) its wedges (for render_payload).
 Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
-                    Payload& p, TriMesh& mesh);
+                    Payload& p, TriMesh& mesh, Wedges* wedges = nullptr);
 
 
 // Reconstruction: the dequantised values of every channel rendered on
 // `mesh` into planar grid_w x grid_h planes (what the decoder shows).
-std::vector<float> render_payload(const TriMesh& mesh, const Payload& p);
+// `wedges`, if given, must be build_wedges(mesh, p.sharp).
+std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* wedges = nullptr);
 
 }  // namespace gtri

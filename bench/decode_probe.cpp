@@ -1,0 +1,44 @@
+// The codec's own decode time, without an image tool around it: reads a
+// .gtri file into memory and times gtri::decode (best of `repeats` runs).
+// speed_bench.py reports it beside the decode through oiiotool, whose
+// start-up and image writing dominate at small sizes.
+//   usage: gtri_decode_probe file.gtri [repeats]
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "gtri/codec.h"
+
+int main(int argc, char** argv) {
+    if (argc < 2) {
+        std::fprintf(stderr, "usage: %s file.gtri [repeats]\n", argv[0]);
+        return 2;
+    }
+    std::ifstream f(argv[1], std::ios::binary);
+    if (!f) {
+        std::fprintf(stderr, "%s: cannot open %s\n", argv[0], argv[1]);
+        return 1;
+    }
+    const std::vector<uint8_t> file((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
+    const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
+    double best = 1e30;
+    gtri::Image img;
+    gtri::FileInfo info;
+    for (int r = 0; r < repeats; ++r) {
+        const auto t0 = std::chrono::steady_clock::now();
+        gtri::Status s = gtri::decode(file.data(), file.size(), img, info);
+        const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+        if (!s) {
+            std::fprintf(stderr, "%s: %s\n", argv[1], s.message.c_str());
+            return 1;
+        }
+        best = std::min(best, t);
+    }
+    std::printf("%s %dx%dx%d vertices %u decode %.4f s\n", argv[1], info.width, info.height, info.channels,
+                info.vertices, best);
+    return 0;
+}
