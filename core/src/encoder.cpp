@@ -440,6 +440,9 @@ public:
             } else {
                 hi = std::min(hi, m);
             }
+            // A geodesic mesh is not shared by other steps' searches: only
+            // the best so far stays (at large sizes each is tens of MB).
+            if (kind == Kind::Geodesic) forget(kind, lo);
             // Close enough to a count known not to fit (top + 1 is not known:
             // the samples ran out, so top itself is the one to try).
             if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi <= top && hi - lo <= std::max(1, lo / 128)) break;
@@ -511,11 +514,13 @@ public:
         return Status::success();
     }
 
-    // Drops the cached fits and trials of one kind (they are rebuilt, the
-    // same, if asked for again).
-    void forget(Kind kind) {
-        for (auto it = fits_.begin(); it != fits_.end();) it = it->first % 4 == int64_t(kind) ? fits_.erase(it) : ++it;
-        for (auto it = runs_.begin(); it != runs_.end();) it = std::get<1>(it->first) == int(kind) ? runs_.erase(it) : ++it;
+    // Drops the cached fits and trials of one kind, but those of count
+    // `keep` (they are rebuilt, the same, if asked for again).
+    void forget(Kind kind, int keep = -1) {
+        for (auto it = fits_.begin(); it != fits_.end();)
+            it = it->first % 4 == int64_t(kind) && it->first / 4 != keep ? fits_.erase(it) : ++it;
+        for (auto it = runs_.begin(); it != runs_.end();)
+            it = std::get<1>(it->first) == int(kind) && std::get<0>(it->first) != keep ? runs_.erase(it) : ++it;
     }
 
     // Filling the budget is right while vertices buy accuracy. When the
@@ -805,9 +810,9 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         uint64_t(img.width) * uint64_t(img.height) > kMaxPixels)
         return Status::failure("gtri: image exceeds the size limit (65536 per side, 2^28 pixels)");
     // The format holds 2^28 pixels; the encoder stops at 2^26 by design: it
-    // needs about 150 bytes and tens of microseconds a pixel (bench/notes.md,
+    // needs about 125 bytes and tens of microseconds a pixel (bench/notes.md,
     // "Speed, memory and large images"), so 2^26 pixels already take some
-    // 10 GB and most of an hour.
+    // 8 GB and most of an hour.
     if (uint64_t(img.width) * uint64_t(img.height) > kMaxEncodePixels)
         return Status::failure("gtri: the encoder accepts at most 2^26 pixels (e.g. 8192 x 8192); this image has " +
                                std::to_string(uint64_t(img.width) * uint64_t(img.height)) +
@@ -933,7 +938,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         }
         if (!geodesic.empty()) tasks.insert(tasks.begin() + std::min<ptrdiff_t>(1, ptrdiff_t(tasks.size())), geodesic);
         const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-        // A candidate needs about 150 bytes a pixel at its peak; past 2^22
+        // A candidate needs about 125 bytes a pixel at its peak; past 2^22
         // pixels (2048 x 2048) they run one at a time so that memory stays
         // that of one (bench/notes.md, "Large images").
         const bool large = int64_t(img.width) * img.height > (int64_t(1) << 22);
