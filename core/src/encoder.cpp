@@ -3,7 +3,6 @@
 #include <algorithm>
 #include <atomic>
 #include <functional>
-#include <future>
 #include <cmath>
 #include <limits>
 #include <map>
@@ -475,10 +474,7 @@ public:
             auto& slot = tried[q] = std::move(t);
             return slot.file.empty() ? nullptr : &slot;
         };
-        // From the hint (another candidate's choice at this rate), steps of
-        // 8 and 4 around it; without one from 144, steps of 16 first.
-        int q = step_hint_ >= 0 ? step_hint_ : 144;
-        const std::vector<int> strides = step_hint_ >= 0 ? std::vector<int>{8, 4} : std::vector<int>{16, 8, 4};
+        int q = 144;
         const Trial* cur = eval(q);
         while (!cur && q < 255) cur = eval(q = std::min(255, q + 16));
         if (!cur) {
@@ -491,7 +487,7 @@ public:
                                    std::to_string(min_bytes) + " bytes, " + std::to_string(meta.size()) +
                                    " of them metadata)");
         }
-        cur = climb_steps(q, cur, strides, eval, [](const Trial* a, const Trial* b) { return a->sse < b->sse; },
+        cur = climb_steps(q, cur, {16, 8, 4}, eval, [](const Trial* a, const Trial* b) { return a->sse < b->sse; },
                           [] { return false; });
         best = *cur;
         tried.clear();
@@ -696,11 +692,6 @@ public:
         fits_.clear();
         runs_.clear();
     }
-    // Under a rate: the step index the search starts from (-1: its own
-    // start), and the one it chose (-1: none, or not a rate search).
-    void set_step_hint(int q) { step_hint_ = q; }
-    int chosen_step() const { return chosen_step_; }
-
     bool samples_independent_of_edges() const { return params_.mesh != MeshMode::Adaptive && params_.vertices == 0; }
 
     Status encode(std::vector<uint8_t>& out, EncodeStats* stats) {
@@ -742,7 +733,6 @@ public:
             int cap = int(std::clamp<double>(bits / 7.0 + 16.0, 4.0, double(pixels)));
             if (samples_.empty() || !samples_independent_of_edges()) sample(cap);
             Status s = encode_to_budget(budget, best);
-            if (s) chosen_step_ = best.q;
             if (!s) {
                 // Only an explicit rate is a hard limit; a quality setting on
                 // a tiny image gets the smallest file there is.
@@ -783,7 +773,6 @@ private:
     size_t fixed_bytes_ = 0;  // container + metadata: the part of the file that does not grow with the mesh
     SeedCache* seed_cache_ = nullptr;  // shared with the other adaptive candidates, if any
     int seed_divisor_ = 16;
-    int step_hint_ = -1, chosen_step_ = -1;
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
@@ -901,14 +890,6 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         int densest = 16;
         for (const Candidate& c : candidates) densest = std::min(densest, c.seed_divisor);
         SeedCache adaptive_seeds(densest);
-        // Under a rate the adaptive candidates after the first start their
-        // step search from the first one's choice (the best step at a rate
-        // differs little between them), which saves them a third of their
-        // trials. They wait for it; it runs first, so they rarely do, and
-        // what they start from does not depend on the thread count.
-        std::promise<int> first_step;
-        std::shared_future<int> first_step_ready = first_step.get_future().share();
-        auto hinted = [&](size_t k) { return k > 0 && candidates[k].mode == MeshMode::Adaptive; };
         auto run_task = [&](const std::vector<size_t>& ks) {
             std::unique_ptr<Encoder> shared;
             for (size_t k : ks) {
@@ -921,11 +902,8 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                     } else {
                         shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor);
                     }
-                    if (hinted(k)) shared->set_step_hint(first_step_ready.get());
                     results[k].status = shared->encode(results[k].file, &results[k].stats);
                 });
-                // (Set whatever happened, so that no candidate waits forever.)
-                if (k == 0) first_step.set_value(results[k].status && shared ? shared->chosen_step() : -1);
             }
         };
         std::vector<std::vector<size_t>> tasks;
