@@ -41,9 +41,12 @@ public:
             while (buckets_[i].empty()) ++i;
             auto& b = buckets_[i];
             uint64_t m = b[0].first;
-            for (const auto& e : b) m = std::min(m, e.first);
+            for (const Entry& e : b) {
+                const uint64_t k = e.first;  // by value: the member is not 8-aligned
+                m = k < m ? k : m;
+            }
             last_ = m;
-            for (const auto& e : b) buckets_[bucket(e.first)].push_back(e);
+            for (const Entry& e : b) buckets_[bucket(e.first)].push_back(e);
             b.clear();
         }
         auto e = buckets_[0].back();
