@@ -90,3 +90,85 @@ TEST(Mesh, FlipKeepsAdjacencyConsistent) {
         }
     }
 }
+
+// A scrambled mesh of random points with a collinear run on the border.
+static TriMesh scrambled_mesh(unsigned seed, int flips) {
+    std::mt19937 rng(seed);
+    std::vector<Point> pts = {{0, 0}, {50, 0}, {0, 40}, {50, 40}};
+    for (int i = 0; i < 120; ++i) pts.push_back({int(rng() % 51), int(rng() % 41)});
+    for (int x = 5; x < 50; x += 5) pts.push_back({x, 0});
+    sort_canonical(pts);
+    TriMesh m;
+    if (!delaunay_triangulate(pts, m)) return m;
+    for (int k = 0, done = 0; k < 20 * flips && done < flips; ++k) {
+        int t = int(rng() % m.tris.size()), i = int(rng() % 3);
+        if (m.can_flip(t, i)) { m.flip(t, i); ++done; }
+    }
+    return m;
+}
+
+TEST(Mesh, ListedInteriorEdgesAreTheSortedInteriorEdges) {
+    const TriMesh m = scrambled_mesh(3, 200);
+    ASSERT_TRUE(m.is_valid_rectangle_triangulation(51, 41));
+    std::vector<std::pair<int32_t, int32_t>> want;
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        for (int i = 0; i < 3; ++i)
+            if (m.nbr[t][size_t(i)] >= 0)
+                want.push_back(std::minmax(m.tris[t][size_t((i + 1) % 3)], m.tris[t][size_t((i + 2) % 3)]));
+    std::sort(want.begin(), want.end());
+    want.erase(std::unique(want.begin(), want.end()), want.end());
+    std::vector<TriMesh::ListedEdge> listed;
+    m.list_interior_edges(listed);
+    ASSERT_EQ(listed.size(), want.size());
+    for (size_t k = 0; k < listed.size(); ++k) {
+        EXPECT_EQ(std::make_pair(listed[k].a, listed[k].b), want[k]) << k;
+        const auto& T = m.tris[size_t(listed[k].he / 3)];
+        const int i = listed[k].he % 3;
+        const std::pair<int32_t, int32_t> here = std::minmax(T[size_t((i + 1) % 3)], T[size_t((i + 2) % 3)]);
+        EXPECT_EQ(here, want[k]) << "half-edge of " << k;
+    }
+}
+
+// The flip coders rely on find_listed_edge answering exactly as find_edge
+// (the same one of the edge's two triangles), also after flips moved edges.
+TEST(Mesh, FindListedEdgeAnswersAsFindEdge) {
+    for (unsigned seed = 1; seed <= 5; ++seed) {
+        TriMesh m = scrambled_mesh(seed, 100);
+        std::vector<TriMesh::ListedEdge> listed;
+        m.list_interior_edges(listed);
+        const std::vector<uint8_t> border = m.border_vertices();
+        std::mt19937 rng(seed + 100);
+        size_t moved = 0, compared = 0;
+        for (int round = 0; round < 4; ++round) {
+            for (const auto& e : listed) {
+                int t1 = -1, i1 = -1, t2 = -1, i2 = -1;
+                const bool f1 = m.find_edge(e.a, e.b, t1, i1);
+                const bool f2 = m.find_listed_edge(e, border, t2, i2);
+                ASSERT_EQ(f1, f2) << e.a << "-" << e.b;
+                if (!f1) { ++moved; continue; }
+                ++compared;
+                EXPECT_EQ(t1, t2) << e.a << "-" << e.b;
+                EXPECT_EQ(i1, i2) << e.a << "-" << e.b;
+            }
+            for (int k = 0; k < 30; ++k) {  // move some edges away, and vtri with them
+                int t = int(rng() % m.tris.size()), i = int(rng() % 3);
+                if (m.can_flip(t, i)) m.flip(t, i);
+            }
+        }
+        EXPECT_GT(moved, 0u);
+        EXPECT_GT(compared, 500u);
+    }
+}
+
+TEST(Mesh, BuildAdjacencyRejectsAnEdgeTwiceInOneDirection) {
+    TriMesh m;
+    m.vertices = {{0, 0}, {4, 0}, {0, 4}, {4, 4}};
+    m.tris = {{0, 1, 2}, {0, 1, 3}};  // (0 -> 1) twice
+    EXPECT_FALSE(m.build_adjacency());
+    m.tris = {{0, 1, 3}, {0, 3, 2}};
+    ASSERT_TRUE(m.build_adjacency());
+    EXPECT_EQ(m.nbr[0][1], 1);  // across (3, 0)
+    EXPECT_EQ(m.nbr[1][2], 0);  // across (0, 3)
+    m.tris = {{0, 1, 7}};       // a vertex that does not exist
+    EXPECT_FALSE(m.build_adjacency());
+}

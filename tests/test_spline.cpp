@@ -1,5 +1,8 @@
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <limits>
+
 #include "delaunay.h"
 #include "raster.h"
 #include "spline_fit.h"
@@ -39,6 +42,27 @@ TEST(Raster, GridMeshWithManyCollinearEdgesIsWatertight) {
     std::vector<uint8_t> hits;
     pixel_owners(m, 49, 41, &hits);
     for (uint8_t c : hits) ASSERT_EQ(c, 1);
+}
+
+// The decoder renders large images on several threads: the pixels must be
+// those of one thread, every one painted (NaN marks the unpainted).
+TEST(Raster, RenderingOnThreadsPaintsTheSamePixels) {
+    const int w = 640, h = 480;  // above the size where rendering splits
+    TriMesh m = some_mesh(w, h, 3000, 11);
+    std::mt19937 rng(4);
+    std::vector<float> vals(m.vertices.size());
+    for (float& v : vals) v = float(rng() % 1000) / 999.0f;
+    const float nan = std::numeric_limits<float>::quiet_NaN();
+    std::vector<float> one(size_t(w) * h, nan);
+    render_plane(m, m.tris, vals.data(), w, h, one.data(), 1);
+    for (int threads : {2, 3, 4}) {
+        std::vector<float> many(size_t(w) * h, nan);
+        render_plane(m, m.tris, vals.data(), w, h, many.data(), threads);
+        for (size_t i = 0; i < many.size(); ++i) {
+            ASSERT_FALSE(std::isnan(many[i])) << "pixel " << i << ", " << threads << " threads";
+            ASSERT_EQ(many[i], one[i]) << "pixel " << i << ", " << threads << " threads";
+        }
+    }
 }
 
 TEST(Spline, ReproducesAnAffineImage) {

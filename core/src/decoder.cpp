@@ -1,5 +1,7 @@
 // The decoder: container, payload, Delaunay + flips, rasterisation.
+#include <algorithm>
 #include <new>
+#include <thread>
 
 #include "container.h"
 #include "gtri/codec.h"
@@ -69,7 +71,15 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         Wedges wedges;
         s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh, &wedges);
         if (!s) return s;
-        from_coded_planes(render_payload(mesh, p, &wedges), L, out);
+        // Rendering is the one stage of the decoder that splits between cores.
+        const int threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+        if (renders_in_place(L)) {
+            allocate_image(out, L.width, L.height, L.channels);
+            render_payload(mesh, p, &wedges, threads, out.data.data());
+            finish_in_place(L, out);
+        } else {
+            from_coded_planes(render_payload(mesh, p, &wedges, threads), L, out);
+        }
         if (mesh_out) *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
         return Status::success();
     } catch (const std::bad_alloc&) {

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <unordered_set>
+#include <vector>
 
 namespace gtri {
 
@@ -13,26 +14,46 @@ inline uint64_t pair_key(int32_t a, int32_t b) {
     return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
 }
 
-inline int bit_length(int64_t v) {
-    int n = 0;
-    while (v > 0) { ++n; v >>= 1; }
-    return n;
-}
+inline int bit_length(int64_t v) { return v > 0 ? 64 - __builtin_clzll(uint64_t(v)) : 0; }
 
-// The interior edges of m, a < b, sorted.
-std::vector<std::pair<int32_t, int32_t>> interior_edges(const TriMesh& m) {
-    std::vector<std::pair<int32_t, int32_t>> e;
-    e.reserve(m.tris.size() * 3 / 2);
-    for (size_t t = 0; t < m.tris.size(); ++t)
-        for (int i = 0; i < 3; ++i) {
-            int u = m.nbr[t][size_t(i)];
-            if (u < 0 || size_t(u) < t) continue;  // each shared edge once
-            int32_t a = m.tris[t][size_t((i + 1) % 3)], b = m.tris[t][size_t((i + 2) % 3)];
-            e.push_back(std::minmax(a, b));
+// The edges created by this round's flips: an open-addressing set of edge
+// keys (the context asks about four edges for every visited edge).
+class EdgeSet {
+public:
+    void clear() {
+        for (size_t k : used_) slot_[k] = kEmpty;
+        used_.clear();
+    }
+    void insert(uint64_t key) {
+        if (2 * (used_.size() + 1) > slot_.size()) grow();
+        size_t k = probe(key);
+        if (slot_[k] == kEmpty) { slot_[k] = key; used_.push_back(k); }
+    }
+    size_t count(uint64_t key) const { return slot_.empty() ? 0 : slot_[probe(key)] == key ? 1 : 0; }
+
+private:
+    static constexpr uint64_t kEmpty = ~uint64_t(0);
+    size_t probe(uint64_t key) const {
+        const size_t mask = slot_.size() - 1;
+        size_t k = size_t((key * 0x9E3779B97F4A7C15ull) >> 20) & mask;
+        while (slot_[k] != kEmpty && slot_[k] != key) k = (k + 1) & mask;
+        return k;
+    }
+    void grow() {
+        std::vector<uint64_t> keys;
+        keys.reserve(used_.size());
+        for (size_t k : used_) keys.push_back(slot_[k]);
+        slot_.assign(std::max<size_t>(64, 2 * slot_.size()), kEmpty);
+        used_.clear();
+        for (uint64_t key : keys) {
+            size_t k = probe(key);
+            slot_[k] = key;
+            used_.push_back(k);
         }
-    std::sort(e.begin(), e.end());
-    return e;
-}
+    }
+    std::vector<uint64_t> slot_;
+    std::vector<size_t> used_;
+};
 
 struct FlipContext {
     BitModel flag[2][3][5];
@@ -41,7 +62,7 @@ struct FlipContext {
 // Context of flipping edge (t, i): [later round][neighbour edges flipped this
 // round: 0, 1, 2+][length class of new vs old diagonal, exact integers].
 BitModel& context(FlipContext& m, const TriMesh& mesh, int t, int i, int round,
-                  const std::unordered_set<uint64_t>& created) {
+                  const EdgeSet& created) {
     const auto& T = mesh.tris[size_t(t)];
     const int32_t a = T[size_t(i)], b = T[size_t((i + 1) % 3)], c = T[size_t((i + 2) % 3)];
     const int u = mesh.nbr[size_t(t)][size_t(i)];
@@ -68,21 +89,32 @@ std::pair<int32_t, int32_t> other_diagonal(const TriMesh& mesh, int t, int i) {
     return std::minmax(mesh.tris[size_t(t)][size_t(i)], mesh.tris[size_t(u)][size_t(j)]);
 }
 
-// Visits one round: for each edge that exists and can be flipped, asks
-// decide(t, i) -> flag, flips when the flag is set. Returns the flips made.
+// The rounds' working state: the listed edges, the created set, and which
+// vertices lie on the border (flips never change the border edges).
+struct RoundState {
+    std::vector<TriMesh::ListedEdge> edges;
+    EdgeSet created;
+    std::vector<uint8_t> on_border;
+    explicit RoundState(const TriMesh& m) : on_border(m.border_vertices()) {}
+};
+
+// Visits one round: for each edge listed at its start (sorted) that still
+// exists and can be flipped, asks decide(t, i, created) -> flag and flips
+// when the flag is set. Returns the flips made.
 template <class Decide>
-size_t run_round(TriMesh& cur, Decide&& decide) {
-    std::unordered_set<uint64_t> created;
+size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
+    cur.list_interior_edges(st.edges);
+    st.created.clear();
     size_t flips = 0;
-    for (const auto& e : interior_edges(cur)) {
+    for (const auto& e : st.edges) {
         int t, i;
-        if (!cur.find_edge(e.first, e.second, t, i) || !cur.can_flip(t, i)) continue;
-        int flag = decide(t, i, created);
+        if (!cur.find_listed_edge(e, st.on_border, t, i) || !cur.can_flip(t, i)) continue;
+        int flag = decide(t, i, st.created);
         if (flag < 0) return SIZE_MAX;  // corrupt
         if (flag) {
             auto nd = other_diagonal(cur, t, i);
             cur.flip(t, i);
-            created.insert(pair_key(nd.first, nd.second));
+            st.created.insert(pair_key(nd.first, nd.second));
             ++flips;
         }
     }
@@ -96,9 +128,10 @@ size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds)
         for (int k = 0; k < 3; ++k) want.insert(pair_key(T[size_t(k)], T[size_t((k + 1) % 3)]));
     rounds.clear();
     size_t total = 0;
+    RoundState st(cur);
     for (int r = 0; r < kMaxRounds; ++r) {
         std::vector<uint8_t> flags;
-        size_t n = run_round(cur, [&](int t, int i, const std::unordered_set<uint64_t>&) {
+        size_t n = run_round(cur, st, [&](int t, int i, const EdgeSet&) {
             const auto& T = cur.tris[size_t(t)];
             const bool keep = want.count(pair_key(T[size_t((i + 1) % 3)], T[size_t((i + 2) % 3)])) != 0;
             auto nd = other_diagonal(cur, t, i);
@@ -117,10 +150,11 @@ bool encode_flip_rounds(RangeEncoder& rc, TriMesh& cur, const FlipRounds& rounds
     UIntModel round_count;
     encode_uint(rc, round_count, uint32_t(rounds.size()));
     FlipContext m;
+    RoundState st(cur);
     for (size_t r = 0; r < rounds.size(); ++r) {
         size_t k = 0;
         bool ok = true;
-        run_round(cur, [&](int t, int i, const std::unordered_set<uint64_t>& created) {
+        run_round(cur, st, [&](int t, int i, const EdgeSet& created) {
             if (k >= rounds[r].size()) { ok = false; return 0; }
             int flag = rounds[r][k++];
             rc.encode(context(m, cur, t, i, int(r), created), flag);
@@ -136,9 +170,10 @@ bool decode_flip_rounds(RangeDecoder& rc, TriMesh& cur, size_t max_flips, size_t
     uint32_t R;
     if (!decode_uint(rc, round_count, R) || R > uint32_t(kMaxRounds)) return false;
     FlipContext m;
+    RoundState st(cur);
     flips = 0;
     for (uint32_t r = 0; r < R; ++r) {
-        size_t n = run_round(cur, [&](int t, int i, const std::unordered_set<uint64_t>& created) {
+        size_t n = run_round(cur, st, [&](int t, int i, const EdgeSet& created) {
             if (rc.overrun()) return -1;
             return rc.decode(context(m, cur, t, i, int(r), created));
         });

@@ -6,6 +6,7 @@
 #pragma once
 #include <atomic>
 #include <cstddef>
+#include <cstdint>
 #include <cstdlib>
 #include <new>
 #include <vector>
@@ -59,6 +60,21 @@ private:
     static constexpr size_t kHuge = size_t(2) << 20;
     static constexpr size_t kThreshold = size_t(4) << 20;
 };
+
+// Marks the whole 2 MiB pages inside [p, p + bytes) for transparent huge
+// pages: for a large buffer that is allocated but not yet touched (a
+// reserved std::vector), so that filling it takes few page faults.
+inline void advise_huge_pages(void* p, size_t bytes) {
+#if defined(MADV_HUGEPAGE)
+    constexpr size_t kHuge = size_t(2) << 20;
+    const uintptr_t first = (reinterpret_cast<uintptr_t>(p) + kHuge - 1) / kHuge * kHuge;
+    const uintptr_t last = (reinterpret_cast<uintptr_t>(p) + bytes) / kHuge * kHuge;
+    if (last > first) madvise(reinterpret_cast<void*>(first), last - first, MADV_HUGEPAGE);
+#else
+    (void)p;
+    (void)bytes;
+#endif
+}
 
 // A per-pixel array.
 template <class T>

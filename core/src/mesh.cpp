@@ -4,34 +4,37 @@
 
 namespace gtri {
 
-static inline uint64_t edge_key(int32_t a, int32_t b) {
-    return (uint64_t(uint32_t(a)) << 32) | uint32_t(b);
-}
-
 bool TriMesh::build_adjacency() {
-    const size_t nt = tris.size();
+    const size_t nt = tris.size(), nv = vertices.size();
     nbr.assign(nt, {-1, -1, -1});
-    // Directed half-edges (a -> b) with their owner; twins are (b -> a).
-    std::vector<std::pair<uint64_t, int32_t>> half;
-    half.reserve(nt * 3);
+    for (const auto& T : tris)
+        for (int32_t v : T)
+            if (v < 0 || size_t(v) >= nv) return false;
+    // Directed half-edges a -> b bucketed by a; the twin of a -> b is the
+    // b -> a in b's bucket (a few entries), so no global sort is needed.
+    std::vector<int32_t> start(nv + 1, 0);
+    for (const auto& T : tris)
+        for (int i = 0; i < 3; ++i) ++start[size_t(T[(i + 1) % 3]) + 1];
+    for (size_t v = 0; v < nv; ++v) start[v + 1] += start[v];
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    std::vector<std::pair<int32_t, int32_t>> half(nt * 3);  // (b, half-edge 3t + i)
     for (size_t t = 0; t < nt; ++t)
-        for (int i = 0; i < 3; ++i) {
-            int32_t a = tris[t][(i + 1) % 3], b = tris[t][(i + 2) % 3];
-            half.push_back({edge_key(a, b), int32_t(t * 3 + i)});
+        for (int i = 0; i < 3; ++i)
+            half[size_t(fill[size_t(tris[t][(i + 1) % 3])]++)] = {tris[t][(i + 2) % 3], int32_t(t * 3 + size_t(i))};
+    for (size_t a = 0; a < nv; ++a)
+        for (int32_t k = start[a]; k < start[a + 1]; ++k) {
+            const int32_t b = half[size_t(k)].first, h = half[size_t(k)].second;
+            for (int32_t j = start[a]; j < k; ++j)
+                if (half[size_t(j)].first == b) return false;  // same direction twice
+            for (int32_t j = start[size_t(b)]; j < start[size_t(b) + 1]; ++j)
+                if (half[size_t(j)].first == int32_t(a)) {
+                    nbr[size_t(h / 3)][size_t(h % 3)] = half[size_t(j)].second / 3;
+                    break;
+                }
         }
-    std::sort(half.begin(), half.end());
-    for (size_t k = 1; k < half.size(); ++k)
-        if (half[k].first == half[k - 1].first) return false;  // same direction twice
-    for (const auto& h : half) {
-        int32_t t = h.second / 3, i = h.second % 3;
-        uint32_t a = uint32_t(h.first >> 32), b = uint32_t(h.first);
-        auto it = std::lower_bound(half.begin(), half.end(), std::make_pair(edge_key(int32_t(b), int32_t(a)), INT32_MIN));
-        if (it != half.end() && it->first == edge_key(int32_t(b), int32_t(a))) nbr[t][i] = it->second / 3;
-    }
-    vtri.assign(vertices.size(), -1);
+    vtri.assign(nv, -1);
     for (size_t t = 0; t < nt; ++t)
-        for (int v : tris[t])
-            if (v >= 0 && size_t(v) < vtri.size()) vtri[size_t(v)] = int32_t(t);
+        for (int v : tris[t]) vtri[size_t(v)] = int32_t(t);
     return true;
 }
 
@@ -131,6 +134,74 @@ bool TriMesh::find_edge(int a, int b, int& t, int& i) const {
         else if (T[(k + 2) % 3] == b) { t = tt; i = (k + 1) % 3; found = true; }
     });
     return found;
+}
+
+void TriMesh::list_interior_edges(std::vector<ListedEdge>& out) const {
+    // Counting sort on a, then each bucket (a vertex's few larger
+    // neighbours) by insertion on b.
+    std::vector<int32_t> start(vertices.size() + 1, 0);
+    size_t n = 0;
+    for (size_t t = 0; t < tris.size(); ++t)
+        for (int i = 0; i < 3; ++i) {
+            const int32_t u = nbr[t][i];
+            if (u < 0 || size_t(u) < t) continue;  // boundary, or seen from the other side
+            ++start[size_t(std::min(tris[t][(i + 1) % 3], tris[t][(i + 2) % 3])) + 1];
+            ++n;
+        }
+    for (size_t v = 0; v < vertices.size(); ++v) start[v + 1] += start[v];
+    out.resize(n);
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
+    for (size_t t = 0; t < tris.size(); ++t)
+        for (int i = 0; i < 3; ++i) {
+            const int32_t u = nbr[t][i];
+            if (u < 0 || size_t(u) < t) continue;
+            const int32_t p = tris[t][(i + 1) % 3], q = tris[t][(i + 2) % 3];
+            const int32_t a = std::min(p, q);
+            out[size_t(fill[size_t(a)]++)] = {a, std::max(p, q), int32_t(3 * t + size_t(i))};
+        }
+    for (size_t v = 0; v < vertices.size(); ++v)
+        for (int32_t k = start[v] + 1; k < start[v + 1]; ++k) {
+            const ListedEdge e = out[size_t(k)];
+            int32_t j = k;
+            for (; j > start[v] && out[size_t(j - 1)].b > e.b; --j) out[size_t(j)] = out[size_t(j - 1)];
+            out[size_t(j)] = e;
+        }
+}
+
+std::vector<uint8_t> TriMesh::border_vertices() const {
+    std::vector<uint8_t> on_border(vertices.size(), 0);
+    for (size_t t = 0; t < tris.size(); ++t)
+        for (int i = 0; i < 3; ++i)
+            if (nbr[t][i] < 0) {
+                on_border[size_t(tris[t][(i + 1) % 3])] = 1;
+                on_border[size_t(tris[t][(i + 2) % 3])] = 1;
+            }
+    return on_border;
+}
+
+// The answer must be the very triangle find_edge returns: which of the pair
+// a flip starts from decides the triangles' storage order, and with it the
+// rendering's rounding, so both coders must agree with old files. find_edge
+// walks a's fan from vtri[a] forwards (across edge (a, T[k+2]), k the index
+// of a in T) and stops at the first triangle holding b. Around an inner
+// vertex the fan is a cycle in which the triangle with b at k+2 comes just
+// before the one with b at k+1: the walk meets it first unless it starts on
+// the other. Border fans are open and left to find_edge.
+bool TriMesh::find_listed_edge(const ListedEdge& e, const std::vector<uint8_t>& on_border, int& t, int& i) const {
+    const int t0 = e.he / 3, i0 = e.he % 3;
+    const auto& T = tris[size_t(t0)];
+    const int32_t p = T[(i0 + 1) % 3], q = T[(i0 + 2) % 3];
+    const bool still_here = (p == e.a && q == e.b) || (p == e.b && q == e.a);
+    if (!still_here || on_border[size_t(e.a)]) return find_edge(e.a, e.b, t, i);
+    const int t1 = nbr[size_t(t0)][i0];
+    const int b_after_a = p == e.a ? t0 : t1;   // b at k+1
+    const int b_before_a = p == e.a ? t1 : t0;  // b at k+2
+    t = vtri[size_t(e.a)] == b_after_a ? b_after_a : b_before_a;
+    const auto& F = tris[size_t(t)];
+    int k = 0;
+    while (F[k] != e.a) ++k;
+    i = F[(k + 1) % 3] == e.b ? (k + 2) % 3 : (k + 1) % 3;
+    return true;
 }
 
 void TriMesh::neighbors(int v, std::vector<int32_t>& out) const {

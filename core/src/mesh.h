@@ -28,6 +28,20 @@ struct TriMesh {
     void flip(int t, int i);
     // Finds the edge (a, b): triangle t and index i of the vertex opposite it.
     bool find_edge(int a, int b, int& t, int& i) const;
+    // An interior edge (a < b) with the half-edge it was listed from: edge
+    // `he % 3` of triangle `he / 3`.
+    struct ListedEdge {
+        int32_t a, b, he;
+    };
+    // The interior edges sorted by (a, b): bucketed by a, so linear in the
+    // edge count (the flip rounds list them once a round).
+    void list_interior_edges(std::vector<ListedEdge>& out) const;
+    // find_edge(e.a, e.b), the same triangle and index, without its walk
+    // around e.a while the edge is still where it was listed (flips move
+    // few edges). `on_border` is border_vertices().
+    bool find_listed_edge(const ListedEdge& e, const std::vector<uint8_t>& on_border, int& t, int& i) const;
+    // Per vertex: 1 if it lies on a boundary edge (flips never change these).
+    std::vector<uint8_t> border_vertices() const;
     // The vertices joined to v by an edge, in increasing index order.
     void neighbors(int v, std::vector<int32_t>& out) const;
 

@@ -145,9 +145,8 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     return Status::success();
 }
 
-std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known) {
+void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, int threads, float* planes) {
     const size_t gn = size_t(p.grid_w) * size_t(p.grid_h);
-    std::vector<float> planes(gn * p.values.size());
     Wedges built;
     if (!known) built = build_wedges(mesh, p.sharp);
     const Wedges& wedges = known ? *known : built;
@@ -155,8 +154,13 @@ std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const W
     for (size_t c = 0; c < p.values.size(); ++c) {
         const double step = step_from_index(p.step_index[c]);
         for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[c][i] * step);
-        render_plane(mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes.data() + c * gn);
+        render_plane(mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes + c * gn, threads);
     }
+}
+
+std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, int threads) {
+    std::vector<float> planes(size_t(p.grid_w) * size_t(p.grid_h) * p.values.size());
+    render_payload(mesh, p, known, threads, planes.data());
     return planes;
 }
 

@@ -73,6 +73,9 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
 // Reconstruction: the dequantised values of every channel rendered on
 // `mesh` into planar grid_w x grid_h planes (what the decoder shows).
 // `wedges`, if given, must be build_wedges(mesh, p.sharp).
-std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* wedges = nullptr);
+std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* wedges = nullptr,
+                                  int threads = 1);
+// The same into `planes` (grid_w x grid_h x channels floats, every one written).
+void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* wedges, int threads, float* planes);
 
 }  // namespace gtri

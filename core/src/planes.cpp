@@ -1,5 +1,7 @@
 #include "planes.h"
 
+#include "huge_pages.h"
+
 #include <algorithm>
 #include <cmath>
 
@@ -48,28 +50,46 @@ std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L) {
     return out;
 }
 
+static void inverse_ycocg(Image& out) {
+    float* r = out.plane(0);
+    float* g = out.plane(1);
+    float* b = out.plane(2);
+    const size_t n = size_t(out.width) * size_t(out.height);
+    for (size_t i = 0; i < n; ++i) {
+        float Y = r[i], Co = g[i], Cg = b[i];
+        float t = Y - Cg;
+        r[i] = t + Co;
+        g[i] = Y + Cg;
+        b[i] = t - Co;
+    }
+}
+
+void allocate_image(Image& out, int w, int h, int channels) {
+    const size_t n = size_t(w) * size_t(h) * size_t(channels);
+    if (out.data.capacity() < n) {  // a fresh buffer, not yet touched
+        out.data = std::vector<float>();
+        out.data.reserve(n);
+        advise_huge_pages(out.data.data(), n * sizeof(float));
+    }
+    out.resize(w, h, channels);
+}
+
 void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Image& out) {
     const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
-    out.resize(L.width, L.height, L.channels);
+    allocate_image(out, L.width, L.height, L.channels);
     for (int c = 0; c < L.channels; ++c) {
         const float* src = coded.data() + size_t(c) * gn;
         float* dst = out.plane(c);
         for (int y = 0; y < L.height; ++y)
             for (int x = 0; x < L.width; ++x) dst[size_t(y) * L.width + x] = src[size_t(y) * L.grid_w + x];
     }
-    if (L.ycocg) {
-        float* r = out.plane(0);
-        float* g = out.plane(1);
-        float* b = out.plane(2);
-        const size_t n = size_t(L.width) * size_t(L.height);
-        for (size_t i = 0; i < n; ++i) {
-            float Y = r[i], Co = g[i], Cg = b[i];
-            float t = Y - Cg;
-            r[i] = t + Co;
-            g[i] = Y + Cg;
-            b[i] = t - Co;
-        }
-    }
+    if (L.ycocg) inverse_ycocg(out);
+}
+
+bool renders_in_place(const PlaneLayout& L) { return L.grid_w == L.width && L.grid_h == L.height; }
+
+void finish_in_place(const PlaneLayout& L, Image& out) {
+    if (L.ycocg) inverse_ycocg(out);
 }
 
 double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref, PixelType as) {

@@ -22,6 +22,14 @@ PlaneLayout plan_layout(int w, int h, int channels, int alpha_channel);
 std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L);
 // Back to a width x height image.
 void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Image& out);
+// True when the coded planes are laid out as the image's own (no padding),
+// so the decoder can render straight into the image and then call
+// finish_in_place().
+bool renders_in_place(const PlaneLayout& L);
+void finish_in_place(const PlaneLayout& L, Image& out);
+// out.resize() for an image about to be filled, its buffer marked for huge
+// pages first (fewer page faults when it is filled).
+void allocate_image(Image& out, int w, int h, int channels);
 
 // Sum of squared errors against `ref`, in the image domain (after the
 // inverse transform), over the image's own pixels, of the values a reader

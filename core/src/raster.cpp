@@ -1,5 +1,8 @@
 #include "raster.h"
 
+#include <system_error>
+#include <thread>
+
 namespace gtri {
 
 std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<uint8_t>* hits) {
@@ -23,13 +26,42 @@ void render_plane(const TriMesh& m, const float* values, int w, int h, float* pl
 }
 
 void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
-                  int w, int /*h*/, float* plane) {
-    for (size_t t = 0; t < m.tris.size(); ++t) {
-        const auto& T = corner[t];
-        const double v0 = values[T[0]], v1 = values[T[1]], v2 = values[T[2]];
-        raster_triangle(m, int(t), w, [&](size_t p, double b0, double b1, double b2) {
-            plane[p] = float(b0 * v0 + b1 * v1 + b2 * v2);
-        });
+                  int w, int h, float* plane, int threads) {
+    auto render_range = [&](size_t first, size_t last) {
+        for (size_t t = first; t < last; ++t) {
+            const auto& T = corner[t];
+            const double v0 = values[T[0]], v1 = values[T[1]], v2 = values[T[2]];
+            raster_triangle(m, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+                plane[p] = float(b0 * v0 + b1 * v1 + b2 * v2);
+            });
+        }
+    };
+    const size_t nt = m.tris.size();
+    if (threads <= 1 || uint64_t(w) * uint64_t(h) < (uint64_t(1) << 18)) {
+        render_range(0, nt);
+    } else {
+        // Every pixel belongs to one triangle, so runs of triangles write
+        // disjoint pixels: cut the list into runs of about equal area.
+        int64_t total = 0;
+        for (const auto& T : m.tris) total += orient(m.vertices[size_t(T[0])], m.vertices[size_t(T[1])], m.vertices[size_t(T[2])]);
+        std::vector<size_t> cut(1, 0);
+        int64_t acc = 0;
+        for (size_t t = 0; t < nt && cut.size() < size_t(threads); ++t) {
+            const auto& T = m.tris[t];
+            acc += orient(m.vertices[size_t(T[0])], m.vertices[size_t(T[1])], m.vertices[size_t(T[2])]);
+            if (acc * threads >= total * int64_t(cut.size())) cut.push_back(t + 1);
+        }
+        cut.push_back(nt);
+        std::vector<std::thread> pool;
+        for (size_t k = 1; k + 1 < cut.size(); ++k) {
+            try {
+                pool.emplace_back(render_range, cut[k], cut[k + 1]);
+            } catch (const std::system_error&) {  // no thread to be had: render it here
+                render_range(cut[k], cut[k + 1]);
+            }
+        }
+        render_range(cut[0], cut[1]);
+        for (auto& th : pool) th.join();
     }
     for (size_t v = 0; v < m.vertices.size(); ++v)
         plane[size_t(m.vertices[v][1]) * size_t(w) + size_t(m.vertices[v][0])] = values[v];

@@ -35,8 +35,9 @@ std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<ui
 void render_plane(const TriMesh& m, const float* values, int w, int h, float* plane);
 // The same with one value per corner unknown: corner[t][k] indexes `values`
 // (wedges.h); a vertex's own pixel takes values[vertex] (its primary value).
+// `threads` > 1 splits a large image between threads (the same pixels).
 void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
-                  int w, int h, float* plane);
+                  int w, int h, float* plane, int threads = 1);
 
 // ---- implementation ----
 namespace detail {
@@ -106,22 +107,31 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
     for (int k = 0; k < 3; ++k) inclusive[k] = m.nbr[size_t(t)][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
     const double inv = 1.0 / double(area2);
     triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
-        // Skip the triangle's own vertices on this row.
+        // The triangle's own vertices on this row, in order: skipped.
         int skip[3], nskip = 0;
-        if (A[1] == y) skip[nskip++] = A[0];
-        if (B[1] == y) skip[nskip++] = B[0];
-        if (C[1] == y) skip[nskip++] = C[0];
-        int64_t w0 = E0(lo, y), w1 = E1(lo, y);
+        for (const Point* V : {&A, &B, &C})
+            if ((*V)[1] == y && (*V)[0] >= lo && (*V)[0] <= hi) skip[nskip++] = (*V)[0];
+        std::sort(skip, skip + nskip);
+        // The edge functions stepped in double: integers below 2^53, so the
+        // same values as converting the exact int64 ones, and a loop without
+        // branches inside each run between skipped pixels.
+        double w0 = double(E0(lo, y)), w1 = double(E1(lo, y));
+        const double a0 = double(E0.a), a1 = double(E1.a);
         const size_t row = size_t(y) * size_t(width);
-        for (int x = lo; x <= hi; ++x) {
-            bool vertex = false;
-            for (int k = 0; k < nskip; ++k) vertex |= (skip[k] == x);
-            if (!vertex) {
-                double b0 = double(w0) * inv, b1 = double(w1) * inv;
+        int x = lo;
+        for (int k = 0; k <= nskip; ++k) {
+            const int end = k < nskip ? skip[k] : hi + 1;
+            for (; x < end; ++x) {
+                const double b0 = w0 * inv, b1 = w1 * inv;
                 visit(row + size_t(x), b0, b1, 1.0 - b0 - b1);
+                w0 += a0;
+                w1 += a1;
             }
-            w0 += E0.a;
-            w1 += E1.a;
+            if (k < nskip) {  // step over the vertex
+                ++x;
+                w0 += a0;
+                w1 += a1;
+            }
         }
     });
 }

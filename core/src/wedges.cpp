@@ -30,16 +30,10 @@ struct UnionFind {
 }  // namespace
 
 std::vector<Edge> interior_edges(const TriMesh& m) {
-    std::vector<Edge> out;
-    out.reserve(m.tris.size() * 3 / 2);
-    for (size_t t = 0; t < m.tris.size(); ++t)
-        for (int i = 0; i < 3; ++i) {
-            const int32_t u = m.nbr[t][i];
-            if (u < 0 || size_t(u) < t) continue;  // boundary, or seen from the other side
-            const int32_t a = m.tris[t][(i + 1) % 3], b = m.tris[t][(i + 2) % 3];
-            out.push_back({std::min(a, b), std::max(a, b)});
-        }
-    std::sort(out.begin(), out.end());
+    std::vector<TriMesh::ListedEdge> listed;
+    m.list_interior_edges(listed);
+    std::vector<Edge> out(listed.size());
+    for (size_t k = 0; k < listed.size(); ++k) out[k] = {listed[k].a, listed[k].b};
     return out;
 }
 
@@ -130,22 +124,29 @@ Wedges build_wedges(const TriMesh& m, const std::vector<uint8_t>& sharp) {
 
 VertexGraph unknown_graph(const Wedges& w) {
     const size_t n = size_t(w.unknowns);
-    std::vector<std::vector<int32_t>> adj(n);
+    // Every corner lists its triangle's two other corners; each unknown's
+    // list is then sorted and deduplicated in place (one flat array).
+    std::vector<int32_t> start(n + 1, 0);
+    for (const auto& c : w.corner)
+        for (int i = 0; i < 3; ++i) start[size_t(c[i]) + 1] += 2;
+    for (size_t v = 0; v < n; ++v) start[v + 1] += start[v];
+    std::vector<int32_t> all(size_t(start[n]));
+    std::vector<int32_t> fill(start.begin(), start.end() - 1);
     for (const auto& c : w.corner)
         for (int i = 0; i < 3; ++i) {
-            adj[size_t(c[i])].push_back(c[(i + 1) % 3]);
-            adj[size_t(c[(i + 1) % 3])].push_back(c[i]);
+            all[size_t(fill[size_t(c[i])]++)] = c[(i + 1) % 3];
+            all[size_t(fill[size_t(c[i])]++)] = c[(i + 2) % 3];
         }
     VertexGraph g;
     g.start.assign(n + 1, 0);
+    g.list.reserve(all.size() / 2);
     for (size_t v = 0; v < n; ++v) {
-        auto& a = adj[v];
-        std::sort(a.begin(), a.end());
-        a.erase(std::unique(a.begin(), a.end()), a.end());
-        g.start[v + 1] = g.start[v] + int32_t(a.size());
+        auto first = all.begin() + start[v], last = all.begin() + start[v + 1];
+        std::sort(first, last);
+        last = std::unique(first, last);
+        g.list.insert(g.list.end(), first, last);
+        g.start[v + 1] = int32_t(g.list.size());
     }
-    g.list.reserve(size_t(g.start[n]));
-    for (auto& a : adj) g.list.insert(g.list.end(), a.begin(), a.end());
     return g;
 }
 
