@@ -5,7 +5,8 @@ the same input at 0.1 bpp: camera at 512² and camera upscaled to 1024²,
 2048² and 4096² (a smooth upscale, so the larger images have less detail per
 pixel than real photographs of that size). Fits the growth exponent of each
 time in the pixel count and prints Markdown. Also times gtri::decode in memory
-(build/bench/gtri_decode_probe), the codec without oiiotool around it.
+(build/bench/gtri_decode_probe), the codec without oiiotool around it, and
+the OpenJPEG file read through oiiotool (both decodes inside the same tool).
 
     GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/speed_bench.py [--sizes 512,1024,2048] [--timeout 900]
 """
@@ -56,7 +57,7 @@ def main():
     args = ap.parse_args()
     work = tmpdir()
     src = os.path.join(REPO, "testimages", "camera.png")
-    rows, growth = [], {"gtri enc": [], "gtri dec": [], "opj enc": [], "opj dec": []}
+    rows, growth = [], {"gtri enc": [], "gtri dec": [], "opj enc": [], "opj dec": [], "oiiotool j2k dec": []}
     for n in [int(s) for s in args.sizes.split(",")]:
         img = os.path.join(work, "in%d.pgm" % n)
         subprocess.run(["oiiotool", src, "--resize", "%dx%d" % (n, n), "-o", img], check=True)
@@ -76,26 +77,31 @@ def main():
         j2k, jd_out = os.path.join(work, "o.j2k"), os.path.join(work, "j.pgm")
         oenc = timed(tag("oe"), ["opj_compress", "-i", img, "-o", j2k, "-r", "%g" % (8.0 / args.bpp)], 600)
         odec = timed(tag("od"), ["opj_decompress", "-i", j2k, "-o", jd_out], 600)
+        # The same file through oiiotool (OIIO's reader on OpenJPEG): the
+        # decode beside gtri's with the same tool around both.
+        oodec = timed(tag("ood"), ["oiiotool", j2k, "-o", os.path.join(work, "jo.pgm")], 600)
         ref = read_u8(img)
         gq = psnr(ref, read_u8(gd_out)) if dec else None
         oq = psnr(ref, read_u8(jd_out))
         gbpp = 8.0 * os.path.getsize(gt) / (n * n) if enc else None
         obpp = 8.0 * os.path.getsize(j2k) / (n * n)
-        rows.append((n, enc, dec, core, base, gbpp, gq, oenc, odec, obpp, oq))
-        for key, v in (("gtri enc", enc), ("gtri dec", dec), ("opj enc", oenc), ("opj dec", odec)):
+        rows.append((n, enc, dec, core, base, gbpp, gq, oenc, odec, oodec, obpp, oq))
+        for key, v in (("gtri enc", enc), ("gtri dec", dec), ("opj enc", oenc), ("opj dec", odec),
+                       ("oiiotool j2k dec", oodec)):
             growth[key].append((n * n, v[0] if v else None))
         print("done %d" % n, flush=True)
     shutil.rmtree(work, ignore_errors=True)
 
     f = lambda v, i, fmt: (fmt % v[i]) if v else "—"
-    print("\n| size | gtri encode s | MB | gtri decode s | MB | gtri::decode s | oiiotool pgm→pgm s | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | opj bpp | PSNR |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for n, enc, dec, core, base, gbpp, gq, oenc, odec, obpp, oq in rows:
-        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
+    print("\n| size | gtri encode s | MB | gtri decode s | MB | gtri::decode s | oiiotool pgm→pgm s | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | oiiotool j2k→pgm s | opj bpp | PSNR |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n, enc, dec, core, base, gbpp, gq, oenc, odec, oodec, obpp, oq in rows:
+        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
             n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.2f"), f(dec, 1, "%.0f"),
             "%.3f" % core if core else "—", f(base, 0, "%.2f"),
             "%.3f" % gbpp if gbpp else "timeout", "%.2f" % gq if gq else "—",
-            f(oenc, 0, "%.2f"), f(oenc, 1, "%.0f"), f(odec, 0, "%.2f"), f(odec, 1, "%.0f"), obpp, oq))
+            f(oenc, 0, "%.2f"), f(oenc, 1, "%.0f"), f(odec, 0, "%.2f"), f(odec, 1, "%.0f"), f(oodec, 0, "%.2f"),
+            obpp, oq))
     print("\nGrowth exponent of wall time in pixel count (least squares over the sizes that finished):")
     for key, pts in growth.items():
         s = slope(pts)
