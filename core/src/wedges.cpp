@@ -55,29 +55,25 @@ Wedges build_wedges(const TriMesh& m, const std::vector<uint8_t>& sharp) {
     std::iota(w.vertex_of.begin(), w.vertex_of.end(), 0);
     if (sharp.empty() || std::none_of(sharp.begin(), sharp.end(), [](uint8_t s) { return s != 0; })) return w;
 
-    const std::vector<Edge> edges = interior_edges(m);
-    auto is_sharp = [&](int32_t a, int32_t b) {
-        const Edge e{std::min(a, b), std::max(a, b)};
-        auto it = std::lower_bound(edges.begin(), edges.end(), e);
-        return it != edges.end() && *it == e && sharp[size_t(it - edges.begin())] != 0;
-    };
     // Corners (t, k) -> 3t + k; corners of one vertex meeting across a smooth
-    // edge are one wedge.
+    // edge are one wedge. The listing is in sharp-flag order.
+    std::vector<TriMesh::ListedEdge> edges;
+    m.list_interior_edges(edges);
     UnionFind uf(3 * nt);
-    for (size_t t = 0; t < nt; ++t)
-        for (int i = 0; i < 3; ++i) {
-            const int32_t u = m.nbr[t][i];
-            if (u < 0 || size_t(u) < t) continue;
-            const int32_t a = m.tris[t][(i + 1) % 3], b = m.tris[t][(i + 2) % 3];
-            if (is_sharp(a, b)) continue;
-            for (int32_t v : {a, b}) {
-                int ku = 0;
-                while (m.tris[size_t(u)][ku] != v) ++ku;
-                int kt = (i + 1) % 3;
-                if (m.tris[t][kt] != v) kt = (i + 2) % 3;
-                uf.join(int32_t(3 * t + size_t(kt)), int32_t(3 * size_t(u) + size_t(ku)));
-            }
+    for (size_t e = 0; e < edges.size(); ++e) {
+        if (e < sharp.size() && sharp[e]) continue;
+        const size_t t = size_t(edges[e].he / 3);
+        const int i = edges[e].he % 3;
+        const int32_t u = m.nbr[t][size_t(i)];
+        const int32_t a = m.tris[t][size_t((i + 1) % 3)], b = m.tris[t][size_t((i + 2) % 3)];
+        for (int32_t v : {a, b}) {
+            int ku = 0;
+            while (m.tris[size_t(u)][size_t(ku)] != v) ++ku;
+            int kt = (i + 1) % 3;
+            if (m.tris[t][size_t(kt)] != v) kt = (i + 2) % 3;
+            uf.join(int32_t(3 * t + size_t(kt)), int32_t(3 * size_t(u) + size_t(ku)));
         }
+    }
     // Each wedge's smallest triangle (by sorted vertex triple).
     struct WedgeInfo {
         int32_t vertex, root;
