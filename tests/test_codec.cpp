@@ -6,6 +6,7 @@
 #include <random>
 
 #include "container.h"
+#include "encoder_testing.h"
 #include "test_util.h"
 
 using namespace gtri;
@@ -208,6 +209,39 @@ TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
         EXPECT_FALSE(files[1].empty());
         EXPECT_EQ(files[1], files[2]) << "mode " << mode;
         EXPECT_EQ(files[1], files[0]) << "mode " << mode;
+    }
+}
+
+// Large images keep only a few of the rate search's fits in memory; a fit
+// let go is rebuilt when asked for again. The file and the stats must be
+// those of an encoder that kept them all, for every mesh mode and both
+// rate and quality control.
+TEST(Codec, LettingFitsGoLeavesTheFileUnchanged) {
+    Image img = gtri_test::make_image(110, 84, 1, [](int x, int y, int) {
+        const double dx = x - 47.0, dy = y - 38.0;
+        return float(dx * dx + dy * dy < 700.0 ? 0.85 : 0.15 + 0.005 * x + 0.002 * y);
+    });
+    struct Case { MeshMode mode; bool edges; double bpp; int quality; };
+    const Case cases[] = {{MeshMode::Adaptive, true, 0.4, -1}, {MeshMode::Adaptive, false, 0.25, -1},
+                          {MeshMode::Geodesic, true, 0.3, -1}, {MeshMode::Auto, true, 0.0, 60}};
+    for (const Case& c : cases) {
+        EncodeParams p;
+        p.mesh = c.mode;
+        p.edges = c.edges;
+        p.target_bpp = c.bpp;
+        p.quality = c.quality;
+        p.threads = 1;
+        EncodeStats kept_stats, let_go_stats;
+        fit_cache_limit_for_tests = 0;
+        const std::vector<uint8_t> kept = encode_ok(img, p, &kept_stats);
+        fit_cache_limit_for_tests = 1;
+        const std::vector<uint8_t> let_go = encode_ok(img, p, &let_go_stats);
+        fit_cache_limit_for_tests = 0;
+        ASSERT_FALSE(kept.empty());
+        EXPECT_EQ(kept, let_go) << "mode " << int(c.mode) << " bpp " << c.bpp << " Q " << c.quality;
+        EXPECT_EQ(kept_stats.psnr, let_go_stats.psnr);
+        EXPECT_EQ(kept_stats.mesh.triangles, let_go_stats.mesh.triangles);
+        EXPECT_EQ(kept_stats.mesh.sharp_edges, let_go_stats.mesh.sharp_edges);
     }
 }
 

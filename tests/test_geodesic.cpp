@@ -85,6 +85,31 @@ TEST(FastMarching, IncrementalInsertionEqualsAMultiSourceRun) {
     EXPECT_LT(double(inc.solves()), 60.0 * 0.25 * double(scratch.solves()));
 }
 
+// An engine that takes its metric (and frees it early) is the same engine:
+// the same distances and labels, to the bit, as one built from a copy.
+TEST(FastMarching, AnEngineBuiltFromAMovedMetricIsTheSame) {
+    const int w = 77, h = 61;
+    std::vector<float> img(size_t(w * h));
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) img[size_t(y * w + x)] = float((x * x + y * y < 1600 ? 0.9 : 0.2) + 0.003 * y);
+    MetricField m = make_metric({img.data()}, w, h, MetricParams());
+    GeodesicEngine kept(m);
+    MetricField moved = m;
+    GeodesicEngine taken(std::move(moved));
+    EXPECT_TRUE(moved.H.empty());
+    const std::vector<int32_t> seeds = {0, w - 1, (h - 1) * w, h * w - 1, 30 * w + 40, 10 * w + 5};
+    std::vector<int32_t> labels(seeds.size());
+    for (size_t i = 0; i < labels.size(); ++i) labels[i] = int32_t(i);
+    kept.add_seeds(seeds, labels);
+    taken.add_seeds(seeds, labels);
+    EXPECT_EQ(kept.max_offset(), taken.max_offset());
+    for (size_t i = 0; i < size_t(w * h); ++i) {
+        ASSERT_EQ(kept.distance()[i], taken.distance()[i]) << "pixel " << i;
+        ASSERT_EQ(kept.labels()[i], taken.labels()[i]) << "pixel " << i;
+    }
+    EXPECT_EQ(kept.solves(), taken.solves());
+}
+
 TEST(FastMarching, LabelsPartitionTheGridAndCellsAreConnected) {
     const int n = 80;
     GeodesicEngine e(constant_metric(n, n, rotated(1.0, 10.0, 22.5), 1.0));

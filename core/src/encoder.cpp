@@ -19,6 +19,7 @@
 #include "edge_optimizer.h"
 #include "greedy_sampling.h"
 #include "meshing.h"
+#include "encoder_testing.h"
 #include "metric.h"
 #include "payload.h"
 #include "planes.h"
@@ -32,6 +33,8 @@
 #include "wedges.h"
 
 namespace gtri {
+
+std::atomic<size_t> fit_cache_limit_for_tests{0};
 
 namespace {
 
@@ -96,8 +99,8 @@ struct Trial {
     uint8_t q = 0;
     int kind = 0;      // Encoder::Kind of the trial mesh
     PayloadBits bits;
-    std::shared_ptr<Fit> fit;
-    std::shared_ptr<const SharpSpline> spline;  // the sharp edges kept, if the fit has any
+    // No mesh or fit here: the searches keep many trials, and at large sizes
+    // each fit is tens of MB. Encoder::fit_for(samples, kind) gives it back.
 };
 
 // The adaptive mesh's geodesic seeds do not depend on the sharp edges, and
@@ -208,7 +211,10 @@ public:
     std::shared_ptr<Fit> fit_for(int m, Kind kind) {
         const int64_t key = int64_t(m) * 4 + int64_t(kind);
         auto it = fits_.find(key);
-        if (it != fits_.end()) return it->second;
+        if (it != fits_.end()) {
+            fit_used_[key] = ++use_clock_;
+            return it->second;
+        }
         auto f = std::make_shared<Fit>();
         TriMesh target;
         if (kind == Kind::SamplesDelaunay) {
@@ -263,7 +269,39 @@ public:
         f->graph = unknown_graph(build_wedges(f->mesh, f->sharp));
         f->position_prior = choose_position_prior(f->dt.vertices, L_.grid_w, L_.grid_h);
         fits_[key] = f;
+        fit_used_[key] = ++use_clock_;
+        if (kind == Kind::SamplesDelaunay) evict_samples_fits(key);
         return f;
+    }
+
+    // At large sizes the samples' fits of the rate search were the peak
+    // (about 40 MB each at 2^24 pixels, 15 of them): only the most recently
+    // used few stay. A fit asked for again is rebuilt, the same (it depends
+    // on the samples and the image only), with its trials.
+    void evict_samples_fits(int64_t just_made) {
+        const size_t limit = fits_kept_limit();
+        if (limit == 0) return;
+        for (;;) {
+            size_t n = 0;
+            int64_t oldest = -1;
+            for (const auto& [key, f] : fits_) {
+                if (key % 4 != int64_t(Kind::SamplesDelaunay)) continue;
+                ++n;
+                if (key != just_made && (oldest < 0 || fit_used_[key] < fit_used_[oldest])) oldest = key;
+            }
+            if (n <= limit || oldest < 0) return;
+            fits_.erase(oldest);
+            fit_used_.erase(oldest);
+            const int count = int(oldest / 4);
+            for (auto it = runs_.begin(); it != runs_.end();)
+                it = std::get<0>(it->first) == count && std::get<1>(it->first) == int(Kind::SamplesDelaunay) ? runs_.erase(it)
+                                                                                                            : ++it;
+        }
+    }
+    size_t fits_kept_limit() const {
+        const size_t forced = fit_cache_limit_for_tests.load();
+        if (forced > 0) return forced;
+        return int64_t(L_.grid_w) * L_.grid_h > (int64_t(1) << 22) ? 4 : 0;
     }
 
     // Lagrange multiplier of the quantiser (quantizer.h) at step `step`:
@@ -315,21 +353,23 @@ public:
         auto it = runs_.find(key);
         if (it == runs_.end()) {
             RunMemo r;
-            if (!code_trial(m, qy, r.trial, r.payload, kind)) return false;
+            if (!code_trial(m, qy, r.trial, r.payload, r.fit, kind)) return false;
             it = runs_.emplace(key, std::move(r)).first;
         }
         RunMemo& r = it->second;
         if (measure && !r.measured) {
-            r.trial.sse = squared_error(render_payload(r.trial.fit->mesh, r.payload), L_, *in_.image, in_.pixel_type);
+            r.trial.sse = squared_error(render_payload(r.fit->mesh, r.payload), L_, *in_.image, in_.pixel_type);
             r.measured = true;
             r.payload = Payload();
+            r.fit.reset();
         }
         t = r.trial;
         return true;
     }
 
-    bool code_trial(int m, uint8_t qy, Trial& t, Payload& p, Kind kind) {
-        std::shared_ptr<Fit> f = fit_for(m, kind);
+    // Codes one trial; `f` receives its fit (for a measurement).
+    bool code_trial(int m, uint8_t qy, Trial& t, Payload& p, std::shared_ptr<Fit>& f, Kind kind) {
+        f = fit_for(m, kind);
         if (!f) return false;
         p.grid_w = L_.grid_w;
         p.grid_h = L_.grid_h;
@@ -344,14 +384,14 @@ public:
         const std::vector<std::vector<double>>* coefficients = &f->coefficients;
         const Eigen::SparseMatrix<double>* gram = &f->gram;
         const VertexGraph* graph = &f->graph;
-        t.spline.reset();
+        std::shared_ptr<const SharpSpline> spline;
         if (!f->sharp.empty()) {
-            t.spline = sharp_spline(*f, qy);
-            if (!t.spline) return false;
-            coefficients = &t.spline->coefficients;
-            gram = &t.spline->gram;
-            graph = &t.spline->graph;
-            p.sharp = t.spline->sharp;
+            spline = sharp_spline(*f, qy);
+            if (!spline) return false;
+            coefficients = &spline->coefficients;
+            gram = &spline->gram;
+            graph = &spline->graph;
+            p.sharp = spline->sharp;
         }
         p.values.resize(size_t(L_.channels));
         const double mean_weight = gram->rows() > 0 ? gram->diagonal().mean() : 0.0;
@@ -376,7 +416,6 @@ public:
         h.version = uint8_t(version);
         write_container(h, names_, in_.metadata, payload, t.file);
         t.q = qy;
-        t.fit = f;
         t.kind = int(kind);
         // What a measurement needs (the render): the values, not the geometry.
         p.vertices.clear();
@@ -742,22 +781,28 @@ public:
         }
         out = best.file;
         if (stats) {
+            // The chosen trial's fit and sharp edges (rebuilt, the same, if
+            // they were let go).
+            const std::shared_ptr<Fit> fit = fit_for(best.samples, Kind(best.kind));
+            if (!fit) return Status::failure("gtri: triangulation failed");
+            const std::shared_ptr<const SharpSpline> spline = fit->sharp.empty() ? nullptr : sharp_spline(*fit, best.q);
+            if (!fit->sharp.empty() && !spline) return Status::failure("gtri: triangulation failed");
             stats->vertices = uint32_t(best.vertices);
-            stats->triangles = uint32_t(best.fit->mesh.tris.size());
-            stats->flips = uint32_t(best.fit->flips);
+            stats->triangles = uint32_t(fit->mesh.tris.size());
+            stats->flips = uint32_t(fit->flips);
             stats->bytes = out.size();
             stats->position_bits = best.bits.positions;
             stats->connectivity_bits = best.bits.connectivity;
             stats->sharp_edge_bits = best.bits.sharp_edges;
-            const auto& coefficients = best.spline ? best.spline->coefficients : best.fit->coefficients;
+            const auto& coefficients = spline ? spline->coefficients : fit->coefficients;
             stats->unknowns = uint32_t(coefficients.empty() ? 0 : coefficients[0].size());
             stats->coefficient_bits = best.bits.coefficients;
             double n = double(L_.width) * L_.height * L_.channels;
             double mse = best.sse / n;
             stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
-            stats->mesh = to_mesh_with_sharp_edges(best.fit->mesh, best.spline ? best.spline->sharp : best.fit->sharp);
-            stats->mesh_fallback = best.fit->fallback;
-            stats->repairs = uint32_t(best.fit->repairs);
+            stats->mesh = to_mesh_with_sharp_edges(fit->mesh, spline ? spline->sharp : fit->sharp);
+            stats->mesh_fallback = fit->fallback;
+            stats->repairs = uint32_t(fit->repairs);
         }
         return Status::success();
     }
@@ -777,9 +822,12 @@ private:
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
     std::map<int64_t, std::shared_ptr<Fit>> fits_;
+    std::map<int64_t, uint64_t> fit_used_;  // last use of each fit (evict_samples_fits)
+    uint64_t use_clock_ = 0;
     struct RunMemo {
         Trial trial;
-        Payload payload;  // the values, until measured
+        Payload payload;          // the values, until measured
+        std::shared_ptr<Fit> fit;  // the mesh, until measured
         bool measured = false;
     };
     std::map<std::tuple<int, int, int>, RunMemo> runs_;  // (count, kind, step index)

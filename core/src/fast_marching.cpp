@@ -15,11 +15,14 @@ static constexpr double kInf = std::numeric_limits<double>::infinity();
 // accurate next to the point source.
 static constexpr int kSeedRadius = 2;
 
-GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height), pixel_(m.pixel) {
+GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height), pixel_(m.pixel) { build(m, nullptr); }
+
+GeodesicEngine::GeodesicEngine(MetricField&& m) : w_(m.width), h_(m.height), pixel_(m.pixel) { build(m, &m); }
+
+void GeodesicEngine::build(const MetricField& m, MetricField* consumed) {
     const size_t n = size_t(w_) * size_t(h_);
     stencil_.resize(n);
     seed_metric_.resize(n);
-    PixelVector<int32_t> start(n + 1, 0);
     auto inside = [&](int x, int y) { return x >= 0 && y >= 0 && x < w_ && y < h_; };
     // The reverse stencil of pixel y lists every x whose update reads U(y).
     auto for_each_read = [&](size_t i, auto&& visit) {
@@ -70,20 +73,32 @@ GeodesicEngine::GeodesicEngine(const MetricField& m) : w_(m.width), h_(m.height)
         // A pixel whose stencil leaves the grid also takes the 8-neighbour
         // Dijkstra bound, so no pixel is unreachable.
         if (st.n == 0) st.border = 1;
-        for_each_read(i, [&](size_t j) { ++start[j + 1]; });
+        // Reverse stencil sizes, counted in rev_begin (zero from resize();
+        // the loop above leaves it alone).
+        for_each_read(i, [&](size_t j) { ++stencil_[j].rev_begin; });
     }
-    // Counts to starts; the fill uses start[j + 1] as the write cursor of j's
-    // list, so afterwards start[j + 1] is where j's list ends, as CSR wants.
-    for (size_t i = 1; i <= n; ++i) start[i] += start[i - 1];
-    if (start[n] < 0 || size_t(start[n]) > size_t(INT32_MAX)) throw std::length_error("fast marching: grid too large");
-    rev_.resize(size_t(start[n]));
-    for (size_t i = 0; i < n; ++i) stencil_[i].rev_begin = start[i];
+    // The stencils hold all the scheme needs: a metric handed over goes now,
+    // before the reverse stencils and the distances take their memory.
+    if (consumed) std::vector<Tensor2>().swap(consumed->H);
+    // Counts to starts; the fill then uses rev_begin as each list's write
+    // cursor, leaving it at the list's end, and a shift by one gives the
+    // starts back.
+    int64_t total = 0;
+    for (size_t i = 0; i < n; ++i) {
+        const int64_t c = stencil_[i].rev_begin;
+        stencil_[i].rev_begin = int32_t(std::min<int64_t>(total, INT32_MAX));
+        total += c;
+    }
+    if (total > int64_t(INT32_MAX)) throw std::length_error("fast marching: grid too large");
+    rev_.resize(size_t(total));
     for (size_t i = 0; i < n; ++i)
         for_each_read(i, [&](size_t j) {
             const int64_t dx = int64_t(i % size_t(w_)) - int64_t(j % size_t(w_));
             const int64_t dy = int64_t(i / size_t(w_)) - int64_t(j / size_t(w_));
-            rev_[size_t(start[j]++)] = {int8_t(dx), int8_t(dy)};
+            rev_[size_t(stencil_[j].rev_begin++)] = {int8_t(dx), int8_t(dy)};
         });
+    for (size_t i = n; i-- > 1;) stencil_[i].rev_begin = stencil_[i - 1].rev_begin;
+    if (n > 0) stencil_[0].rev_begin = 0;
     clear();
 }
 

@@ -20,6 +20,9 @@ namespace gtri {
 class GeodesicEngine {
 public:
     explicit GeodesicEngine(const MetricField& metric);
+    // The same, freeing the metric's tensors as soon as the stencils are
+    // built (the metric is a third of the engine's peak at construction).
+    explicit GeodesicEngine(MetricField&& metric);
 
     int width() const { return w_; }
     int height() const { return h_; }
@@ -70,6 +73,7 @@ private:
     struct MetricSample {
         float xx, xy, yy;
     };
+    void build(const MetricField& m, MetricField* consumed);
     double solve(int32_t x, int32_t& label) const;
     double solve_border(int32_t x, int32_t& label) const;
 

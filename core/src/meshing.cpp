@@ -25,6 +25,9 @@ inline uint64_t pair_key(int32_t a, int32_t b) {
 FarthestPointMesher::FarthestPointMesher(const MetricField& metric)
     : w_(metric.width), h_(metric.height), engine_(metric) {}
 
+FarthestPointMesher::FarthestPointMesher(MetricField&& metric)
+    : w_(metric.width), h_(metric.height), engine_(std::move(metric)) {}
+
 int32_t FarthestPointMesher::insert_with_border_rule(int32_t p, int32_t label) {
     engine_.set_undo(true);
     engine_.add_seed(p, label);

@@ -32,6 +32,8 @@ struct MeshingResult {
 class FarthestPointMesher {
 public:
     explicit FarthestPointMesher(const MetricField& metric);
+    // Takes the metric and frees it once the engine is built.
+    explicit FarthestPointMesher(MetricField&& metric);
 
     // Farthest point sampling with the border rule, up to `count` samples.
     void sample(int count);
