@@ -102,7 +102,11 @@ bool GtriInput::decode_once() {
     gtri::Image img;
     gtri::FileInfo info;
     gtri::Mesh mesh;
-    gtri::Status s = gtri::decode(m_file.data(), m_file.size(), img, info, m_wireframe ? &mesh : nullptr);
+    // OIIO's thread setting: this input's, else the global "threads" (0 there
+    // too: the decoder's own choice).
+    int nthreads = threads();
+    if (nthreads <= 0) OIIO::getattribute("threads", nthreads);
+    gtri::Status s = gtri::decode(m_file.data(), m_file.size(), img, info, m_wireframe ? &mesh : nullptr, nthreads);
     if (!s) {
         m_decode_failed = true;
         errorfmt("{}", s.message);

@@ -212,6 +212,30 @@ TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
     }
 }
 
+// The decoder renders images above 2^18 pixels on several threads; the
+// pixels must not depend on how many.
+TEST(Codec, DecodeIsTheSameOnOneAndManyThreads) {
+    Image img = gtri_test::make_image(720, 480, 3, [](int x, int y, int c) {
+        const double dx = x - 300.0, dy = y - 200.0;
+        return float(dx * dx + dy * dy < 150.0 * 150.0 ? 0.7 - 0.2 * c : 0.1 + 0.001 * x + 0.0005 * c * y);
+    });
+    EncodeParams p;
+    p.mesh = MeshMode::Adaptive;
+    p.target_bpp = 0.05;
+    p.threads = 1;
+    const std::vector<uint8_t> file = encode_ok(img, p);
+    ASSERT_FALSE(file.empty());
+    FileInfo info;
+    Image one;
+    ASSERT_TRUE(decode(file.data(), file.size(), one, info, nullptr, 1));
+    for (int threads : {2, 3, 0}) {
+        Image many;
+        ASSERT_TRUE(decode(file.data(), file.size(), many, info, nullptr, threads));
+        ASSERT_EQ(many.data.size(), one.data.size());
+        EXPECT_TRUE(many.data == one.data) << threads << " threads";
+    }
+}
+
 // Large images keep only a few of the rate search's fits in memory; a fit
 // let go is rebuilt when asked for again. The file and the stats must be
 // those of an encoder that kept them all, for every mesh mode and both

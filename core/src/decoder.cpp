@@ -60,7 +60,7 @@ Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
     }
 }
 
-Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh* mesh_out) {
+Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh* mesh_out, int threads) {
     try {
         Container c;
         Status s = parse_file(data, size, c, info);
@@ -72,7 +72,7 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh, &wedges);
         if (!s) return s;
         // Rendering is the one stage of the decoder that splits between cores.
-        const int threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+        if (threads <= 0) threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
         if (renders_in_place(L)) {
             allocate_image(out, L.width, L.height, L.channels);
             render_payload(mesh, p, &wedges, threads, out.data.data());

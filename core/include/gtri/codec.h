@@ -137,8 +137,10 @@ Status encode(const EncodeInput& in, const EncodeParams& params,
 Status read_info(const uint8_t* data, size_t size, FileInfo& info);
 
 // Full decode. `mesh` (optional) receives the rebuilt triangulation.
+// `threads`: how many threads the rendering may use (0: one per core, at
+// most 4); the pixels are the same for every value.
 Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info,
-              Mesh* mesh = nullptr);
+              Mesh* mesh = nullptr, int threads = 0);
 
 const char* version_string();
 
