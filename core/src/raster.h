@@ -111,7 +111,8 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
         int skip[3], nskip = 0;
         for (const Point* V : {&A, &B, &C})
             if ((*V)[1] == y && (*V)[0] >= lo && (*V)[0] <= hi) skip[nskip++] = (*V)[0];
-        std::sort(skip, skip + nskip);
+        for (int a = 1; a < nskip; ++a)  // at most three: insertion
+            for (int b = a; b > 0 && skip[b - 1] > skip[b]; --b) std::swap(skip[b - 1], skip[b]);
         // The edge functions stepped in double: integers below 2^53, so the
         // same values as converting the exact int64 ones, and a loop without
         // branches inside each run between skipped pixels.

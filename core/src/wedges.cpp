@@ -126,7 +126,7 @@ VertexGraph unknown_graph(const Wedges& w) {
     for (const auto& c : w.corner)
         for (int i = 0; i < 3; ++i) start[size_t(c[i]) + 1] += 2;
     for (size_t v = 0; v < n; ++v) start[v + 1] += start[v];
-    std::vector<int32_t> all(size_t(start[n]));
+    std::vector<int32_t> all(static_cast<size_t>(start[n]));
     std::vector<int32_t> fill(start.begin(), start.end() - 1);
     for (const auto& c : w.corner)
         for (int i = 0; i < 3; ++i) {
