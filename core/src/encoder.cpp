@@ -43,6 +43,9 @@ constexpr double kDefaultBpp = 0.16;
 // Below this rate `auto` also tries the geodesic mesh at alpha 1.5.
 constexpr double kLowRateBpp = 0.075;
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
+// Above this many pixels (2048 x 2048) memory rules: `auto` runs its
+// candidates one at a time and the rate search keeps few fits.
+constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
 
 // Quality -> luma step index when the vertex count is fixed by the caller.
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
@@ -298,10 +301,16 @@ public:
                                                                                                             : ++it;
         }
     }
+    // Every cached fit and trial (the samples changed, or the edges setting).
+    void drop_fits() {
+        fits_.clear();
+        fit_used_.clear();
+        runs_.clear();
+    }
     size_t fits_kept_limit() const {
         const size_t forced = fit_cache_limit_for_tests.load();
         if (forced > 0) return forced;
-        return int64_t(L_.grid_w) * L_.grid_h > (int64_t(1) << 22) ? 4 : 0;
+        return int64_t(L_.grid_w) * L_.grid_h > kLargeImagePixels ? 4 : 0;
     }
 
     // Lagrange multiplier of the quantiser (quantizer.h) at step `step`:
@@ -552,8 +561,14 @@ public:
     // Drops the cached fits and trials of one kind, but those of count
     // `keep` (they are rebuilt, the same, if asked for again).
     void forget(Kind kind, int keep = -1) {
-        for (auto it = fits_.begin(); it != fits_.end();)
-            it = it->first % 4 == int64_t(kind) && it->first / 4 != keep ? fits_.erase(it) : ++it;
+        for (auto it = fits_.begin(); it != fits_.end();) {
+            if (it->first % 4 == int64_t(kind) && it->first / 4 != keep) {
+                fit_used_.erase(it->first);
+                it = fits_.erase(it);
+            } else {
+                ++it;
+            }
+        }
         for (auto it = runs_.begin(); it != runs_.end();)
             it = std::get<1>(it->first) == int(kind) && std::get<0>(it->first) != keep ? runs_.erase(it) : ++it;
     }
@@ -728,8 +743,7 @@ public:
     // ones do, so only a geodesic encoder may be reused this way).
     void set_edges(bool edges) {
         params_.edges = edges;
-        fits_.clear();
-        runs_.clear();
+        drop_fits();
     }
     bool samples_independent_of_edges() const { return params_.mesh != MeshMode::Adaptive && params_.vertices == 0; }
 
@@ -759,8 +773,7 @@ public:
                 // seeds with cap/16 farthest points, and continuing from the
                 // smaller cap's order made camera at Q 40 0.35 bpp, not 0.30.)
                 cap = int(std::min<int64_t>(pixels, int64_t(cap) * 4));
-                fits_.clear();
-                runs_.clear();
+                drop_fits();
                 sample(cap);
             }
         } else {
@@ -967,7 +980,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         // A candidate needs about 125 bytes a pixel at its peak; past 2^22
         // pixels (2048 x 2048) they run one at a time so that memory stays
         // that of one (bench/notes.md, "Large images").
-        const bool large = int64_t(img.width) * img.height > (int64_t(1) << 22);
+        const bool large = int64_t(img.width) * img.height > kLargeImagePixels;
         const size_t workers =
             large ? 1 : std::max<size_t>(1, params.threads > 0 ? size_t(params.threads) : size_t(hw));
         // The first task is the first candidate alone (the adaptive mesh
