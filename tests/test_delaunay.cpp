@@ -4,6 +4,7 @@
 #include <random>
 
 #include "delaunay.h"
+#include "flip_coder.h"
 #include "position_coder.h"
 
 using namespace gtri;
@@ -171,4 +172,58 @@ TEST(Mesh, BuildAdjacencyRejectsAnEdgeTwiceInOneDirection) {
     EXPECT_EQ(m.nbr[1][2], 0);  // across (0, 3)
     m.tris = {{0, 1, 7}};       // a vertex that does not exist
     EXPECT_FALSE(m.build_adjacency());
+}
+
+// Version 4's flip rounds visit, after the first, only the edges of the
+// triangles the previous round's flips made. The plan must still reach the
+// mesh the full rounds (versions 1-3) reach, with as many flips and fewer
+// flags, and the decoder must rebuild the very mesh from them. (Random
+// flips make targets the rounds cannot always reach: both stop at the same
+// nearest mesh.)
+TEST(FlipRounds, ChangedEdgeRoundsReachTheSameMeshWithFewerFlags) {
+    size_t flags_full = 0, flags_changed = 0;
+    int reached = 0;
+    for (unsigned seed = 1; seed <= 6; ++seed) {
+        const TriMesh target = scrambled_mesh(seed, 150);
+        ASSERT_TRUE(target.is_valid_rectangle_triangulation(51, 41));
+        TriMesh dt;
+        ASSERT_TRUE(delaunay_triangulate(target.vertices, dt));
+        TriMesh full = dt, changed = dt;
+        FlipRounds full_rounds, changed_rounds;
+        const size_t n_full = plan_flip_rounds(full, target, full_rounds, FlipVisit::AllEdges);
+        const size_t n_changed = plan_flip_rounds(changed, target, changed_rounds, FlipVisit::ChangedEdges);
+        EXPECT_GT(n_full, 50u);
+        EXPECT_EQ(n_full, n_changed);
+        EXPECT_EQ(changed.canonical_triangles(), full.canonical_triangles());
+        reached += full.canonical_triangles() == target.canonical_triangles();
+        ASSERT_GT(changed_rounds.size(), 1u);
+        EXPECT_EQ(full_rounds[0], changed_rounds[0]);  // round 0 visits every edge in both
+        for (const auto& r : full_rounds) flags_full += r.size();
+        for (const auto& r : changed_rounds) flags_changed += r.size();
+        // Round trip through the range coder, and the full-round reading of
+        // the same stream does not rebuild it (the visit rule is the format).
+        std::vector<uint8_t> stream;
+        {
+            RangeEncoder rc(stream);
+            TriMesh work = dt;
+            ASSERT_TRUE(encode_flip_rounds(rc, work, changed_rounds, FlipVisit::ChangedEdges));
+            EXPECT_EQ(work.tris, changed.tris);
+            rc.finish();
+        }
+        RangeDecoder rd(stream.data(), stream.size());
+        TriMesh decoded = dt;
+        size_t flips = 0;
+        ASSERT_TRUE(decode_flip_rounds(rd, decoded, n_full + 10, flips, FlipVisit::ChangedEdges));
+        EXPECT_EQ(flips, n_full);
+        EXPECT_EQ(decoded.tris, changed.tris);
+        EXPECT_EQ(decoded.nbr, changed.nbr);
+        RangeDecoder rd_full(stream.data(), stream.size());
+        TriMesh misread = dt;
+        const bool ok = decode_flip_rounds(rd_full, misread, n_full + 10, flips, FlipVisit::AllEdges);
+        EXPECT_FALSE(ok && misread.tris == changed.tris);
+    }
+    EXPECT_GE(reached, 3);
+    // Measured 2390 of 3578; on image meshes, where a round flips a few per
+    // cent of the edges, the later rounds shrink far more.
+    EXPECT_LT(4 * flags_changed, 3 * flags_full) << flags_changed << " of " << flags_full;
 }

@@ -239,7 +239,7 @@ public:
             // Connectivity: rounds of flips from the Delaunay triangulation
             // towards the geodesic mesh; the mesh they reach is the one coded.
             TriMesh g = to_canonical_order(target);
-            f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds);
+            f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds, flip_visit_for_version(kVersion));
         }
         SplineSums sums = spline_sums(f->mesh, L_.grid_w, planes_);
         if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram))
@@ -252,7 +252,7 @@ public:
                 if (!fit_spline(target, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
             }
             f->mesh = f->dt;
-            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds);
+            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
             sums = spline_sums(f->mesh, L_.grid_w, planes_);
             if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients,
                             &f->gram))

@@ -89,46 +89,79 @@ std::pair<int32_t, int32_t> other_diagonal(const TriMesh& mesh, int t, int i) {
     return std::minmax(mesh.tris[size_t(t)][size_t(i)], mesh.tris[size_t(u)][size_t(j)]);
 }
 
-// The rounds' working state: the listed edges, the created set, and which
-// vertices lie on the border (flips never change the border edges).
+// The rounds' working state: the listed edges, the created set, which
+// vertices lie on the border (flips never change the border edges), and for
+// FlipVisit::ChangedEdges the edges whose quadrilateral this round changed.
 struct RoundState {
+    FlipVisit visit;
+    int round = 0;
     std::vector<TriMesh::ListedEdge> edges;
     EdgeSet created;
     std::vector<uint8_t> on_border;
-    explicit RoundState(const TriMesh& m) : on_border(m.border_vertices()) {}
+    std::vector<uint64_t> changed, visiting;
+    RoundState(const TriMesh& m, FlipVisit v) : visit(v), on_border(m.border_vertices()) {}
 };
 
-// Visits one round: for each edge listed at its start (sorted) that still
-// exists and can be flipped, asks decide(t, i, created) -> flag and flips
-// when the flag is set. Returns the flips made.
+// Visits one round: for each edge it visits (sorted) that still exists and
+// can be flipped, asks decide(t, i, created) -> flag and flips when the flag
+// is set. Returns the flips made, SIZE_MAX if decide reports corruption.
 template <class Decide>
 size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
-    cur.list_interior_edges(st.edges);
+    const bool every_edge = st.visit == FlipVisit::AllEdges || st.round == 0;
+    ++st.round;
     st.created.clear();
     size_t flips = 0;
-    for (const auto& e : st.edges) {
-        int t, i;
-        if (!cur.find_listed_edge(e, st.on_border, t, i) || !cur.can_flip(t, i)) continue;
-        int flag = decide(t, i, st.created);
-        if (flag < 0) return SIZE_MAX;  // corrupt
+    auto visit = [&](int t, int i) {
+        if (!cur.can_flip(t, i)) return true;
+        const int flag = decide(t, i, st.created);
+        if (flag < 0) return false;
         if (flag) {
-            auto nd = other_diagonal(cur, t, i);
+            const auto nd = other_diagonal(cur, t, i);
+            if (st.visit == FlipVisit::ChangedEdges) {
+                // The new triangles' edges: the quadrilateral's four sides
+                // (their opposite triangle changes) and the new diagonal.
+                const auto& T = cur.tris[size_t(t)];
+                const int32_t b = T[size_t((i + 1) % 3)], c = T[size_t((i + 2) % 3)];
+                for (int32_t v : {nd.first, nd.second}) {
+                    st.changed.push_back(pair_key(v, b));
+                    st.changed.push_back(pair_key(v, c));
+                }
+                st.changed.push_back(pair_key(nd.first, nd.second));
+            }
             cur.flip(t, i);
             st.created.insert(pair_key(nd.first, nd.second));
             ++flips;
+        }
+        return true;
+    };
+    if (every_edge) {
+        st.changed.clear();
+        cur.list_interior_edges(st.edges);
+        for (const auto& e : st.edges) {
+            int t, i;
+            if (cur.find_listed_edge(e, st.on_border, t, i) && !visit(t, i)) return SIZE_MAX;
+        }
+    } else {
+        st.visiting.swap(st.changed);
+        st.changed.clear();
+        std::sort(st.visiting.begin(), st.visiting.end());  // (a, b) order, as the full listing
+        st.visiting.erase(std::unique(st.visiting.begin(), st.visiting.end()), st.visiting.end());
+        for (uint64_t key : st.visiting) {
+            int t, i;
+            if (cur.find_edge(int32_t(key >> 32), int32_t(key & 0xffffffffu), t, i) && !visit(t, i)) return SIZE_MAX;
         }
     }
     return flips;
 }
 }  // namespace
 
-size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds) {
+size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds, FlipVisit visit) {
     std::unordered_set<uint64_t> want;
     for (const auto& T : target.tris)
         for (int k = 0; k < 3; ++k) want.insert(pair_key(T[size_t(k)], T[size_t((k + 1) % 3)]));
     rounds.clear();
     size_t total = 0;
-    RoundState st(cur);
+    RoundState st(cur, visit);
     for (int r = 0; r < kMaxRounds; ++r) {
         std::vector<uint8_t> flags;
         size_t n = run_round(cur, st, [&](int t, int i, const EdgeSet&) {
@@ -146,11 +179,11 @@ size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds)
     return total;
 }
 
-bool encode_flip_rounds(RangeEncoder& rc, TriMesh& cur, const FlipRounds& rounds) {
+bool encode_flip_rounds(RangeEncoder& rc, TriMesh& cur, const FlipRounds& rounds, FlipVisit visit) {
     UIntModel round_count;
     encode_uint(rc, round_count, uint32_t(rounds.size()));
     FlipContext m;
-    RoundState st(cur);
+    RoundState st(cur, visit);
     for (size_t r = 0; r < rounds.size(); ++r) {
         size_t k = 0;
         bool ok = true;
@@ -165,12 +198,12 @@ bool encode_flip_rounds(RangeEncoder& rc, TriMesh& cur, const FlipRounds& rounds
     return true;
 }
 
-bool decode_flip_rounds(RangeDecoder& rc, TriMesh& cur, size_t max_flips, size_t& flips) {
+bool decode_flip_rounds(RangeDecoder& rc, TriMesh& cur, size_t max_flips, size_t& flips, FlipVisit visit) {
     UIntModel round_count;
     uint32_t R;
     if (!decode_uint(rc, round_count, R) || R > uint32_t(kMaxRounds)) return false;
     FlipContext m;
-    RoundState st(cur);
+    RoundState st(cur, visit);
     flips = 0;
     for (uint32_t r = 0; r < R; ++r) {
         size_t n = run_round(cur, st, [&](int t, int i, const EdgeSet& created) {

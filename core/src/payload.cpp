@@ -19,7 +19,7 @@ bool write_payload_head(const Payload& p, int version, TriMesh& dt, PayloadHead&
     encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3, p.position_prior);
     head.vertices = p.vertices.size();
     head.position_bytes = rc.bytes_so_far();
-    if (!encode_flip_rounds(rc, dt, p.flip_rounds)) return false;
+    if (!encode_flip_rounds(rc, dt, p.flip_rounds, flip_visit_for_version(version))) return false;
     head.flip_bytes = rc.bytes_so_far();
     head.coder = rc.snapshot();
     return true;
@@ -122,7 +122,8 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         return Status::failure("corrupt gtri payload: image corners are not vertices");
     if (!delaunay_triangulate(p.vertices, mesh)) return Status::failure("corrupt gtri payload: degenerate vertex set");
     size_t flips = 0;
-    if (!decode_flip_rounds(rc, mesh, size_t(prefix.flips), flips) || flips != prefix.flips)
+    if (!decode_flip_rounds(rc, mesh, size_t(prefix.flips), flips, flip_visit_for_version(version)) ||
+        flips != prefix.flips)
         return Status::failure("corrupt gtri payload: connectivity");
     p.flip_count = flips;
     if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
