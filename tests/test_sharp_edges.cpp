@@ -255,3 +255,9 @@ TEST(SharpEdges, VersionThreeFilesDecodeAsRecorded) {
     // version 2 file): guards the version 3 models and their priors.
     expect_decodes_as_recorded("v3_phantom64.gtri", "v3_phantom64_decoded.pgm", 3);
 }
+
+TEST(SharpEdges, VersionFourFilesDecodeAsRecorded) {
+    // Written by the first version 4 encoder (session 9, same settings as the
+    // version 3 file): guards the version 4 flip rounds.
+    expect_decodes_as_recorded("v4_phantom64.gtri", "v4_phantom64_decoded.pgm", 4);
+}
