@@ -227,3 +227,24 @@ TEST(FlipRounds, ChangedEdgeRoundsReachTheSameMeshWithFewerFlags) {
     // cent of the edges, the later rounds shrink far more.
     EXPECT_LT(4 * flags_changed, 3 * flags_full) << flags_changed << " of " << flags_full;
 }
+
+// The triangulation's adjacency is read off CGAL; it must be exactly what
+// build_adjacency() makes of the same triangles (vtri included: find_edge
+// starts its walk there, and which triangle it finds fixes storage order).
+TEST(Delaunay, AdjacencyFromCgalIsThatOfBuildAdjacency) {
+    for (unsigned seed = 1; seed <= 4; ++seed) {
+        std::mt19937 rng(seed);
+        std::vector<Point> pts = {{0, 0}, {99, 0}, {0, 79}, {99, 79}};
+        for (int i = 0; i < 400; ++i) pts.push_back({int(rng() % 100), int(rng() % 80)});
+        for (int x = 0; x < 100; x += 3) pts.push_back({x, 40});  // collinear and cocircular runs
+        sort_canonical(pts);
+        TriMesh m;
+        ASSERT_TRUE(cgal_delaunay_triangulate(pts, m));
+        TriMesh rebuilt;
+        rebuilt.vertices = m.vertices;
+        rebuilt.tris = m.tris;
+        ASSERT_TRUE(rebuilt.build_adjacency());
+        EXPECT_EQ(m.nbr, rebuilt.nbr);
+        EXPECT_EQ(m.vtri, rebuilt.vtri);
+    }
+}

@@ -1,7 +1,10 @@
 #include "delaunay.h"
 
+#include <algorithm>
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
+#include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
 
 namespace gtri {
@@ -9,11 +12,14 @@ namespace gtri {
 namespace {
 using Kernel = CGAL::Exact_predicates_inexact_constructions_kernel;
 using Vb = CGAL::Triangulation_vertex_base_with_info_2<int32_t, Kernel>;
-using Tds = CGAL::Triangulation_data_structure_2<Vb>;
+// Faces carry their index in the mesh, so the adjacency is read off CGAL's
+// (a third of the Delaunay stage's cost when rebuilt from the triangles).
+using Fb = CGAL::Triangulation_face_base_with_info_2<int32_t, Kernel>;
+using Tds = CGAL::Triangulation_data_structure_2<Vb, Fb>;
 using DT = CGAL::Delaunay_triangulation_2<Kernel, Tds>;
 }  // namespace
 
-bool delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh) {
+bool cgal_delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh) {
     mesh.vertices = points;
     mesh.tris.clear();
     if (points.size() < 3) return false;
@@ -25,9 +31,27 @@ bool delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh) {
     dt.insert(input.begin(), input.end());
     if (dt.dimension() < 2 || dt.number_of_vertices() != points.size()) return false;
     mesh.tris.reserve(dt.number_of_faces());
-    for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f)
+    for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+        f->info() = int32_t(mesh.tris.size());
         mesh.tris.push_back({f->vertex(0)->info(), f->vertex(1)->info(), f->vertex(2)->info()});
-    if (!mesh.build_adjacency()) return false;
+    }
+    // nbr[t][i] is across the edge opposite corner i, as CGAL's neighbor(i);
+    // vtri[v] the last triangle holding v, as build_adjacency() sets it.
+    mesh.nbr.resize(mesh.tris.size());
+    mesh.vtri.assign(points.size(), -1);
+    for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
+        const int32_t t = f->info();
+        for (int i = 0; i < 3; ++i) {
+            const auto n = f->neighbor(i);
+            mesh.nbr[size_t(t)][size_t(i)] = dt.is_infinite(n) ? -1 : n->info();
+            mesh.vtri[size_t(f->vertex(i)->info())] = std::max(mesh.vtri[size_t(f->vertex(i)->info())], t);
+        }
+    }
+    return true;
+}
+
+bool delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh) {
+    if (!cgal_delaunay_triangulate(points, mesh)) return false;
     lawson_to_delaunay(mesh);
     return true;
 }

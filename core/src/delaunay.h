@@ -11,6 +11,9 @@ namespace gtri {
 // Triangulates `points` (indices = positions in the vector). Returns false if
 // the points are all collinear or fewer than 3.
 bool delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh);
+// Its first stage: CGAL's triangulation, with the adjacency build_adjacency()
+// would give its triangles (read off CGAL's), before the canonical flips.
+bool cgal_delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh);
 
 // Is edge (t, i) locally Delaunay under the perturbed predicate?
 bool is_locally_delaunay(const TriMesh& mesh, int t, int i);
