@@ -26,9 +26,11 @@ int main(int argc, char** argv) {
     const std::vector<uint8_t> file((std::istreambuf_iterator<char>(f)), std::istreambuf_iterator<char>());
     const int repeats = argc > 2 ? std::max(1, std::atoi(argv[2])) : 3;
     double best = 1e30;
-    gtri::Image img;
     gtri::FileInfo info;
     for (int r = 0; r < repeats; ++r) {
+        // A fresh image each run, as a program decoding one file has: its
+        // allocation and first touch are part of the decode.
+        gtri::Image img;
         const auto t0 = std::chrono::steady_clock::now();
         gtri::Status s = gtri::decode(file.data(), file.size(), img, info);
         const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();

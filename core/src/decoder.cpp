@@ -1,5 +1,6 @@
 // The decoder: container, payload, Delaunay + flips, rasterisation.
 #include <algorithm>
+#include <cstdint>
 #include <new>
 #include <thread>
 
@@ -66,15 +67,39 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         Status s = parse_file(data, size, c, info);
         if (!s) return s;
         PlaneLayout L = layout_of(c);
+        if (threads <= 0) threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+        // A large output image is allocated (its pages faulted in and zeroed,
+        // a tenth of a 2048² decode) on a second thread while the payload is
+        // parsed, which is serial.
+        const bool in_place = renders_in_place(L);
+        const bool allocate_aside =
+            in_place && threads > 1 && uint64_t(L.width) * uint64_t(L.height) * uint64_t(L.channels) >= (1u << 20);
+        bool allocated = false;
+        std::thread allocator;
+        if (allocate_aside)
+            allocator = std::thread([&] {
+                try {
+                    allocate_image(out, L.width, L.height, L.channels);
+                    allocated = true;
+                } catch (...) {  // reported below as out of memory
+                }
+            });
         Payload p;
         TriMesh mesh;
         Wedges wedges;
-        s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh, &wedges);
+        try {
+            s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh,
+                             &wedges);
+        } catch (...) {
+            if (allocator.joinable()) allocator.join();
+            throw;
+        }
+        if (allocator.joinable()) allocator.join();
         if (!s) return s;
+        if (allocate_aside && !allocated) throw std::bad_alloc();
         // Rendering is the one stage of the decoder that splits between cores.
-        if (threads <= 0) threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
-        if (renders_in_place(L)) {
-            allocate_image(out, L.width, L.height, L.channels);
+        if (in_place) {
+            if (!allocate_aside) allocate_image(out, L.width, L.height, L.channels);
             render_payload(mesh, p, &wedges, threads, out.data.data());
             finish_in_place(L, out);
         } else {
