@@ -11,8 +11,10 @@
 namespace gtri {
 
 namespace {
-// Growth per round: fewer rounds (speed) against a finer order.
-constexpr double kGrowth = 0.25;
+// Growth per round: fewer rounds (speed) against a finer order. 0.1 rather
+// than 0.25: +12 dB summed over 31 probe points (horse 0.2 bpp +1.1, phantom
+// 0.2 +3.8, pic6 0.1 +1.1; bench/notes.md, session 10) for ~11 % more CPU.
+constexpr double kGrowth = 0.1;
 // A pixel whose squared error (summed over channels) is below this is fitted
 // exactly for every output type: (2^-17)^2, half a 16-bit quantum. Constant
 // and piecewise-linear regions get no vertices past this point.
