@@ -349,7 +349,10 @@ public:
 
     std::vector<uint8_t> step_indices(uint8_t qy) const {
         std::vector<uint8_t> s(size_t(L_.channels), qy);
-        if (L_.ycocg) s[1] = s[2] = uint8_t(std::min(255, qy + 16));
+        // Chroma a quarter octave coarser: +4 rather than session 4's +16
+        // gained +3.45 dB summed over 24 colour probe points, 22 of them up
+        // (bench/notes.md, session 10); +0 and +8 gained less.
+        if (L_.ycocg) s[1] = s[2] = uint8_t(std::min(255, qy + 4));
         return s;
     }
 
