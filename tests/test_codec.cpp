@@ -193,16 +193,23 @@ TEST(Codec, ConstantNoiseAndExtremeAspectImagesRoundTrip) {
 TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
     // auto runs its mesh candidates in parallel; the choice must not depend
     // on it. A rate target (the rate search) and an exact vertex count.
-    Image img = gtri_test::make_image(120, 90, 3, [](int x, int y, int c) {
-        const double dx = x - 50.0, dy = y - 40.0;
-        return float(dx * dx + dy * dy < 900.0 ? 0.8 - 0.1 * c : 0.2 + 0.004 * x);
-    });
-    for (int mode = 0; mode < 2; ++mode) {
+    auto image = [](int w, int h) {
+        return gtri_test::make_image(w, h, 3, [](int x, int y, int c) {
+            const double dx = x - 50.0, dy = y - 40.0;
+            return float(dx * dx + dy * dy < 900.0 ? 0.8 - 0.1 * c : 0.2 + 0.004 * x);
+        });
+    };
+    // Modes 2 and 3: one mesh, one encoder, whose per-triangle work goes on
+    // the threads instead (on an image large enough for that: raster.h).
+    for (int mode = 0; mode < 4; ++mode) {
+        const Image img = mode < 2 ? image(120, 90) : image(200, 180);
         std::vector<uint8_t> files[3];
         for (int threads : {1, 2, 0}) {
             EncodeParams p;
-            if (mode == 0) p.target_bpp = 0.3;
-            else p.vertices = 150;
+            if (mode == 1) p.vertices = 150;
+            else p.target_bpp = 0.3;
+            if (mode == 2) p.mesh = MeshMode::Adaptive;
+            if (mode == 3) p.mesh = MeshMode::Geodesic;
             p.threads = threads;
             files[threads] = encode_ok(img, p);
         }

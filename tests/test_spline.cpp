@@ -1,10 +1,13 @@
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
+#include <new>
 #include <limits>
 
 #include "delaunay.h"
 #include "raster.h"
+#include "sharp_edges.h"
 #include "spline_fit.h"
 #include "test_util.h"
 
@@ -62,6 +65,39 @@ TEST(Raster, RenderingOnThreadsPaintsTheSamePixels) {
             ASSERT_FALSE(std::isnan(many[i])) << "pixel " << i << ", " << threads << " threads";
             ASSERT_EQ(many[i], one[i]) << "pixel " << i << ", " << threads << " threads";
         }
+    }
+}
+
+// The encoder's per-triangle work runs on threads when one candidate has the
+// machine: every triangle once, the same sums and sharp edges as on one.
+TEST(Raster, TriangleRunsCoverEachTriangleOnceAndGiveTheSameSums) {
+    const int w = 300, h = 200;  // above the area where runs go on threads
+    TriMesh m = some_mesh(w, h, 900, 5);
+    for (int threads : {1, 2, 3, 7}) {
+        std::vector<int> seen(m.tris.size(), 0);
+        for_each_triangle_run(m, threads, [&](size_t first, size_t last) {
+            for (size_t t = first; t < last; ++t) ++seen[t];
+        });
+        for (size_t t = 0; t < seen.size(); ++t) ASSERT_EQ(seen[t], 1) << "triangle " << t << ", " << threads << " threads";
+    }
+    // A run's exception reaches the caller (after every thread is joined).
+    EXPECT_THROW(for_each_triangle_run(m, 2, [&](size_t first, size_t) {
+                     if (first > 0) throw std::bad_alloc();
+                 }),
+                 std::bad_alloc);
+    Image img = gtri_test::make_image(w, h, 2, [](int x, int y, int c) {
+        return float((x - 150) * (x - 150) + (y - 90) * (y - 90) < 3600 ? 0.7 + 0.1 * c : 0.1 + 0.002 * x);
+    });
+    const std::vector<const float*> planes = {img.data.data(), img.data.data() + size_t(w) * h};
+    // (make_image is interleaved; any two planes of w x h floats will do.)
+    const SplineSums one = spline_sums(m, w, planes, 1);
+    const std::vector<uint8_t> sharp_one = choose_sharp_edges(m, w, planes, 0.05, 1);
+    EXPECT_TRUE(std::any_of(sharp_one.begin(), sharp_one.end(), [](uint8_t b) { return b != 0; }));
+    for (int threads : {2, 3}) {
+        const SplineSums many = spline_sums(m, w, planes, threads);
+        EXPECT_TRUE(many.M == one.M) << threads << " threads";
+        EXPECT_TRUE(many.L == one.L) << threads << " threads";
+        EXPECT_EQ(choose_sharp_edges(m, w, planes, 0.05, threads), sharp_one) << threads << " threads";
     }
 }
 

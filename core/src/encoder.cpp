@@ -134,9 +134,13 @@ private:
 class Encoder {
 public:
     // seed_divisor: the adaptive mesh starts from count / seed_divisor
-    // geodesic farthest points.
-    Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr, int seed_divisor = 16)
-        : in_(in), params_(p), seed_cache_(seeds), seed_divisor_(seed_divisor) {
+    // geodesic farthest points. inner_threads: threads for the per-triangle
+    // work (rasterised sums, local fits) of this encoder, when it is the only
+    // one running; the file is the same for any count.
+    Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr, int seed_divisor = 16,
+            int inner_threads = 1)
+        : in_(in), params_(p), seed_cache_(seeds), seed_divisor_(seed_divisor),
+          inner_threads_(std::max(1, inner_threads)) {
         const Image& img = *in.image;
         L_ = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
         coded_ = to_coded_planes(img, L_);
@@ -182,7 +186,7 @@ public:
                 seed_cache_ ? seed_cache_->get(seed_count, seeds_for(seed_cache_->densest_divisor()), draw)
                             : draw(seed_count);
             samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, seeds, count,
-                                             params_.edges ? params_.edge_threshold : 0.0);
+                                             params_.edges ? params_.edge_threshold : 0.0, inner_threads_);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
                 // The fit became exact before `count`; an exact vertex count
                 // was asked for, so farthest points make up the rest.
@@ -241,7 +245,7 @@ public:
             TriMesh g = to_canonical_order(target);
             f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds, flip_visit_for_version(kVersion));
         }
-        SplineSums sums = spline_sums(f->mesh, L_.grid_w, planes_);
+        SplineSums sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
         if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram))
             return nullptr;
         if (params_.mesh == MeshMode::Adaptive) {
@@ -249,18 +253,21 @@ public:
             TriMesh target = f->mesh;
             for (int round = 0; round < 2; ++round) {
                 if (optimize_edges_for_fit(target, planes_, L_.grid_w, f->coefficients, 2) == 0) break;
-                if (!fit_spline(target, L_.grid_w, L_.grid_h, planes_, f->coefficients)) return nullptr;
+                if (!fit_spline(target, build_wedges(target, {}), spline_sums(target, L_.grid_w, planes_, inner_threads_),
+                                L_.grid_w, L_.grid_h, planes_, f->coefficients))
+                    return nullptr;
             }
             f->mesh = f->dt;
             f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
-            sums = spline_sums(f->mesh, L_.grid_w, planes_);
+            sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
             if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients,
                             &f->gram))
                 return nullptr;
         }
         if (params_.edges) {
             // The proposed sharp edges; run() keeps those that pay at its step.
-            std::vector<uint8_t> sharp = choose_sharp_edges(f->mesh, L_.grid_w, planes_, params_.edge_threshold);
+            std::vector<uint8_t> sharp =
+                choose_sharp_edges(f->mesh, L_.grid_w, planes_, params_.edge_threshold, inner_threads_);
             if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
                 std::vector<std::vector<double>> coef;
                 if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), sums, L_.grid_w, L_.grid_h, planes_, coef, &f->gram))
@@ -370,7 +377,8 @@ public:
         }
         RunMemo& r = it->second;
         if (measure && !r.measured) {
-            r.trial.sse = squared_error(render_payload(r.fit->mesh, r.payload), L_, *in_.image, in_.pixel_type);
+            r.trial.sse = squared_error(render_payload(r.fit->mesh, r.payload, nullptr, inner_threads_), L_, *in_.image,
+                                        in_.pixel_type);
             r.measured = true;
             r.payload = Payload();
             r.fit.reset();
@@ -834,6 +842,7 @@ private:
     size_t fixed_bytes_ = 0;  // container + metadata: the part of the file that does not grow with the mesh
     SeedCache* seed_cache_ = nullptr;  // shared with the other adaptive candidates, if any
     int seed_divisor_ = 16;
+    int inner_threads_ = 1;  // threads for the per-triangle work of one candidate
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
@@ -877,8 +886,10 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
     if (params.target_bpp < 0 || !std::isfinite(params.target_bpp))
         return Status::failure("gtri: the target bpp must be a positive number");
     try {
+        const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
+        const int threads = params.threads > 0 ? params.threads : int(hw);
         if (params.mesh != MeshMode::Auto) {
-            Encoder enc(in, params);
+            Encoder enc(in, params, nullptr, 16, threads);
             return enc.encode(out, stats);
         }
         // No mesh wins everywhere (bench/notes.md): the error-driven mesh at
@@ -949,6 +960,13 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             return p;
         };
         auto is_exact = [&](size_t k) { return results[k].status && results[k].stats.psnr >= exact_psnr; };
+        // A candidate needs about 125 bytes a pixel at its peak; past 2^22
+        // pixels (2048 x 2048) they run one at a time so that memory stays
+        // that of one (bench/notes.md, "Large images").
+        const bool large = int64_t(img.width) * img.height > kLargeImagePixels;
+        const size_t workers = large ? 1 : size_t(threads);
+        // One candidate at a time: it has the threads to itself.
+        const int inner_threads = workers <= 1 ? threads : 1;
         // A task: candidate indices encoded one after another, on one
         // encoder where they share samples.
         int densest = 16;
@@ -964,7 +982,8 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                     if (shared && shared->samples_independent_of_edges()) {
                         shared->set_edges(p.edges);
                     } else {
-                        shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor);
+                        shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor,
+                                                           inner_threads);
                     }
                     results[k].status = shared->encode(results[k].file, &results[k].stats);
                 });
@@ -979,13 +998,6 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             else tasks.push_back({k});
         }
         if (!geodesic.empty()) tasks.insert(tasks.begin() + std::min<ptrdiff_t>(1, ptrdiff_t(tasks.size())), geodesic);
-        const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-        // A candidate needs about 125 bytes a pixel at its peak; past 2^22
-        // pixels (2048 x 2048) they run one at a time so that memory stays
-        // that of one (bench/notes.md, "Large images").
-        const bool large = int64_t(img.width) * img.height > kLargeImagePixels;
-        const size_t workers =
-            large ? 1 : std::max<size_t>(1, params.threads > 0 ? size_t(params.threads) : size_t(hw));
         // The first task is the first candidate alone (the adaptive mesh
         // without edges): when it is exact (constant or planar images),
         // nothing after it can be chosen, so no further task starts.

@@ -23,7 +23,7 @@ constexpr double kNegligibleError = 1.0 / (double(1 << 17) * double(1 << 17));
 
 std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& planes, int w, int h,
                                            const std::vector<int32_t>& initial, int count,
-                                           double edge_threshold) {
+                                           double edge_threshold, int threads) {
     const size_t n = size_t(w) * size_t(h);
     count = int(std::min<int64_t>(count, int64_t(n)));
     std::vector<int32_t> order;
@@ -81,32 +81,35 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
         TriMesh mesh;
         std::vector<std::vector<double>> coef;
         if (!delaunay_triangulate(pts, mesh)) break;
-        const Wedges wedges = build_wedges(
-            mesh, edge_threshold > 0 ? choose_sharp_edges(mesh, w, planes, edge_threshold) : std::vector<uint8_t>());
-        if (!fit_spline(mesh, wedges, w, h, planes, coef)) break;
+        const Wedges wedges = build_wedges(mesh, edge_threshold > 0
+                                                     ? choose_sharp_edges(mesh, w, planes, edge_threshold, threads)
+                                                     : std::vector<uint8_t>());
+        if (!fit_spline(mesh, wedges, spline_sums(mesh, w, planes, threads), w, h, planes, coef)) break;
         // Per triangle: squared error and its worst pixel.
         struct Worst {
             double sse = 0, max = -1;
             int32_t pixel = -1;
         };
         std::vector<Worst> worst(mesh.tris.size());
-        for (size_t t = 0; t < mesh.tris.size(); ++t) {
-            const auto& T = wedges.corner[t];
-            Worst& W = worst[t];
-            raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
-                double e = 0;
-                for (size_t c = 0; c < nc; ++c) {
-                    const auto& a = coef[c];
-                    double d = planes[c][p] - (b0 * a[size_t(T[0])] + b1 * a[size_t(T[1])] + b2 * a[size_t(T[2])]);
-                    e += d * d;
-                }
-                W.sse += e;
-                if (e > W.max && !is_vertex[p]) {
-                    W.max = e;
-                    W.pixel = int32_t(p);
-                }
-            });
-        }
+        for_each_triangle_run(mesh, threads, [&](size_t first, size_t last) {
+            for (size_t t = first; t < last; ++t) {
+                const auto& T = wedges.corner[t];
+                Worst& W = worst[t];
+                raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+                    double e = 0;
+                    for (size_t c = 0; c < nc; ++c) {
+                        const auto& a = coef[c];
+                        double d = planes[c][p] - (b0 * a[size_t(T[0])] + b1 * a[size_t(T[1])] + b2 * a[size_t(T[2])]);
+                        e += d * d;
+                    }
+                    W.sse += e;
+                    if (e > W.max && !is_vertex[p]) {
+                        W.max = e;
+                        W.pixel = int32_t(p);
+                    }
+                });
+            }
+        });
         std::vector<int32_t> rank(mesh.tris.size());
         for (size_t t = 0; t < rank.size(); ++t) rank[t] = int32_t(t);
         std::sort(rank.begin(), rank.end(), [&](int32_t a, int32_t b) {

@@ -16,8 +16,10 @@ namespace gtri {
 // vertex near a step is moved onto it (the pixel of largest gradient within
 // 2 px), so chains of vertices run along steps and the sharp edges between
 // them follow the step instead of zig-zagging across it.
+// `threads` > 1: each round's per-triangle work on that many threads (the
+// same samples).
 std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& planes, int w, int h,
                                            const std::vector<int32_t>& initial, int count,
-                                           double edge_threshold = 0.0);
+                                           double edge_threshold = 0.0, int threads = 1);
 
 }  // namespace gtri

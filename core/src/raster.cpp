@@ -1,5 +1,6 @@
 #include "raster.h"
 
+#include <exception>
 #include <system_error>
 #include <thread>
 
@@ -21,6 +22,45 @@ std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<ui
     return owner;
 }
 
+void for_each_triangle_run(const TriMesh& m, int threads, const std::function<void(size_t, size_t)>& run) {
+    const size_t nt = m.tris.size();
+    if (threads <= 1 || nt < 2) return run(0, nt);
+    // Cut the list into runs of about equal area (the work is per pixel).
+    int64_t total = 0;
+    for (const auto& T : m.tris) total += orient(m.vertices[size_t(T[0])], m.vertices[size_t(T[1])], m.vertices[size_t(T[2])]);
+    // Below 2^15 pixels (twice the area) a thread costs more than it saves.
+    if (total < (int64_t(1) << 16)) return run(0, nt);
+    std::vector<size_t> cut(1, 0);
+    int64_t acc = 0;
+    for (size_t t = 0; t < nt && cut.size() < size_t(threads); ++t) {
+        const auto& T = m.tris[t];
+        acc += orient(m.vertices[size_t(T[0])], m.vertices[size_t(T[1])], m.vertices[size_t(T[2])]);
+        if (acc * threads >= total * int64_t(cut.size())) cut.push_back(t + 1);
+    }
+    cut.push_back(nt);
+    // A run's exception (bad_alloc) is rethrown here, after every thread joined.
+    std::vector<std::exception_ptr> failed(cut.size());
+    auto guarded = [&](size_t k) {
+        try {
+            run(cut[k], cut[k + 1]);
+        } catch (...) {
+            failed[k] = std::current_exception();
+        }
+    };
+    std::vector<std::thread> pool;
+    for (size_t k = 1; k + 1 < cut.size(); ++k) {
+        try {
+            pool.emplace_back(guarded, k);
+        } catch (const std::system_error&) {  // no thread to be had: run it here
+            guarded(k);
+        }
+    }
+    guarded(0);
+    for (auto& th : pool) th.join();
+    for (const auto& e : failed)
+        if (e) std::rethrow_exception(e);
+}
+
 void render_plane(const TriMesh& m, const float* values, int w, int h, float* plane) {
     render_plane(m, m.tris, values, w, h, plane);
 }
@@ -36,33 +76,10 @@ void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& c
             });
         }
     };
-    const size_t nt = m.tris.size();
-    if (threads <= 1 || uint64_t(w) * uint64_t(h) < (uint64_t(1) << 18)) {
-        render_range(0, nt);
-    } else {
-        // Every pixel belongs to one triangle, so runs of triangles write
-        // disjoint pixels: cut the list into runs of about equal area.
-        int64_t total = 0;
-        for (const auto& T : m.tris) total += orient(m.vertices[size_t(T[0])], m.vertices[size_t(T[1])], m.vertices[size_t(T[2])]);
-        std::vector<size_t> cut(1, 0);
-        int64_t acc = 0;
-        for (size_t t = 0; t < nt && cut.size() < size_t(threads); ++t) {
-            const auto& T = m.tris[t];
-            acc += orient(m.vertices[size_t(T[0])], m.vertices[size_t(T[1])], m.vertices[size_t(T[2])]);
-            if (acc * threads >= total * int64_t(cut.size())) cut.push_back(t + 1);
-        }
-        cut.push_back(nt);
-        std::vector<std::thread> pool;
-        for (size_t k = 1; k + 1 < cut.size(); ++k) {
-            try {
-                pool.emplace_back(render_range, cut[k], cut[k + 1]);
-            } catch (const std::system_error&) {  // no thread to be had: render it here
-                render_range(cut[k], cut[k + 1]);
-            }
-        }
-        render_range(cut[0], cut[1]);
-        for (auto& th : pool) th.join();
-    }
+    // Every pixel belongs to one triangle, so runs of triangles write
+    // disjoint pixels.
+    const bool small = uint64_t(w) * uint64_t(h) < (uint64_t(1) << 18);
+    for_each_triangle_run(m, small ? 1 : threads, render_range);
     for (size_t v = 0; v < m.vertices.size(); ++v)
         plane[size_t(m.vertices[v][1]) * size_t(w) + size_t(m.vertices[v][0])] = values[v];
 }

@@ -9,6 +9,7 @@
 #pragma once
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "mesh.h"
@@ -26,6 +27,12 @@ void triangle_spans(const Point& A, const Point& B, const Point& C, const bool i
 // triangle t, with barycentric weights of the triangle's vertices 0, 1, 2.
 template <class Visit>
 void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit);
+
+// Calls run(first, last) on runs of m's triangles of about equal area, on up
+// to `threads` threads (one run on the caller's). For per-triangle work whose
+// results depend only on the triangle: the same results for any count.
+// Meshes under 2^15 pixels run on the caller's thread alone.
+void for_each_triangle_run(const TriMesh& m, int threads, const std::function<void(size_t, size_t)>& run);
 
 // Every pixel of a w x h image -> its triangle (for tests and diagnostics).
 std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<uint8_t>* hits = nullptr);

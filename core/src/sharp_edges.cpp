@@ -54,11 +54,13 @@ LocalFit fit_triangle(const TriMesh& m, int t, int w, const std::vector<const fl
 }  // namespace
 
 std::vector<uint8_t> choose_sharp_edges(const TriMesh& m, int w, const std::vector<const float*>& planes,
-                                        double threshold) {
+                                        double threshold, int threads) {
     const std::vector<Edge> edges = interior_edges(m);
     std::vector<uint8_t> sharp(edges.size(), 0);
     std::vector<LocalFit> fits(m.tris.size());
-    for (size_t t = 0; t < m.tris.size(); ++t) fits[t] = fit_triangle(m, int(t), w, planes);
+    for_each_triangle_run(m, threads, [&](size_t first, size_t last) {
+        for (size_t t = first; t < last; ++t) fits[t] = fit_triangle(m, int(t), w, planes);
+    });
     const double limit2 = threshold * threshold;
     for (size_t e = 0; e < edges.size(); ++e) {
         int t, i;

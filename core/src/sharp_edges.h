@@ -15,7 +15,8 @@
 
 namespace gtri {
 
+// (threads > 1: the triangles' local fits on that many threads, the same edges.)
 std::vector<uint8_t> choose_sharp_edges(const TriMesh& m, int w, const std::vector<const float*>& planes,
-                                        double threshold);
+                                        double threshold, int threads = 1);
 
 }  // namespace gtri

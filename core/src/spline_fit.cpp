@@ -17,24 +17,26 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const s
     return fit_spline(mesh, wedges, spline_sums(mesh, w, planes), w, h, planes, coefficients, gram);
 }
 
-SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes) {
+SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads) {
     SplineSums S;
     const int nc = int(planes.size());
     S.channels = nc;
     S.M.resize(mesh.tris.size());
     S.L.assign(mesh.tris.size() * 3 * size_t(nc), 0.0);
-    for (size_t t = 0; t < mesh.tris.size(); ++t) {
-        double M[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
-        double* L = S.L.data() + t * 3 * size_t(nc);
-        raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
-            const double b[3] = {b0, b1, b2};
-            for (int i = 0; i < 3; ++i) {
-                for (int j = i; j < 3; ++j) M[i][j] += b[i] * b[j];
-                for (int c = 0; c < nc; ++c) L[i * nc + c] += b[i] * planes[size_t(c)][p];
-            }
-        });
-        S.M[t] = {M[0][0], M[0][1], M[0][2], M[1][1], M[1][2], M[2][2]};
-    }
+    for_each_triangle_run(mesh, threads, [&](size_t first, size_t last) {
+        for (size_t t = first; t < last; ++t) {
+            double M[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+            double* L = S.L.data() + t * 3 * size_t(nc);
+            raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+                const double b[3] = {b0, b1, b2};
+                for (int i = 0; i < 3; ++i) {
+                    for (int j = i; j < 3; ++j) M[i][j] += b[i] * b[j];
+                    for (int c = 0; c < nc; ++c) L[i * nc + c] += b[i] * planes[size_t(c)][p];
+                }
+            });
+            S.M[t] = {M[0][0], M[0][1], M[0][2], M[1][1], M[1][2], M[2][2]};
+        }
+    });
     return S;
 }
 

@@ -37,7 +37,8 @@ struct SplineSums {
     std::vector<std::array<double, 6>> M;  // per triangle: M00 M01 M02 M11 M12 M22
     std::vector<double> L;                 // per triangle, corner, channel
 };
-SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes);
+// (threads > 1: runs of triangles on that many threads, the same sums.)
+SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads = 1);
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sums, int w, int h,
                 const std::vector<const float*>& planes, std::vector<std::vector<double>>& coefficients,
                 Eigen::SparseMatrix<double>* gram = nullptr);
