@@ -2,7 +2,7 @@
 // (positions, connectivity, values, sharp edges), PSNR and time. For
 // studying the coder, not a benchmark of record (see rd_bench.py).
 //   usage: gtri_encode_probe image bpp [mesh auto|adaptive|geodesic|delaunay] [edges 0|1] [threads]
-//          [vertices N quality Q alpha A]   (bpp 0 with vertices N: an exact vertex count)
+//          [vertices N quality Q alpha A effort E]   (bpp 0 with vertices N: an exact vertex count)
 #include <OpenImageIO/imagebuf.h>
 
 #include <chrono>
@@ -46,6 +46,7 @@ int main(int argc, char** argv) {
     if (argc > 6) p.vertices = std::atoi(argv[6]);
     if (argc > 7) p.quality = std::atoi(argv[7]);
     if (argc > 8) p.anisotropy = std::atof(argv[8]);
+    if (argc > 9) p.effort = std::atoi(argv[9]);
     std::vector<uint8_t> file;
     gtri::EncodeStats st;
     auto t0 = std::chrono::steady_clock::now();

@@ -122,6 +122,12 @@ bool GtriOutput::encode_and_write() {
         errorfmt("gtri: gtri:edges must be \"on\" or \"off\", not \"{}\"", edges);
         return false;
     }
+    const double effort = spec_float(m_spec, "gtri:effort", double(params.effort));
+    if (!(effort == 1 || effort == 2 || effort == 3)) {
+        errorfmt("gtri: gtri:effort must be 1, 2 or 3 (3, the default, is the best compression; 1 the fastest)");
+        return false;
+    }
+    params.effort = int(effort);
     params.threads = m_spec.get_int_attribute("oiio:threads", 0);
 
     std::vector<uint8_t> bytes;

@@ -201,8 +201,10 @@ TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
     };
     // Modes 2 and 3: one mesh, one encoder, whose per-triangle work goes on
     // the threads instead (on an image large enough for that: raster.h).
-    for (int mode = 0; mode < 4; ++mode) {
-        const Image img = mode < 2 ? image(120, 90) : image(200, 180);
+    // Modes 4 and 5: the lower efforts (one candidate; three, edges off:
+    // two, the geodesic one not first).
+    for (int mode = 0; mode < 6; ++mode) {
+        const Image img = mode < 2 || mode == 5 ? image(120, 90) : image(200, 180);
         std::vector<uint8_t> files[3];
         for (int threads : {1, 2, 0}) {
             EncodeParams p;
@@ -210,12 +212,56 @@ TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
             else p.target_bpp = 0.3;
             if (mode == 2) p.mesh = MeshMode::Adaptive;
             if (mode == 3) p.mesh = MeshMode::Geodesic;
+            if (mode == 4) p.effort = 1;
+            if (mode == 5) {
+                p.effort = 2;
+                p.edges = false;
+            }
             p.threads = threads;
             files[threads] = encode_ok(img, p);
         }
         EXPECT_FALSE(files[1].empty());
         EXPECT_EQ(files[1], files[2]) << "mode " << mode;
         EXPECT_EQ(files[1], files[0]) << "mode " << mode;
+    }
+}
+
+TEST(Codec, HigherEffortIsNeverWorseUnderARate) {
+    // Each effort tries a superset of the lower one's mesh candidates and
+    // keeps the best PSNR under the same budget. An image where they differ:
+    // a disc and an oblique step over a smooth texture.
+    Image img = gtri_test::make_image(160, 120, 1, [](int x, int y, int) {
+        const double dx = x - 60.0, dy = y - 50.0;
+        const double base = x + 0.6 * y > 150 ? 0.75 : 0.25;
+        return float((dx * dx + dy * dy < 700.0 ? 0.9 : base) + 0.05 * std::sin(x * 0.13 + y * 0.07));
+    });
+    double last = 0.0;
+    std::vector<uint8_t> files[4];
+    for (int effort = 1; effort <= 3; ++effort) {
+        EncodeParams p;
+        p.target_bpp = 0.3;
+        p.effort = effort;
+        EncodeStats st;
+        files[effort] = encode_ok(img, p, &st);
+        EXPECT_LE(files[effort].size(), size_t(0.3 * 160 * 120 / 8));
+        Image out;
+        FileInfo info;
+        ASSERT_TRUE(decode(files[effort].data(), files[effort].size(), out, info));
+        EXPECT_NEAR(gtri_test::psnr(out, img), st.psnr, 0.1) << "effort " << effort;  // (the input is not 8-bit)
+        EXPECT_GE(st.psnr, last) << "effort " << effort;
+        last = st.psnr;
+    }
+    EXPECT_NE(files[1], files[3]);  // else the test shows nothing
+    for (int effort : {0, 4, -1}) {
+        EncodeParams p;
+        p.target_bpp = 0.3;
+        p.effort = effort;
+        EncodeInput in;
+        in.image = &img;
+        std::vector<uint8_t> file;
+        const Status s = encode(in, p, file);
+        EXPECT_FALSE(s) << "effort " << effort;
+        EXPECT_NE(s.message.find("effort"), std::string::npos) << s.message;
     }
 }
 

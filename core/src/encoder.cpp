@@ -885,6 +885,8 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         return Status::failure("gtri: channel name count does not match the channel count");
     if (params.target_bpp < 0 || !std::isfinite(params.target_bpp))
         return Status::failure("gtri: the target bpp must be a positive number");
+    if (params.effort < 1 || params.effort > 3)
+        return Status::failure("gtri: the effort must be 1, 2 or 3, not " + std::to_string(params.effort));
     try {
         const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
         const int threads = params.threads > 0 ? params.threads : int(hw);
@@ -902,22 +904,28 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         struct Candidate {
             MeshMode mode;
             bool edges;
+            int effort;                // the lowest effort that tries it
             double anisotropy = -1.0;  // < 0: the rule of params_for
             int seed_divisor = 16;     // adaptive: count / seed_divisor geodesic seeds
         };
-        std::vector<Candidate> candidates = {{MeshMode::Adaptive, false}};
+        // The efforts: dropping any one candidate costs 1-4 dB summed over
+        // the corpus at four rates; of single candidates the adaptive mesh
+        // without edges at count/6 seeds loses least, and with the sharp
+        // edges' adaptive and geodesic meshes it loses 7 dB summed at about
+        // 0.6 of the time (bench/notes.md, session 11).
+        std::vector<Candidate> all = {{MeshMode::Adaptive, false, 3}};
         if (params.edges) {
-            candidates.push_back({MeshMode::Adaptive, true});
-            candidates.push_back({MeshMode::Geodesic, true});
+            all.push_back({MeshMode::Adaptive, true, 2});
+            all.push_back({MeshMode::Geodesic, true, 2});
         } else {
-            candidates.push_back({MeshMode::Geodesic, false});
+            all.push_back({MeshMode::Geodesic, false, 2});
         }
         // The adaptive meshes again with more seeds: which samples an image
         // rewards is chaotic (seeds at count/6 instead of /16 moved single
         // points by -2.9 to +2.5 dB, +0.9 summed), so both run and the
         // better stays.
-        candidates.push_back({MeshMode::Adaptive, false, -1.0, 6});
-        if (params.edges) candidates.push_back({MeshMode::Adaptive, true, -1.0, 6});
+        all.push_back({MeshMode::Adaptive, false, 1, -1.0, 6});
+        if (params.edges) all.push_back({MeshMode::Adaptive, true, 3, -1.0, 6});
         // At the lowest rates the geodesic mesh's standalone alpha 1.5 beats
         // the 1.0 of `auto` on some images and loses on others (bench/notes.md,
         // session 5); files there are small and fast to make, so both run.
@@ -925,7 +933,14 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                                   : params.vertices > 0 || params.quality > 0 ? 0.0
                                                                              : kDefaultBpp;
         if (params.edges && params.anisotropy < 0 && target_bpp > 0 && target_bpp < kLowRateBpp)
-            candidates.push_back({MeshMode::Geodesic, true, 1.5});
+            all.push_back({MeshMode::Geodesic, true, 3, 1.5});
+        std::vector<Candidate> candidates;
+        for (const Candidate& c : all)
+            if (c.effort <= params.effort) candidates.push_back(c);
+        // The first runs alone, first (below): an adaptive one (every effort has one).
+        const auto first_adaptive = std::find_if(candidates.begin(), candidates.end(),
+                                                 [](const Candidate& c) { return c.mode == MeshMode::Adaptive; });
+        std::rotate(candidates.begin(), first_adaptive, first_adaptive + 1);
         // Candidates are independent, except that the two geodesic ones
         // share their farthest point samples (the costliest part). Tasks:
         // the geodesic pair on one encoder, each adaptive candidate alone;
@@ -964,14 +979,23 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         // pixels (2048 x 2048) they run one at a time so that memory stays
         // that of one (bench/notes.md, "Large images").
         const bool large = int64_t(img.width) * img.height > kLargeImagePixels;
-        const size_t workers = large ? 1 : size_t(threads);
-        // One candidate at a time: it has the threads to itself.
-        const int inner_threads = workers <= 1 ? threads : 1;
-        // A task: candidate indices encoded one after another, on one
-        // encoder where they share samples.
         int densest = 16;
         for (const Candidate& c : candidates) densest = std::min(densest, c.seed_divisor);
         SeedCache adaptive_seeds(densest);
+        // A task: candidate indices encoded one after another, on one
+        // encoder where they share samples.
+        std::vector<std::vector<size_t>> tasks;
+        std::vector<size_t> geodesic;
+        for (size_t k = 0; k < candidates.size(); ++k) {
+            // (Only geodesic candidates of one metric share samples.)
+            if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0 && candidates[k].anisotropy < 0)
+                geodesic.push_back(k);
+            else tasks.push_back({k});
+        }
+        if (!geodesic.empty()) tasks.insert(tasks.begin() + std::min<ptrdiff_t>(1, ptrdiff_t(tasks.size())), geodesic);
+        const size_t workers = large ? 1 : std::min(size_t(threads), tasks.size());
+        // One candidate at a time (or only one): it has the threads to itself.
+        const int inner_threads = workers <= 1 ? threads : 1;
         auto run_task = [&](const std::vector<size_t>& ks) {
             std::unique_ptr<Encoder> shared;
             for (size_t k : ks) {
@@ -989,18 +1013,9 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                 });
             }
         };
-        std::vector<std::vector<size_t>> tasks;
-        std::vector<size_t> geodesic;
-        for (size_t k = 0; k < candidates.size(); ++k) {
-            // (Only geodesic candidates of one metric share samples.)
-            if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0 && candidates[k].anisotropy < 0)
-                geodesic.push_back(k);
-            else tasks.push_back({k});
-        }
-        if (!geodesic.empty()) tasks.insert(tasks.begin() + std::min<ptrdiff_t>(1, ptrdiff_t(tasks.size())), geodesic);
-        // The first task is the first candidate alone (the adaptive mesh
-        // without edges): when it is exact (constant or planar images),
-        // nothing after it can be chosen, so no further task starts.
+        // The first task is the first candidate alone (an adaptive mesh):
+        // when it is exact (constant or planar images), nothing after it can
+        // be chosen, so no further task starts.
         std::atomic<bool> first_is_exact{false};
         auto run_in_order = [&](size_t t) {
             run_task(tasks[t]);

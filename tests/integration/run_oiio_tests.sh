@@ -92,6 +92,10 @@ check "gtri:edges off and on both write version 4, and both decode" bash -c "
     iinfo -v e_off.gtri | grep -q 'gtri:version: 4' && iinfo -v e_on.gtri | grep -q 'gtri:version: 4' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
+check "gtri:effort 1 writes a file that decodes, no larger than the rate" bash -c "
+    oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.1 --attrib gtri:effort 1 -o eff1.gtri &&
+    test \$(stat -c %s eff1.gtri) -le \$((400 * 400 / 80)) && oiiotool eff1.gtri -o eff1.png"
+check "gtri:effort outside 1-3 is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:effort 4 -o eff_bad.gtri > eff.txt 2>&1; grep -q 'gtri:effort' eff.txt; test ! -e eff_bad.gtri"
 check "compression gtri:90 is accepted" oiiotool "$IMAGES/phantom.png" --compression gtri:90 -o q90.gtri
 check "gtri:vertices gives exactly that many" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:vertices 777 -o v.gtri && iinfo -v v.gtri | grep -q 'gtri:vertices: 777'"

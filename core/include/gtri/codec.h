@@ -105,10 +105,16 @@ struct EncodeParams {
     // is worth their bits at the chosen step. Off: the paper's continuous spline.
     bool edges = true;
     double edge_threshold = 0.05;
-    // Worker threads for the mesh candidates of MeshMode::Auto (each
-    // candidate is single-threaded); 0: one per core. The file is the same
-    // for every value.
+    // Worker threads: for the mesh candidates of MeshMode::Auto, or for the
+    // per-triangle work of a candidate that runs alone (one mesh mode, one
+    // effort-1 candidate, large images); 0: one per core. The file is the
+    // same for every value.
     int threads = 0;
+    // How hard MeshMode::Auto searches (1..3): 3 tries every mesh candidate
+    // and keeps the best; 2 the three that win most often (about 0.6 of the
+    // time); 1 one candidate (about 0.15 of the time). bench/RESULTS.md
+    // gives each level's rate-distortion and speed.
+    int effort = 3;
 };
 
 struct EncodeStats {
