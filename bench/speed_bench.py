@@ -9,6 +9,7 @@ time in the pixel count and prints Markdown. Also times gtri::decode in memory
 the OpenJPEG file read through oiiotool (both decodes inside the same tool).
 
     GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/speed_bench.py [--sizes 512,1024,2048] [--timeout 900]
+        [--gtri-args '--attrib gtri:effort 1']
 """
 import argparse
 import math
@@ -54,7 +55,9 @@ def main():
     ap.add_argument("--sizes", default="512,1024,2048,4096")
     ap.add_argument("--bpp", type=float, default=0.1)
     ap.add_argument("--timeout", type=float, default=900.0, help="seconds per gtri encode before giving up")
+    ap.add_argument("--gtri-args", default="", help="extra oiiotool arguments for gtri, e.g. '--attrib gtri:effort 1'")
     args = ap.parse_args()
+    extra = args.gtri_args.split() if args.gtri_args else []
     work = tmpdir()
     src = os.path.join(REPO, "testimages", "camera.png")
     rows, growth = [], {"gtri enc": [], "gtri dec": [], "opj enc": [], "opj dec": [], "oiiotool j2k dec": []}
@@ -63,7 +66,7 @@ def main():
         subprocess.run(["oiiotool", src, "--resize", "%dx%d" % (n, n), "-o", img], check=True)
         gt, gd_out = os.path.join(work, "o.gtri"), os.path.join(work, "g.pgm")
         tag = lambda name: os.path.join(work, name + ".time")
-        enc = timed(tag("ge"), ["oiiotool", img, "--attrib", "gtri:bpp", str(args.bpp), "-o", gt], args.timeout)
+        enc = timed(tag("ge"), ["oiiotool", img, "--attrib", "gtri:bpp", str(args.bpp)] + extra + ["-o", gt], args.timeout)
         dec = timed(tag("gd"), ["oiiotool", gt, "-o", gd_out], 600) if enc else None
         # The codec's own decode (gtri::decode in memory, best of 3), without
         # oiiotool's start-up and image writing.

@@ -1,4 +1,5 @@
 add_library(gtri STATIC
+  src/coarse_seeds.cpp
   src/coefficient_coder.cpp
   src/container.cpp
   src/crc32.cpp

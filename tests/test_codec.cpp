@@ -226,10 +226,12 @@ TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
     }
 }
 
-TEST(Codec, HigherEffortIsNeverWorseUnderARate) {
-    // Each effort tries a superset of the lower one's mesh candidates and
-    // keeps the best PSNR under the same budget. An image where they differ:
-    // a disc and an oblique step over a smooth texture.
+TEST(Codec, EffortsKeepTheBudgetAndEffortThreeBeatsTwo) {
+    // Effort 3 tries a superset of effort 2's mesh candidates and keeps the
+    // best PSNR under the same budget; effort 1 (one candidate, its seeds
+    // drawn at half resolution) may land anywhere, within the budget. An
+    // image where they differ: a disc and an oblique step over a smooth
+    // texture.
     Image img = gtri_test::make_image(160, 120, 1, [](int x, int y, int) {
         const double dx = x - 60.0, dy = y - 50.0;
         const double base = x + 0.6 * y > 150 ? 0.75 : 0.25;
@@ -248,7 +250,7 @@ TEST(Codec, HigherEffortIsNeverWorseUnderARate) {
         FileInfo info;
         ASSERT_TRUE(decode(files[effort].data(), files[effort].size(), out, info));
         EXPECT_NEAR(gtri_test::psnr(out, img), st.psnr, 0.1) << "effort " << effort;  // (the input is not 8-bit)
-        EXPECT_GE(st.psnr, last) << "effort " << effort;
+        if (effort == 3) EXPECT_GE(st.psnr, last);
         last = st.psnr;
     }
     EXPECT_NE(files[1], files[3]);  // else the test shows nothing

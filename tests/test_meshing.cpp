@@ -5,6 +5,7 @@
 
 #include <cmath>
 
+#include "coarse_seeds.h"
 #include "meshing.h"
 #include "metric.h"
 #include "raster.h"
@@ -200,4 +201,44 @@ TEST(Meshing, AnImageTheAdaptiveMeshFitsExactlyIsCodedExactlyWhenTheRateAllows) 
     FileInfo info;
     ASSERT_TRUE(decode(file.data(), file.size(), out, info));
     EXPECT_GT(gtri_test::psnr_8bit(out, img), 90.0);
+}
+
+TEST(CoarseSeeds, HalfResolutionSeedsAreDistinctPixelsCornersFirstAndFollowTheMetric) {
+    // Odd and even sizes; a disc whose border the metric makes dense.
+    for (const auto& [w, h] : std::vector<std::pair<int, int>>{{97, 64}, {64, 97}, {120, 90}}) {
+        const Image img = gtri_test::disc_image(w, h);
+        std::vector<const float*> planes{img.plane(0)};
+        const int count = 200;
+        const std::vector<int32_t> seeds = half_resolution_farthest_points(planes, w, h, 0.75, count);
+        ASSERT_EQ(int(seeds.size()), count) << w << "x" << h;
+        const int32_t corners[4] = {0, w - 1, (h - 1) * w, (h - 1) * w + w - 1};
+        EXPECT_EQ(std::vector<int32_t>(seeds.begin(), seeds.begin() + 4),
+                  (std::vector<int32_t>{corners[0], corners[1], corners[2], corners[3]}))
+            << w << "x" << h;
+        std::vector<int32_t> sorted = seeds;
+        std::sort(sorted.begin(), sorted.end());
+        EXPECT_EQ(std::adjacent_find(sorted.begin(), sorted.end()), sorted.end()) << "a pixel twice";
+        EXPECT_GE(sorted.front(), 0);
+        EXPECT_LT(sorted.back(), w * h);
+        // More seeds near the disc's edge (large gradient) than in the same
+        // area of flat background: the metric is there.
+        double grad_seeds = 0, flat_seeds = 0, grad_px = 0, flat_px = 0;
+        std::vector<char> is_seed(size_t(w) * h, 0);
+        for (int32_t p : seeds) is_seed[size_t(p)] = 1;
+        for (int y = 1; y + 1 < h; ++y)
+            for (int x = 1; x + 1 < w; ++x) {
+                const float* P = img.plane(0);
+                const double g = std::abs(P[y * w + x + 1] - P[y * w + x - 1]) + std::abs(P[(y + 1) * w + x] - P[(y - 1) * w + x]);
+                (g > 0.1 ? grad_px : flat_px) += 1;
+                (g > 0.1 ? grad_seeds : flat_seeds) += is_seed[size_t(y) * w + x];
+            }
+        ASSERT_GT(grad_px, 0);
+        EXPECT_GT(grad_seeds / grad_px, 2.0 * flat_seeds / flat_px) << w << "x" << h;
+    }
+    // Too small a half grid: nothing (the caller draws on the full grid).
+    const Image tiny = gtri_test::disc_image(3, 40);
+    EXPECT_TRUE(half_resolution_farthest_points({tiny.plane(0)}, 3, 40, 0.75, 8).size() == 8);
+    const Image line = gtri_test::disc_image(2, 40);
+    EXPECT_TRUE(half_resolution_farthest_points({line.plane(0)}, 2, 40, 0.75, 8).empty());
+    EXPECT_TRUE(half_resolution_farthest_points({tiny.plane(0)}, 3, 40, 0.75, 41).empty());
 }

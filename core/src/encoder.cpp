@@ -12,6 +12,7 @@
 #include <thread>
 #include <tuple>
 
+#include "coarse_seeds.h"
 #include "container.h"
 #include "delaunay.h"
 #include "fast_marching.h"
@@ -176,6 +177,12 @@ public:
             auto seeds_for = [&](int divisor) { return std::min(count, std::max(16, count / divisor)); };
             const int seed_count = seeds_for(seed_divisor_);
             auto draw = [&](int n) {
+                // The fastest effort draws them on a half-resolution grid.
+                if (params_.effort <= 1) {
+                    std::vector<int32_t> coarse =
+                        half_resolution_farthest_points(planes_, L_.grid_w, L_.grid_h, alpha, n);
+                    if (!coarse.empty()) return coarse;
+                }
                 std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
                 mesher->sample(n);
                 // The adaptive mesh needs no geodesics past its seeds: the

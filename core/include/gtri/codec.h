@@ -112,7 +112,8 @@ struct EncodeParams {
     int threads = 0;
     // How hard MeshMode::Auto searches (1..3): 3 tries every mesh candidate
     // and keeps the best; 2 the three that win most often (about 0.6 of the
-    // time); 1 one candidate (about 0.15 of the time). bench/RESULTS.md
+    // time); 1 one candidate (about 0.15 of the time), and the adaptive
+    // mesh's geodesic seeds drawn at half resolution. bench/RESULTS.md
     // gives each level's rate-distortion and speed.
     int effort = 3;
 };

@@ -1,0 +1,21 @@
+// Geodesic farthest point seeds drawn on a grid of half the resolution: the
+// fast marching and the metric cost a quarter, at seeds about 20 pixels
+// apart (count/6 of bits/7 samples) where the half grid still resolves them.
+// Used by the fastest effort (bench/notes.md, session 11: at 0.1 bpp camera
+// 1.1 -> 0.8 s, its 2048² upscale 26 -> 14 s).
+#pragma once
+#include <cstdint>
+#include <vector>
+
+namespace gtri {
+
+// Up to `count` farthest points (corners first, the paper's border rule) of
+// the metric with anisotropy `alpha` on the 2x2 means of `planes` (w x h),
+// as pixel indices of the full grid in insertion order. The half grid's
+// corners map to the image's, its samples to the nearest pixel of the same
+// relative position. Empty when the half grid is too small to be worth it
+// (fewer than 2 x 2 cells, or fewer cells than `count`).
+std::vector<int32_t> half_resolution_farthest_points(const std::vector<const float*>& planes, int w, int h,
+                                                     double alpha, int count);
+
+}  // namespace gtri
