@@ -250,7 +250,9 @@ TEST(Codec, EffortsKeepTheBudgetAndEffortThreeBeatsTwo) {
         FileInfo info;
         ASSERT_TRUE(decode(files[effort].data(), files[effort].size(), out, info));
         EXPECT_NEAR(gtri_test::psnr(out, img), st.psnr, 0.1) << "effort " << effort;  // (the input is not 8-bit)
-        if (effort == 3) EXPECT_GE(st.psnr, last);
+        if (effort == 3) {
+            EXPECT_GE(st.psnr, last);
+        }
         last = st.psnr;
     }
     EXPECT_NE(files[1], files[3]);  // else the test shows nothing
