@@ -37,10 +37,19 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std
         triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
             const float* row = plane + size_t(y) * size_t(w);
             const double start = g0 + gy * y;
-            for (int x = lo; x <= hi; ++x) {
+            // Four partial sums: the adds do not wait on each other.
+            double part[4] = {0, 0, 0, 0};
+            int x = lo;
+            for (; x + 4 <= hi + 1; x += 4)
+                for (int j = 0; j < 4; ++j) {
+                    const double d = row[x + j] - (start + gx * (x + j));
+                    part[j] += d * d;
+                }
+            for (; x <= hi; ++x) {
                 const double d = row[x] - (start + gx * x);
-                sse += d * d;
+                part[0] += d * d;
             }
+            sse += (part[0] + part[1]) + (part[2] + part[3]);
         });
     }
     return sse;

@@ -28,6 +28,14 @@ void triangle_spans(const Point& A, const Point& B, const Point& C, const bool i
 template <class Visit>
 void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit);
 
+// The same pixels as raster_triangle, as runs along a row: run(p, n, e0, e1,
+// a0, a1, inv) for pixels p .. p + n - 1 (n >= 1), whose weights of vertices
+// 0 and 1 are (e0 + k a0) inv and (e1 + k a1) inv at pixel p + k (e0, e1,
+// a0, a1 integers held exactly in doubles). For sums over a triangle that
+// have a closed form along a run.
+template <class Run>
+void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run);
+
 // Calls run(first, last) on runs of m's triangles of about equal area, on up
 // to `threads` threads (one run on the caller's). For per-triangle work whose
 // results depend only on the triangle: the same results for any count.
@@ -73,32 +81,65 @@ inline EdgeFunction edge_function(const Point& p, const Point& q) {
 
 template <class Span>
 void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span) {
-    // E_k(x, y), positive inside.
+    // E_k(x, y) = a x + b y + c, positive inside. Each edge with a != 0
+    // bounds x on a row by floor or ceil of N(y) / D (D = |a| > 0), N affine
+    // in y: its quotient and remainder are stepped from row to row (exact,
+    // and no division per row; the triangles are small, so rows are short).
     const detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
                                        detail::edge_function(A, B)};
     const int ymin = std::min({A[1], B[1], C[1]}), ymax = std::max({A[1], B[1], C[1]});
     const int xmin = std::min({A[0], B[0], C[0]}), xmax = std::max({A[0], B[0], C[0]});
+    struct Bound {
+        int kind = 0;                     // 0: a == 0 (a row test), 1: lower bound (a > 0), 2: upper bound (a < 0)
+        bool inclusive = false;
+        int64_t D = 1, q = 0, r = 0;      // N(y) = q D + r, 0 <= r < D
+        int64_t dq = 0, dr = 0;           // N(y + 1) - N(y) = dq D + dr, 0 <= dr < D
+        int64_t b = 0, c = 0;             // kind 0: the row's value b y + c
+    } bd[3];
+    for (int k = 0; k < 3; ++k) {
+        Bound& o = bd[k];
+        o.inclusive = inclusive[k];
+        o.b = E[k].b;
+        o.c = E[k].c;
+        if (E[k].a == 0) {
+            o.kind = 0;
+            continue;
+        }
+        o.kind = E[k].a > 0 ? 1 : 2;
+        o.D = E[k].a > 0 ? E[k].a : -E[k].a;
+        // a > 0: x > N / a with N = -(b y + c); a < 0: x < N / |a| with N = b y + c.
+        const int64_t N0 = o.kind == 1 ? -(E[k].b * ymin + E[k].c) : E[k].b * ymin + E[k].c;
+        const int64_t dN = o.kind == 1 ? -E[k].b : E[k].b;
+        o.q = detail::floor_div(N0, o.D);
+        o.r = N0 - o.q * o.D;
+        o.dq = detail::floor_div(dN, o.D);
+        o.dr = dN - o.dq * o.D;
+    }
     for (int y = ymin; y <= ymax; ++y) {
         int64_t lo = xmin, hi = xmax;
         for (int k = 0; k < 3; ++k) {
-            // a*x + (b*y + c) > 0  (>= 0 when inclusive)
-            const int64_t a = E[k].a, b = E[k].b * y + E[k].c;
-            if (a == 0) {
-                if (b < 0 || (b == 0 && !inclusive[k])) { lo = 1; hi = 0; }
-            } else if (a > 0) {
-                int64_t bound = inclusive[k] ? detail::ceil_div(-b, a) : detail::floor_div(-b, a) + 1;
-                lo = std::max(lo, bound);
-            } else {
-                int64_t bound = inclusive[k] ? detail::floor_div(b, -a) : detail::ceil_div(b, -a) - 1;
-                hi = std::min(hi, bound);
+            Bound& o = bd[k];
+            if (o.kind == 0) {
+                const int64_t v = o.b * y + o.c;
+                if (v < 0 || (v == 0 && !o.inclusive)) { lo = 1; hi = 0; }
+                continue;
+            }
+            // ceil(N / D) = q + (r != 0); floor(N / D) = q.
+            if (o.kind == 1) lo = std::max(lo, o.inclusive ? o.q + (o.r != 0) : o.q + 1);
+            else hi = std::min(hi, o.inclusive ? o.q : o.q + (o.r != 0) - 1);
+            o.q += o.dq;
+            o.r += o.dr;
+            if (o.r >= o.D) {
+                o.r -= o.D;
+                ++o.q;
             }
         }
         if (lo <= hi) span(y, int(lo), int(hi));
     }
 }
 
-template <class Visit>
-void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
+template <class Run>
+void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run) {
     const auto& T = m.tris[size_t(t)];
     const Point& A = m.vertices[size_t(T[0])];
     const Point& B = m.vertices[size_t(T[1])];
@@ -113,6 +154,7 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
     bool inclusive[3];
     for (int k = 0; k < 3; ++k) inclusive[k] = m.nbr[size_t(t)][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
     const double inv = 1.0 / double(area2);
+    const double a0 = double(E0.a), a1 = double(E1.a);
     triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
         // The triangle's own vertices on this row, in order: skipped.
         int skip[3], nskip = 0;
@@ -120,26 +162,28 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
             if ((*V)[1] == y && (*V)[0] >= lo && (*V)[0] <= hi) skip[nskip++] = (*V)[0];
         for (int a = 1; a < nskip; ++a)  // at most three: insertion
             for (int b = a; b > 0 && skip[b - 1] > skip[b]; --b) std::swap(skip[b - 1], skip[b]);
-        // The edge functions stepped in double: integers below 2^53, so the
-        // same values as converting the exact int64 ones, and a loop without
-        // branches inside each run between skipped pixels.
-        double w0 = double(E0(lo, y)), w1 = double(E1(lo, y));
-        const double a0 = double(E0.a), a1 = double(E1.a);
         const size_t row = size_t(y) * size_t(width);
         int x = lo;
         for (int k = 0; k <= nskip; ++k) {
             const int end = k < nskip ? skip[k] : hi + 1;
-            for (; x < end; ++x) {
-                const double b0 = w0 * inv, b1 = w1 * inv;
-                visit(row + size_t(x), b0, b1, 1.0 - b0 - b1);
-                w0 += a0;
-                w1 += a1;
-            }
-            if (k < nskip) {  // step over the vertex
-                ++x;
-                w0 += a0;
-                w1 += a1;
-            }
+            // (Edge functions below 2^53: exact in double.)
+            if (end > x) run(row + size_t(x), end - x, double(E0(x, y)), double(E1(x, y)), a0, a1, inv);
+            x = end + 1;  // past the vertex
+        }
+    });
+}
+
+template <class Visit>
+void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
+    raster_triangle_runs(m, t, width, [&](size_t p, int n, double w0, double w1, double a0, double a1, double inv) {
+        // The edge functions stepped in double: integers below 2^53, so the
+        // same values as converting the exact int64 ones, and a loop without
+        // branches.
+        for (int k = 0; k < n; ++k) {
+            const double b0 = w0 * inv, b1 = w1 * inv;
+            visit(p + size_t(k), b0, b1, 1.0 - b0 - b1);
+            w0 += a0;
+            w1 += a1;
         }
     });
 }

@@ -25,16 +25,46 @@ SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float
     S.L.assign(mesh.tris.size() * 3 * size_t(nc), 0.0);
     for_each_triangle_run(mesh, threads, [&](size_t first, size_t last) {
         for (size_t t = first; t < last; ++t) {
-            double M[3][3] = {{0, 0, 0}, {0, 0, 0}, {0, 0, 0}};
+            // Along a run the weights are affine in the pixel's position k:
+            // b_i = beta_i + delta_i k (b2 = 1 - b0 - b1). The Gram block then
+            // has a closed form in n, sum k and sum k^2, and the data terms
+            // need only sum f and sum k f per channel: two adds a pixel.
+            double s00 = 0, s01 = 0, s11 = 0, s0 = 0, s1 = 0, count = 0;
             double* L = S.L.data() + t * 3 * size_t(nc);
-            raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
-                const double b[3] = {b0, b1, b2};
-                for (int i = 0; i < 3; ++i) {
-                    for (int j = i; j < 3; ++j) M[i][j] += b[i] * b[j];
-                    for (int c = 0; c < nc; ++c) L[i * nc + c] += b[i] * planes[size_t(c)][p];
+            raster_triangle_runs(mesh, int(t), w, [&](size_t p, int n, double e0, double e1, double a0, double a1,
+                                                      double inv) {
+                const double b0 = e0 * inv, b1 = e1 * inv, d0 = a0 * inv, d1 = a1 * inv;
+                const double N = double(n), K1 = N * (N - 1.0) / 2.0, K2 = (N - 1.0) * N * (2.0 * N - 1.0) / 6.0;
+                s00 += b0 * b0 * N + 2.0 * b0 * d0 * K1 + d0 * d0 * K2;
+                s01 += b0 * b1 * N + (b0 * d1 + b1 * d0) * K1 + d0 * d1 * K2;
+                s11 += b1 * b1 * N + 2.0 * b1 * d1 * K1 + d1 * d1 * K2;
+                s0 += b0 * N + d0 * K1;
+                s1 += b1 * N + d1 * K1;
+                count += N;
+                for (int c = 0; c < nc; ++c) {
+                    const float* f = planes[size_t(c)] + p;
+                    // Four partial sums: the adds do not wait on each other.
+                    double F4[4] = {0, 0, 0, 0}, G4[4] = {0, 0, 0, 0};
+                    int k = 0;
+                    for (; k + 4 <= n; k += 4)
+                        for (int j = 0; j < 4; ++j) {
+                            F4[j] += f[k + j];
+                            G4[j] += double(k + j) * f[k + j];
+                        }
+                    for (; k < n; ++k) {
+                        F4[0] += f[k];
+                        G4[0] += double(k) * f[k];
+                    }
+                    const double F = (F4[0] + F4[1]) + (F4[2] + F4[3]), G = (G4[0] + G4[1]) + (G4[2] + G4[3]);
+                    L[0 * nc + c] += b0 * F + d0 * G;
+                    L[1 * nc + c] += b1 * F + d1 * G;
+                    L[2 * nc + c] += F;  // minus the other two, below
                 }
             });
-            S.M[t] = {M[0][0], M[0][1], M[0][2], M[1][1], M[1][2], M[2][2]};
+            for (int c = 0; c < nc; ++c) L[2 * nc + c] -= L[0 * nc + c] + L[1 * nc + c];
+            const double s2 = count - s0 - s1;
+            const double s02 = s0 - s00 - s01, s12 = s1 - s01 - s11;
+            S.M[t] = {s00, s01, s02, s11, s12, s2 - s02 - s12};
         }
     });
     return S;
