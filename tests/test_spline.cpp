@@ -101,6 +101,50 @@ TEST(Raster, TriangleRunsCoverEachTriangleOnceAndGiveTheSameSums) {
     }
 }
 
+// The error-driven sampling ranks triangles by their squared error from the
+// fit's sums (sum f^2 - 2 a.L + a^T M a): the same as summing over the
+// triangle's pixels, with and without sharp edges' wedges.
+TEST(Spline, TriangleErrorFromSumsMatchesThePixels) {
+    const int w = 120, h = 90;
+    TriMesh m = some_mesh(w, h, 150, 9);
+    Image img = gtri_test::make_image(w, h, 2, [](int x, int y, int c) {
+        return float((x - 60) * (x - 60) + (y - 40) * (y - 40) < 900 ? 0.8 - 0.2 * c : 0.1 + 0.003 * x + 0.001 * y * c);
+    });
+    std::vector<float> p0(size_t(w) * h), p1(size_t(w) * h);
+    for (size_t i = 0; i < p0.size(); ++i) {
+        p0[i] = img.data[2 * i];
+        p1[i] = img.data[2 * i + 1];
+    }
+    const std::vector<const float*> planes = {p0.data(), p1.data()};
+    const SplineSums sums = spline_sums(m, w, planes, 1, true);
+    ASSERT_EQ(sums.F2.size(), m.tris.size() * 2);
+    const SplineSums plain = spline_sums(m, w, planes, 1);
+    EXPECT_TRUE(plain.M == sums.M && plain.L == sums.L);
+    for (bool sharp : {false, true}) {
+        const Wedges wedges = build_wedges(m, sharp ? choose_sharp_edges(m, w, planes, 0.05, 1) : std::vector<uint8_t>());
+        std::vector<std::vector<double>> a;
+        ASSERT_TRUE(fit_spline(m, wedges, sums, w, h, planes, a));
+        // Perturbed values: a generic spline, not only the optimum.
+        for (auto& ch : a)
+            for (size_t i = 0; i < ch.size(); ++i) ch[i] += 0.01 * double(int(i % 7) - 3);
+        double total = 0;
+        for (size_t t = 0; t < m.tris.size(); ++t) {
+            const auto& T = wedges.corner[t];
+            double direct = 0;
+            raster_triangle(m, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+                for (int c = 0; c < 2; ++c) {
+                    const auto& v = a[size_t(c)];
+                    const double d = planes[size_t(c)][p] - (b0 * v[size_t(T[0])] + b1 * v[size_t(T[1])] + b2 * v[size_t(T[2])]);
+                    direct += d * d;
+                }
+            });
+            ASSERT_NEAR(triangle_sse(sums, t, T, a), direct, 1e-9 * (1.0 + direct)) << "triangle " << t;
+            total += direct;
+        }
+        EXPECT_GT(total, 0.1);
+    }
+}
+
 TEST(Spline, ReproducesAnAffineImage) {
     const int w = 64, h = 48;
     auto f = [](int x, int y, int) { return float(0.1 + 0.004 * x + 0.007 * y); };

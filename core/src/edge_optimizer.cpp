@@ -1,6 +1,8 @@
 #include "edge_optimizer.h"
 
 #include <algorithm>
+#include <array>
+#include <cstdint>
 
 #include "raster.h"
 
@@ -69,12 +71,21 @@ size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& pl
         }
         return cached[size_t(t)];
     };
+    // A later pass decides an edge as before unless one of its triangles
+    // changed since: only those edges are looked at again (the same flips).
+    uint64_t clock = 0;
+    std::vector<uint64_t> changed(mesh.tris.size(), 0);                    // clock of a triangle's last flip
+    std::vector<std::array<uint64_t, 3>> checked(mesh.tris.size(), {0, 0, 0});  // clock of an edge's last test
     for (int pass = 0; pass < passes; ++pass) {
         size_t made = 0;
         for (size_t t = 0; t < mesh.tris.size(); ++t)
             for (int i = 0; i < 3; ++i) {
                 const int u = mesh.nbr[t][size_t(i)];
-                if (u < 0 || size_t(u) < t || !mesh.can_flip(int(t), i)) continue;
+                if (u < 0 || size_t(u) < t) continue;
+                uint64_t& seen = checked[t][size_t(i)];
+                if (seen > 0 && changed[t] < seen && changed[size_t(u)] < seen) continue;
+                seen = ++clock;
+                if (!mesh.can_flip(int(t), i)) continue;
                 const auto T = mesh.tris[t];
                 const int32_t a = T[size_t(i)], b = T[size_t((i + 1) % 3)], c = T[size_t((i + 2) % 3)];
                 int j = 0;
@@ -87,6 +98,7 @@ size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& pl
                 if (flipped < now * kMinGain) {
                     mesh.flip(int(t), i);
                     cached[t] = cached[size_t(u)] = -1.0;
+                    changed[t] = changed[size_t(u)] = clock;
                     ++made;
                 }
             }

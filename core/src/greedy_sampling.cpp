@@ -84,49 +84,52 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
         const Wedges wedges = build_wedges(mesh, edge_threshold > 0
                                                      ? choose_sharp_edges(mesh, w, planes, edge_threshold, threads)
                                                      : std::vector<uint8_t>());
-        if (!fit_spline(mesh, wedges, spline_sums(mesh, w, planes, threads), w, h, planes, coef)) break;
-        // Per triangle: squared error and its worst pixel.
-        struct Worst {
-            double sse = 0, max = -1;
-            int32_t pixel = -1;
-        };
-        std::vector<Worst> worst(mesh.tris.size());
-        for_each_triangle_run(mesh, threads, [&](size_t first, size_t last) {
-            for (size_t t = first; t < last; ++t) {
-                const auto& T = wedges.corner[t];
-                Worst& W = worst[t];
-                raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
-                    double e = 0;
-                    for (size_t c = 0; c < nc; ++c) {
-                        const auto& a = coef[c];
-                        double d = planes[c][p] - (b0 * a[size_t(T[0])] + b1 * a[size_t(T[1])] + b2 * a[size_t(T[2])]);
-                        e += d * d;
-                    }
-                    W.sse += e;
-                    if (e > W.max && !is_vertex[p]) {
-                        W.max = e;
-                        W.pixel = int32_t(p);
-                    }
-                });
-            }
-        });
+        SplineSums sums = spline_sums(mesh, w, planes, threads, true);
+        if (!fit_spline(mesh, wedges, sums, w, h, planes, coef)) break;
+        // Per triangle its squared error, from the fit's sums; the worst
+        // pixel only of the triangles visited below (a tenth or so).
+        std::vector<double> sse(mesh.tris.size());
+        for (size_t t = 0; t < sse.size(); ++t) sse[t] = triangle_sse(sums, t, wedges.corner[t], coef);
         std::vector<int32_t> rank(mesh.tris.size());
         for (size_t t = 0; t < rank.size(); ++t) rank[t] = int32_t(t);
         std::sort(rank.begin(), rank.end(), [&](int32_t a, int32_t b) {
-            return worst[size_t(a)].sse > worst[size_t(b)].sse || (worst[size_t(a)].sse == worst[size_t(b)].sse && a < b);
+            return sse[size_t(a)] > sse[size_t(b)] || (sse[size_t(a)] == sse[size_t(b)] && a < b);
         });
+        // Vertices added this round are marked 2: a triangle's worst pixel
+        // is sought among the pixels that were not vertices when it was fitted.
+        auto worst_pixel = [&](int32_t t, double& max) {
+            const auto& T = wedges.corner[size_t(t)];
+            int32_t pixel = -1;
+            max = -1;
+            raster_triangle(mesh, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+                double e = 0;
+                for (size_t c = 0; c < nc; ++c) {
+                    const auto& a = coef[c];
+                    double d = planes[c][p] - (b0 * a[size_t(T[0])] + b1 * a[size_t(T[1])] + b2 * a[size_t(T[2])]);
+                    e += d * d;
+                }
+                if (e > max && is_vertex[p] != 1) {
+                    max = e;
+                    pixel = int32_t(p);
+                }
+            });
+            return pixel;
+        };
+        const size_t round_start = order.size();
         const int want = std::max(4, int(double(order.size()) * kGrowth));
         int added = 0;
         for (int32_t t : rank) {
             if (added >= want || int(order.size()) >= count) break;
-            const Worst& W = worst[size_t(t)];
-            if (W.pixel < 0 || W.max <= kNegligibleError * double(nc) || is_vertex[size_t(W.pixel)]) continue;
-            int32_t at = snap(W.pixel);
-            if (is_vertex[size_t(at)]) at = W.pixel;  // the step is taken there already
-            is_vertex[size_t(at)] = 1;
+            double max = 0;
+            const int32_t pixel = worst_pixel(t, max);
+            if (pixel < 0 || max <= kNegligibleError * double(nc) || is_vertex[size_t(pixel)]) continue;
+            int32_t at = snap(pixel);
+            if (is_vertex[size_t(at)]) at = pixel;  // the step is taken there already
+            is_vertex[size_t(at)] = 2;
             order.push_back(at);
             ++added;
         }
+        for (size_t i = round_start; i < order.size(); ++i) is_vertex[size_t(order[i])] = 1;
         if (added == 0) {
             if (canonical) break;  // the fit is exact everywhere
             canonical = true;

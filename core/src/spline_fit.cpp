@@ -1,5 +1,7 @@
 #include "spline_fit.h"
 
+#include <algorithm>
+
 #include <Eigen/Sparse>
 #include <Eigen/SparseCholesky>
 #include <Eigen/IterativeLinearSolvers>
@@ -18,12 +20,15 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const s
     return fit_spline(mesh, wedges, spline_sums(mesh, w, planes), w, h, planes, coefficients, gram);
 }
 
-SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads) {
+namespace {
+template <bool kSquares>
+SplineSums spline_sums_impl(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads) {
     SplineSums S;
     const int nc = int(planes.size());
     S.channels = nc;
     S.M.resize(mesh.tris.size());
     S.L.assign(mesh.tris.size() * 3 * size_t(nc), 0.0);
+    if (kSquares) S.F2.assign(mesh.tris.size() * size_t(nc), 0.0);
     for_each_triangle_run(mesh, threads, [&](size_t first, size_t last) {
         for (size_t t = first; t < last; ++t) {
             // Along a run the weights are affine in the pixel's position k:
@@ -32,6 +37,7 @@ SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float
             // need only sum f and sum k f per channel: two adds a pixel.
             double s00 = 0, s01 = 0, s11 = 0, s0 = 0, s1 = 0, count = 0;
             double* L = S.L.data() + t * 3 * size_t(nc);
+            double* F2 = kSquares ? S.F2.data() + t * size_t(nc) : nullptr;
             raster_triangle_runs(mesh, int(t), w, [&](size_t p, int n, double e0, double e1, double a0, double a1,
                                                       double inv) {
                 const double b0 = e0 * inv, b1 = e1 * inv, d0 = a0 * inv, d1 = a1 * inv;
@@ -45,21 +51,24 @@ SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float
                 for (int c = 0; c < nc; ++c) {
                     const float* f = planes[size_t(c)] + p;
                     // Four partial sums: the adds do not wait on each other.
-                    double F4[4] = {0, 0, 0, 0}, G4[4] = {0, 0, 0, 0};
+                    double F4[4] = {0, 0, 0, 0}, G4[4] = {0, 0, 0, 0}, Q4[4] = {0, 0, 0, 0};
                     int k = 0;
                     for (; k + 4 <= n; k += 4)
                         for (int j = 0; j < 4; ++j) {
                             F4[j] += f[k + j];
                             G4[j] += double(k + j) * f[k + j];
+                            if (kSquares) Q4[j] += double(f[k + j]) * f[k + j];
                         }
                     for (; k < n; ++k) {
                         F4[0] += f[k];
                         G4[0] += double(k) * f[k];
+                        if (kSquares) Q4[0] += double(f[k]) * f[k];
                     }
                     const double F = (F4[0] + F4[1]) + (F4[2] + F4[3]), G = (G4[0] + G4[1]) + (G4[2] + G4[3]);
                     L[0 * nc + c] += b0 * F + d0 * G;
                     L[1 * nc + c] += b1 * F + d1 * G;
                     L[2 * nc + c] += F;  // minus the other two, below
+                    if (kSquares) F2[c] += (Q4[0] + Q4[1]) + (Q4[2] + Q4[3]);
                 }
             });
             for (int c = 0; c < nc; ++c) L[2 * nc + c] -= L[0 * nc + c] + L[1 * nc + c];
@@ -69,6 +78,31 @@ SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float
         }
     });
     return S;
+}
+}  // namespace
+
+SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads,
+                       bool squares) {
+    return squares ? spline_sums_impl<true>(mesh, w, planes, threads)
+                   : spline_sums_impl<false>(mesh, w, planes, threads);
+}
+
+double triangle_sse(const SplineSums& sums, size_t t, const std::array<int32_t, 3>& corner,
+                    const std::vector<std::vector<double>>& coefficients) {
+    const int nc = sums.channels;
+    const auto& M = sums.M[t];
+    const double* L = sums.L.data() + t * 3 * size_t(nc);
+    double sse = 0;
+    for (int c = 0; c < nc; ++c) {
+        const auto& a = coefficients[size_t(c)];
+        const double a0 = a[size_t(corner[0])], a1 = a[size_t(corner[1])], a2 = a[size_t(corner[2])];
+        // sum (f - s)^2 = sum f^2 - 2 a.L + a^T M a
+        const double quad = M[0] * a0 * a0 + M[3] * a1 * a1 + M[5] * a2 * a2 +
+                            2.0 * (M[1] * a0 * a1 + M[2] * a0 * a2 + M[4] * a1 * a2);
+        const double lin = a0 * L[0 * nc + c] + a1 * L[1 * nc + c] + a2 * L[2 * nc + c];
+        sse += sums.F2[t * size_t(nc) + size_t(c)] - 2.0 * lin + quad;
+    }
+    return std::max(sse, 0.0);
 }
 
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sums, int w, int /*h*/,

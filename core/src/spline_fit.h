@@ -36,9 +36,18 @@ struct SplineSums {
     int channels = 0;
     std::vector<std::array<double, 6>> M;  // per triangle: M00 M01 M02 M11 M12 M22
     std::vector<double> L;                 // per triangle, corner, channel
+    std::vector<double> F2;                // per triangle, channel: sum f^2 (spline_sums' `squares`)
 };
 // (threads > 1: runs of triangles on that many threads, the same sums.)
-SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads = 1);
+// squares: also the sums of f^2, for triangle_sse.
+SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads = 1,
+                       bool squares = false);
+// Squared error, summed over channels, of the spline with `coefficients`
+// ([c][unknown]; corner: triangle t's unknowns) on the pixels of triangle t,
+// from sums made with squares: sum f^2 - 2 a.L + a^T M a, no pixel visited.
+// (Rounding of the larger terms remains: ~1e-16 of sum f^2.)
+double triangle_sse(const SplineSums& sums, size_t t, const std::array<int32_t, 3>& corner,
+                    const std::vector<std::vector<double>>& coefficients);
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sums, int w, int h,
                 const std::vector<const float*>& planes, std::vector<std::vector<double>>& coefficients,
                 Eigen::SparseMatrix<double>* gram = nullptr);
