@@ -6,6 +6,7 @@
 #include <limits>
 
 #include "delaunay.h"
+#include "flip_coder.h"
 #include "raster.h"
 #include "sharp_edges.h"
 #include "spline_fit.h"
@@ -143,6 +144,36 @@ TEST(Spline, TriangleErrorFromSumsMatchesThePixels) {
         }
         EXPECT_GT(total, 0.1);
     }
+}
+
+// The adaptive fit's flips reach their target mesh through the flip rounds,
+// its triangles stored in another order: the target's sums carry over.
+TEST(Spline, SumsCarryOverToTheSameTrianglesInAnotherOrder) {
+    const int w = 90, h = 70;
+    TriMesh dt = some_mesh(w, h, 120, 13);
+    TriMesh target = dt;
+    for (size_t t = 0, made = 0; t < target.tris.size() && made < 20; t += 7)
+        if (target.can_flip(int(t), 1)) {
+            target.flip(int(t), 1);
+            ++made;
+        }
+    TriMesh reached = dt;
+    FlipRounds rounds;
+    ASSERT_GT(plan_flip_rounds(reached, target, rounds, FlipVisit::ChangedEdges), 0u);
+    ASSERT_NE(reached.tris, target.tris);  // (otherwise nothing is tested)
+    Image img = gtri_test::make_image(w, h, 1, [](int x, int y, int) { return float(0.5 + 0.4 * std::sin(0.2 * x + 0.1 * y)); });
+    const std::vector<const float*> planes = {img.plane(0)};
+    const SplineSums from = spline_sums(target, w, planes, 1, true), fresh = spline_sums(reached, w, planes, 1, true);
+    SplineSums carried;
+    ASSERT_TRUE(carry_sums(target, from, reached, carried));
+    ASSERT_EQ(carried.M.size(), fresh.M.size());
+    for (size_t t = 0; t < fresh.M.size(); ++t) {
+        for (int k = 0; k < 6; ++k) ASSERT_NEAR(carried.M[t][size_t(k)], fresh.M[t][size_t(k)], 1e-9) << t;
+        for (int k = 0; k < 3; ++k) ASSERT_NEAR(carried.L[t * 3 + size_t(k)], fresh.L[t * 3 + size_t(k)], 1e-9) << t;
+        ASSERT_NEAR(carried.F2[t], fresh.F2[t], 1e-9) << t;
+    }
+    // Another triangulation of the same points: no carrying over.
+    EXPECT_FALSE(carry_sums(dt, spline_sums(dt, w, planes), target, carried));
 }
 
 TEST(Spline, ReproducesAnAffineImage) {

@@ -48,6 +48,8 @@ constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
 // candidates one at a time and the rate search keeps few fits.
 constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
 
+// The rate search's first luma step index: where most searches end.
+constexpr int kFirstStepIndex = 176;
 // Quality -> luma step index when the vertex count is fixed by the caller.
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 
@@ -258,18 +260,28 @@ public:
         if (params_.mesh == MeshMode::Adaptive) {
             // Flip towards the image, refit, and code the flips as rounds.
             TriMesh target = f->mesh;
+            SplineSums target_sums;
+            bool flipped = false;
             for (int round = 0; round < 2; ++round) {
                 if (optimize_edges_for_fit(target, planes_, L_.grid_w, f->coefficients, 2) == 0) break;
-                if (!fit_spline(target, build_wedges(target, {}), spline_sums(target, L_.grid_w, planes_, inner_threads_),
-                                L_.grid_w, L_.grid_h, planes_, f->coefficients))
+                target_sums = spline_sums(target, L_.grid_w, planes_, inner_threads_);
+                if (!fit_spline(target, build_wedges(target, {}), target_sums, L_.grid_w, L_.grid_h, planes_,
+                                f->coefficients, &f->gram))
                     return nullptr;
+                flipped = true;
             }
-            f->mesh = f->dt;
-            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
-            sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
-            if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients,
-                            &f->gram))
-                return nullptr;
+            if (flipped) {
+                f->mesh = f->dt;
+                f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
+                // The rounds reach the target (its triangles, stored in
+                // another order) nearly always: its fit stands, its sums carry over.
+                if (!carry_sums(target, target_sums, f->mesh, sums)) {
+                    sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
+                    if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_,
+                                    f->coefficients, &f->gram))
+                        return nullptr;
+                }
+            }
         }
         if (params_.edges) {
             // The proposed sharp edges; run() keeps those that pay at its step.
@@ -540,7 +552,7 @@ public:
             auto& slot = tried[q] = std::move(t);
             return slot.file.empty() ? nullptr : &slot;
         };
-        int q = 144;
+        int q = kFirstStepIndex;
         const Trial* cur = eval(q);
         while (!cur && q < 255) cur = eval(q = std::min(255, q + 16));
         if (!cur) {

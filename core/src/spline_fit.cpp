@@ -87,6 +87,49 @@ SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float
                    : spline_sums_impl<false>(mesh, w, planes, threads);
 }
 
+bool carry_sums(const TriMesh& from, const SplineSums& sums, const TriMesh& to, SplineSums& out) {
+    if (from.tris.size() != to.tris.size() || sums.M.size() != from.tris.size()) return false;
+    // Both triangle lists by their sorted corners, matched by a merge.
+    using Key = std::array<int32_t, 4>;  // sorted corners, index
+    auto keys = [](const TriMesh& m) {
+        std::vector<Key> k(m.tris.size());
+        for (size_t t = 0; t < k.size(); ++t) {
+            std::array<int32_t, 3> v = m.tris[t];
+            std::sort(v.begin(), v.end());
+            k[t] = {v[0], v[1], v[2], int32_t(t)};
+        }
+        std::sort(k.begin(), k.end());
+        return k;
+    };
+    const std::vector<Key> a = keys(from), b = keys(to);
+    const int nc = sums.channels;
+    out.channels = nc;
+    out.M.resize(to.tris.size());
+    out.L.assign(to.tris.size() * 3 * size_t(nc), 0.0);
+    out.F2.assign(sums.F2.empty() ? 0 : to.tris.size() * size_t(nc), 0.0);
+    // The upper triangle of a symmetric 3 x 3 block, as stored in M.
+    static constexpr int kAt[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+    for (size_t i = 0; i < a.size(); ++i) {
+        if (a[i][0] != b[i][0] || a[i][1] != b[i][1] || a[i][2] != b[i][2]) return false;
+        const size_t f = size_t(a[i][3]), t = size_t(b[i][3]);
+        // Corner k of `to`'s triangle is corner (k + r) % 3 of `from`'s.
+        int r = 0;
+        while (r < 3 && from.tris[f][size_t(r)] != to.tris[t][0]) ++r;
+        if (r == 3 || from.tris[f][size_t((r + 1) % 3)] != to.tris[t][1]) return false;
+        const auto& M = sums.M[f];
+        auto& N = out.M[t];
+        for (int p = 0; p < 3; ++p)
+            for (int q = p; q < 3; ++q) N[size_t(kAt[p][q])] = M[size_t(kAt[(p + r) % 3][(q + r) % 3])];
+        for (int k = 0; k < 3; ++k)
+            for (int c = 0; c < nc; ++c)
+                out.L[(t * 3 + size_t(k)) * size_t(nc) + size_t(c)] =
+                    sums.L[(f * 3 + size_t((k + r) % 3)) * size_t(nc) + size_t(c)];
+        for (int c = 0; c < nc && !sums.F2.empty(); ++c)
+            out.F2[t * size_t(nc) + size_t(c)] = sums.F2[f * size_t(nc) + size_t(c)];
+    }
+    return true;
+}
+
 double triangle_sse(const SplineSums& sums, size_t t, const std::array<int32_t, 3>& corner,
                     const std::vector<std::vector<double>>& coefficients) {
     const int nc = sums.channels;

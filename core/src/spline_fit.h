@@ -42,6 +42,10 @@ struct SplineSums {
 // squares: also the sums of f^2, for triangle_sse.
 SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads = 1,
                        bool squares = false);
+// The sums of mesh `from` for mesh `to` when both hold the same triangles
+// (in any order, corners rotated): a flip planner's result, for instance.
+// false if some triangle of `to` is not one of `from`'s.
+bool carry_sums(const TriMesh& from, const SplineSums& sums, const TriMesh& to, SplineSums& out);
 // Squared error, summed over channels, of the spline with `coefficients`
 // ([c][unknown]; corner: triangle t's unknowns) on the pixels of triangle t,
 // from sums made with squares: sum f^2 - 2 a.L + a^T M a, no pixel visited.
