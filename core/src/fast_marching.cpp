@@ -263,9 +263,14 @@ void GeodesicEngine::add_seeds(const std::vector<int32_t>& pixels, const std::ve
         if (done(y)) continue;
         done_[size_t(y) >> 6] |= uint64_t(1) << (y & 63);
         wave_pixels_.push_back(y);
+        // An update that reads U(y) lands strictly above it (the scheme's
+        // root exceeds every value it uses), and one that does not read it
+        // is unchanged: a neighbour already at or below U(y) keeps its value.
+        // Those are the pixels of other cells along the wave's edge.
+        const double uy = U_[size_t(y)];
         for (int32_t e = stencil_[size_t(y)].rev_begin, end = rev_end(y); e < end; ++e) {
             const int32_t x = y + rev_[size_t(e)].dy * w_ + rev_[size_t(e)].dx;
-            if (done(x)) continue;
+            if (done(x) || U_[size_t(x)] <= uy) continue;
             int32_t lab = -1;
             ++solves_;
             double u = solve(x, lab);

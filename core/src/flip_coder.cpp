@@ -1,7 +1,6 @@
 #include "flip_coder.h"
 
 #include <algorithm>
-#include <unordered_set>
 #include <vector>
 
 namespace gtri {
@@ -156,7 +155,7 @@ size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
 }  // namespace
 
 size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds, FlipVisit visit) {
-    std::unordered_set<uint64_t> want;
+    EdgeSet want;  // (open addressing: a node-based set was most of the planning's time)
     for (const auto& T : target.tris)
         for (int k = 0; k < 3; ++k) want.insert(pair_key(T[size_t(k)], T[size_t((k + 1) % 3)]));
     rounds.clear();
