@@ -22,6 +22,7 @@ add_library(gtri STATIC
   src/raster.cpp
   src/sampling.cpp
   src/selling.cpp
+  src/spd_solver.cpp
   src/spline_fit.cpp
   src/wedges.cpp
   src/sharp_edges.cpp

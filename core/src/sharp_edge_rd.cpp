@@ -1,11 +1,9 @@
 #include "sharp_edge_rd.h"
 
-#include <Eigen/IterativeLinearSolvers>
-#include <Eigen/SparseCholesky>
 #include <algorithm>
 #include <cmath>
-#include <memory>
 
+#include "spd_solver.h"
 #include "wedges.h"
 
 namespace gtri {
@@ -112,12 +110,7 @@ bool refit_merged(const TriMesh& mesh, const Wedges& w, const Wedges& merged, Sh
     // Conjugate gradients from the merged values: the change is local, so a
     // few iterations land where a factorisation would (Jacobi scaling keeps
     // the pixel-less wedges' weak ties in range).
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> solver;
-    solver.setTolerance(1e-9);
-    solver.setMaxIterations(400);
-    solver.compute(G);
-    if (solver.info() != Eigen::Success) return false;
-    std::unique_ptr<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>> direct;  // if CG stalls
+    SpdSolver solver(G, 1e-9, 400);
     const Eigen::VectorXd diag = s.gram.diagonal();
     const Eigen::VectorXd weight = P.transpose() * diag;
     for (auto& a : s.coefficients) {
@@ -126,13 +119,8 @@ bool refit_merged(const TriMesh& mesh, const Wedges& w, const Wedges& merged, Sh
         // Start: each merged value the weighted mean of the values it joins.
         Eigen::VectorXd guess = P.transpose() * old.cwiseProduct(diag);
         for (Eigen::Index i = 0; i < guess.size(); ++i) guess[i] = weight[i] > 0 ? guess[i] / weight[i] : 0.0;
-        Eigen::VectorXd x = solver.solveWithGuess(F, guess);
-        if (solver.info() != Eigen::Success) {
-            if (!direct) direct = std::make_unique<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(G);
-            if (direct->info() != Eigen::Success) return false;
-            x = direct->solve(F);
-            if (direct->info() != Eigen::Success) return false;
-        }
+        Eigen::VectorXd x;
+        if (!solver.solve(F, x, &guess)) return false;
         a.assign(x.data(), x.data() + x.size());
     }
     s.gram = std::move(G);

@@ -3,10 +3,9 @@
 #include <algorithm>
 
 #include <Eigen/Sparse>
-#include <Eigen/SparseCholesky>
-#include <Eigen/IterativeLinearSolvers>
 
 #include "raster.h"
+#include "spd_solver.h"
 
 namespace gtri {
 
@@ -197,17 +196,12 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sum
     // 1987), so 17-20 iterations reach 1e-10 at any size (130-160 with
     // pixel-less wedges) where a factorisation's ordering and fill grow
     // faster than the vertex count. A factorisation if it stalls.
-    Eigen::MatrixXd a;
-    Eigen::ConjugateGradient<Eigen::SparseMatrix<double>, Eigen::Lower | Eigen::Upper> cg;
-    cg.setTolerance(1e-10);
-    cg.setMaxIterations(500);
-    cg.compute(Phi);
-    if (cg.info() == Eigen::Success) a = cg.solve(F);
-    if (cg.info() != Eigen::Success) {
-        Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>> solver(Phi);
-        if (solver.info() != Eigen::Success) return false;
-        a = solver.solve(F);
-        if (solver.info() != Eigen::Success) return false;
+    SpdSolver solver(Phi, 1e-10, 500);
+    Eigen::MatrixXd a(nv, nc);
+    for (int c = 0; c < nc; ++c) {
+        Eigen::VectorXd x;
+        if (!solver.solve(F.col(c), x)) return false;
+        a.col(c) = x;
     }
     coefficients.assign(size_t(nc), std::vector<double>(size_t(nv)));
     for (int c = 0; c < nc; ++c)
