@@ -20,6 +20,10 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const s
 }
 
 namespace {
+// Entry (i, j) of a triangle's symmetric 3 x 3 Gram block in SplineSums::M
+// (its upper triangle, row by row).
+constexpr int kAt[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
+
 template <bool kSquares>
 SplineSums spline_sums_impl(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads) {
     SplineSums S;
@@ -106,8 +110,6 @@ bool carry_sums(const TriMesh& from, const SplineSums& sums, const TriMesh& to, 
     out.M.resize(to.tris.size());
     out.L.assign(to.tris.size() * 3 * size_t(nc), 0.0);
     out.F2.assign(sums.F2.empty() ? 0 : to.tris.size() * size_t(nc), 0.0);
-    // The upper triangle of a symmetric 3 x 3 block, as stored in M.
-    static constexpr int kAt[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
     for (size_t i = 0; i < a.size(); ++i) {
         if (a[i][0] != b[i][0] || a[i][1] != b[i][1] || a[i][2] != b[i][2]) return false;
         const size_t f = size_t(a[i][3]), t = size_t(b[i][3]);
@@ -156,8 +158,6 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sum
     std::vector<Eigen::Triplet<double>> trip;
     trip.reserve(mesh.tris.size() * 9);
     Eigen::MatrixXd F = Eigen::MatrixXd::Zero(nv, nc);
-    // Upper triangle of the symmetric 3 x 3 block, row by row.
-    static constexpr int kAt[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
     for (size_t t = 0; t < mesh.tris.size(); ++t) {
         const auto& M = sums.M[t];
         const double* L = sums.L.data() + t * 3 * size_t(nc);
