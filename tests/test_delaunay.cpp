@@ -248,3 +248,30 @@ TEST(Delaunay, AdjacencyFromCgalIsThatOfBuildAdjacency) {
         EXPECT_EQ(m.vtri, rebuilt.vtri);
     }
 }
+
+// Points in the canonical (Morton) order are inserted one by one from the
+// last one's face, in CGAL blocks cut from an arena at this size; any other
+// order goes through CGAL's own spatially sorted insert. Same triangles.
+TEST(Delaunay, MortonOrderInsertMatchesCgalsSortedInsertOnALargeSet) {
+    std::mt19937 rng(17);
+    std::vector<Point> pts = {{0, 0}, {1499, 0}, {0, 999}, {1499, 999}};
+    for (int i = 0; i < 60000; ++i) pts.push_back({int(rng() % 1500), int(rng() % 1000)});
+    sort_canonical(pts);
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    TriMesh ref;
+    ASSERT_TRUE(delaunay_triangulate(pts, ref));
+    ASSERT_TRUE(ref.is_valid_rectangle_triangulation(1500, 1000));
+    std::vector<int> perm(pts.size());
+    for (size_t i = 0; i < perm.size(); ++i) perm[i] = int(i);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    std::vector<Point> shuffled(pts.size());
+    for (size_t i = 0; i < perm.size(); ++i) shuffled[i] = pts[size_t(perm[i])];
+    TriMesh m;
+    ASSERT_TRUE(delaunay_triangulate(shuffled, m));
+    TriMesh back;
+    back.vertices = pts;
+    for (auto t : m.tris) back.tris.push_back({perm[size_t(t[0])], perm[size_t(t[1])], perm[size_t(t[2])]});
+    ASSERT_TRUE(back.build_adjacency());
+    lawson_to_delaunay(back);  // ties settle by index: the canonical numbering's
+    EXPECT_EQ(back.canonical_triangles(), ref.canonical_triangles());
+}

@@ -2,10 +2,16 @@
 
 #include <algorithm>
 
+// Before any CGAL header: CGAL's blocks come from a CgalArena when one is alive.
+#include "cgal_arena.h"
+#define CGAL_ALLOCATOR(T) gtri::CgalArenaAllocator<T>
+
 #include <CGAL/Delaunay_triangulation_2.h>
 #include <CGAL/Exact_predicates_inexact_constructions_kernel.h>
 #include <CGAL/Triangulation_face_base_with_info_2.h>
 #include <CGAL/Triangulation_vertex_base_with_info_2.h>
+
+#include "position_coder.h"
 
 namespace gtri {
 
@@ -23,12 +29,32 @@ bool cgal_delaunay_triangulate(const std::vector<Point>& points, TriMesh& mesh) 
     mesh.vertices = points;
     mesh.tris.clear();
     if (points.size() < 3) return false;
-    std::vector<std::pair<DT::Point, int32_t>> input;
-    input.reserve(points.size());
-    for (size_t i = 0; i < points.size(); ++i)
-        input.push_back({DT::Point(points[i][0], points[i][1]), int32_t(i)});
+    // About two faces a vertex. Below 4 MiB (the huge-page threshold) the
+    // arena would only add a large zeroed chunk to every small triangulation.
+    const size_t expected = (2 * points.size() + 64) * sizeof(Tds::Face) + (points.size() + 64) * sizeof(Tds::Vertex);
+    std::unique_ptr<CgalArena> arena;
+    if (expected >= (size_t(4) << 20)) arena = std::make_unique<CgalArena>(expected + expected / 16);
     DT dt;
-    dt.insert(input.begin(), input.end());
+    bool morton_order = true;
+    for (size_t i = 1; i < points.size() && morton_order; ++i)
+        morton_order = morton_key(points[i - 1]) < morton_key(points[i]);
+    if (morton_order) {
+        // The codec's canonical order is spatially coherent already: each
+        // point is located from the last one's face, without CGAL's spatial
+        // sort and its copy of the input (a sixth of the stage at 4096²).
+        DT::Face_handle hint;
+        for (size_t i = 0; i < points.size(); ++i) {
+            const DT::Vertex_handle v = dt.insert(DT::Point(points[i][0], points[i][1]), hint);
+            v->info() = int32_t(i);
+            hint = v->face();
+        }
+    } else {
+        std::vector<std::pair<DT::Point, int32_t>> input;
+        input.reserve(points.size());
+        for (size_t i = 0; i < points.size(); ++i)
+            input.push_back({DT::Point(points[i][0], points[i][1]), int32_t(i)});
+        dt.insert(input.begin(), input.end());
+    }
     if (dt.dimension() < 2 || dt.number_of_vertices() != points.size()) return false;
     mesh.tris.reserve(dt.number_of_faces());
     for (auto f = dt.finite_faces_begin(); f != dt.finite_faces_end(); ++f) {
@@ -69,10 +95,13 @@ bool is_locally_delaunay(const TriMesh& mesh, int t, int i) {
 
 size_t lawson_to_delaunay(TriMesh& mesh, std::vector<std::array<int32_t, 2>>* flipped) {
     // Edge stack; an edge is re-examined whenever a flip changes its quad.
+    // It starts with the edges that fail the test (each seen from its
+    // lower-numbered triangle): after CGAL only cocircular ties can.
     std::vector<std::pair<int32_t, int32_t>> stack;
-    stack.reserve(mesh.tris.size() * 3);
     for (size_t t = 0; t < mesh.tris.size(); ++t)
-        for (int i = 0; i < 3; ++i) stack.push_back({int32_t(t), int32_t(i)});
+        for (int i = 0; i < 3; ++i)
+            if (mesh.nbr[t][size_t(i)] > int32_t(t) && !is_locally_delaunay(mesh, int(t), i))
+                stack.push_back({int32_t(t), int32_t(i)});
     size_t flips = 0;
     while (!stack.empty()) {
         auto [t, i] = stack.back();
