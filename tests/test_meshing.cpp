@@ -203,14 +203,17 @@ TEST(Meshing, AnImageTheAdaptiveMeshFitsExactlyIsCodedExactlyWhenTheRateAllows) 
     EXPECT_GT(gtri_test::psnr_8bit(out, img), 90.0);
 }
 
-TEST(CoarseSeeds, HalfResolutionSeedsAreDistinctPixelsCornersFirstAndFollowTheMetric) {
-    // Odd and even sizes; a disc whose border the metric makes dense.
+TEST(CoarseSeeds, CoarseGridSeedsAreDistinctPixelsCornersFirstAndFollowTheMetric) {
+    // Odd and even sizes; a disc whose border the metric makes dense; the
+    // half grid and the quarter grid (huge images).
+    for (int factor : {2, 4})
     for (const auto& [w, h] : std::vector<std::pair<int, int>>{{97, 64}, {64, 97}, {120, 90}}) {
         const Image img = gtri_test::disc_image(w, h);
         std::vector<const float*> planes{img.plane(0)};
         const int count = 200;
-        const std::vector<int32_t> seeds = half_resolution_farthest_points(planes, w, h, 0.75, count);
-        ASSERT_EQ(int(seeds.size()), count) << w << "x" << h;
+        const std::vector<int32_t> seeds = factor == 2 ? half_resolution_farthest_points(planes, w, h, 0.75, count)
+                                                       : coarse_farthest_points(planes, w, h, 0.75, count, factor);
+        ASSERT_EQ(int(seeds.size()), count) << w << "x" << h << " factor " << factor;
         const int32_t corners[4] = {0, w - 1, (h - 1) * w, (h - 1) * w + w - 1};
         EXPECT_EQ(std::vector<int32_t>(seeds.begin(), seeds.begin() + 4),
                   (std::vector<int32_t>{corners[0], corners[1], corners[2], corners[3]}))
@@ -233,7 +236,7 @@ TEST(CoarseSeeds, HalfResolutionSeedsAreDistinctPixelsCornersFirstAndFollowTheMe
                 (g > 0.1 ? grad_seeds : flat_seeds) += is_seed[size_t(y) * w + x];
             }
         ASSERT_GT(grad_px, 0);
-        EXPECT_GT(grad_seeds / grad_px, 2.0 * flat_seeds / flat_px) << w << "x" << h;
+        EXPECT_GT(grad_seeds / grad_px, 2.0 * flat_seeds / flat_px) << w << "x" << h << " factor " << factor;
     }
     // Too small a half grid: nothing (the caller draws on the full grid).
     const Image tiny = gtri_test::disc_image(3, 40);
@@ -241,4 +244,7 @@ TEST(CoarseSeeds, HalfResolutionSeedsAreDistinctPixelsCornersFirstAndFollowTheMe
     const Image line = gtri_test::disc_image(2, 40);
     EXPECT_TRUE(half_resolution_farthest_points({line.plane(0)}, 2, 40, 0.75, 8).empty());
     EXPECT_TRUE(half_resolution_farthest_points({tiny.plane(0)}, 3, 40, 0.75, 41).empty());
+    EXPECT_TRUE(coarse_farthest_points({tiny.plane(0)}, 3, 40, 0.75, 8, 4).empty());  // one column of cells
+    const Image narrow = gtri_test::disc_image(5, 40);
+    EXPECT_TRUE(coarse_farthest_points({narrow.plane(0)}, 5, 40, 0.75, 8, 4).size() == 8);
 }

@@ -8,28 +8,37 @@
 
 namespace gtri {
 
-std::vector<int32_t> half_resolution_farthest_points(const std::vector<const float*>& planes, int w, int h,
-                                                     double alpha, int count) {
-    const int cw = (w + 1) / 2, ch = (h + 1) / 2;
+std::vector<int32_t> coarse_farthest_points(const std::vector<const float*>& planes, int w, int h, double alpha,
+                                            int count, int factor) {
+    if (factor < 2) return {};
+    const int cw = (w + factor - 1) / factor, ch = (h + factor - 1) / factor;
     if (cw < 2 || ch < 2 || int64_t(count) > int64_t(cw) * ch) return {};
-    // 2x2 means; an odd last column or row repeats itself.
-    std::vector<std::vector<float>> half(planes.size(), std::vector<float>(size_t(cw) * size_t(ch)));
-    std::vector<const float*> half_planes;
+    // factor x factor means; a short last column or row of cells repeats
+    // the image's last column or row.
+    const float scale = 1.0f / float(factor * factor);
+    std::vector<std::vector<float>> coarse(planes.size(), std::vector<float>(size_t(cw) * size_t(ch)));
+    std::vector<const float*> coarse_planes;
+    std::vector<float> row(static_cast<size_t>(cw));
     for (size_t c = 0; c < planes.size(); ++c) {
         const float* P = planes[c];
         for (int y = 0; y < ch; ++y) {
-            const size_t r0 = size_t(2 * y) * size_t(w), r1 = size_t(std::min(2 * y + 1, h - 1)) * size_t(w);
-            for (int x = 0; x < cw; ++x) {
-                const size_t x0 = size_t(2 * x), x1 = size_t(std::min(2 * x + 1, w - 1));
-                half[c][size_t(y) * size_t(cw) + size_t(x)] = 0.25f * ((P[r0 + x0] + P[r0 + x1]) + (P[r1 + x0] + P[r1 + x1]));
+            std::fill(row.begin(), row.end(), 0.0f);
+            for (int dy = 0; dy < factor; ++dy) {
+                const float* R = P + size_t(std::min(factor * y + dy, h - 1)) * size_t(w);
+                for (int x = 0; x < cw; ++x) {
+                    float sum = 0.0f;
+                    for (int dx = 0; dx < factor; ++dx) sum += R[std::min(factor * x + dx, w - 1)];
+                    row[size_t(x)] += sum;
+                }
             }
+            for (int x = 0; x < cw; ++x) coarse[c][size_t(y) * size_t(cw) + size_t(x)] = scale * row[size_t(x)];
         }
-        half_planes.push_back(half[c].data());
+        coarse_planes.push_back(coarse[c].data());
     }
-    // The smoothing width is in pixels: half as many on the half grid.
+    // The smoothing width is in pixels: 1 / factor as many on the coarse grid.
     MetricParams mp = codec_metric_params(alpha);
-    mp.sigma_pixels *= 0.5;
-    FarthestPointMesher mesher(make_metric(half_planes, cw, ch, mp));
+    mp.sigma_pixels /= double(factor);
+    FarthestPointMesher mesher(make_metric(coarse_planes, cw, ch, mp));
     mesher.sample(count);
     std::vector<int32_t> seeds;
     seeds.reserve(mesher.samples().size());
@@ -45,6 +54,11 @@ std::vector<int32_t> half_resolution_farthest_points(const std::vector<const flo
         }
     }
     return seeds;
+}
+
+std::vector<int32_t> half_resolution_farthest_points(const std::vector<const float*>& planes, int w, int h,
+                                                     double alpha, int count) {
+    return coarse_farthest_points(planes, w, h, alpha, count, 2);
 }
 
 }  // namespace gtri

@@ -2,7 +2,8 @@
 // fast marching and the metric cost a quarter, at seeds about 20 pixels
 // apart (count/6 of bits/7 samples) where the half grid still resolves them.
 // Used by the fastest effort (bench/notes.md, session 11: at 0.1 bpp camera
-// 1.1 -> 0.8 s, its 2048² upscale 26 -> 14 s).
+// 1.1 -> 0.8 s, its 2048² upscale 26 -> 14 s); above 2^23 pixels on a
+// quarter-resolution grid (session 13: 4096² 81 -> 57 s).
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -15,6 +16,9 @@ namespace gtri {
 // corners map to the image's, its samples to the nearest pixel of the same
 // relative position. Empty when the half grid is too small to be worth it
 // (fewer than 2 x 2 cells, or fewer cells than `count`).
+// The same on the grid of factor x factor means (factor >= 2).
+std::vector<int32_t> coarse_farthest_points(const std::vector<const float*>& planes, int w, int h, double alpha,
+                                            int count, int factor);
 std::vector<int32_t> half_resolution_farthest_points(const std::vector<const float*>& planes, int w, int h,
                                                      double alpha, int count);
 

@@ -47,6 +47,11 @@ constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
 // Above this many pixels (2048 x 2048) memory rules: `auto` runs its
 // candidates one at a time and the rate search keeps few fits.
 constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
+// Above this many pixels (2896 x 2896) the fastest effort draws its seeds on
+// a quarter-resolution grid: at 4096² 57 s instead of 81 s and +0.33 dB on
+// camera upscaled; at 1600² it cost a geometric image (phantom upscaled)
+// 1.1 dB, so smaller images keep the half grid.
+constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
 
 // The rate search's first luma step index: where most searches end.
 constexpr int kFirstStepIndex = 176;
@@ -179,10 +184,10 @@ public:
             auto seeds_for = [&](int divisor) { return std::min(count, std::max(16, count / divisor)); };
             const int seed_count = seeds_for(seed_divisor_);
             auto draw = [&](int n) {
-                // The fastest effort draws them on a half-resolution grid.
+                // The fastest effort draws them on a coarser grid.
                 if (params_.effort <= 1) {
                     std::vector<int32_t> coarse =
-                        half_resolution_farthest_points(planes_, L_.grid_w, L_.grid_h, alpha, n);
+                        coarse_farthest_points(planes_, L_.grid_w, L_.grid_h, alpha, n, seed_grid_factor());
                     if (!coarse.empty()) return coarse;
                 }
                 std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
@@ -215,6 +220,10 @@ public:
             samples_ = mesher_->samples();
         }
     }
+    // The fastest effort's seed grid: half resolution; a quarter above
+    // kHugeImagePixels, where the seeds' fast marching was a quarter of the
+    // encode (bench/notes.md, session 13).
+    int seed_grid_factor() const { return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 4 : 2; }
     int max_vertices() const { return int(samples_.size()); }
     // The meshing proper (geodesic dual) only applies to farthest point samples.
     bool geodesic_meshing() const { return params_.mesh != MeshMode::Adaptive; }
