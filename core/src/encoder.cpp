@@ -230,8 +230,11 @@ public:
 
     // Kinds of trial mesh: the Delaunay triangulation of the first m samples
     // (cheap, for the rate search), the geodesic mesh of the first m samples
-    // (with repairs), or the geodesic mesh with exactly m vertices.
-    enum class Kind { SamplesDelaunay = 0, Geodesic = 1, GeodesicExact = 2 };
+    // (with repairs), the geodesic mesh with exactly m vertices, or the
+    // samples' Delaunay triangulation without the adaptive mesh's
+    // data-dependent flips (cheaper still: the fastest effort's step search).
+    enum class Kind { SamplesDelaunay = 0, Geodesic = 1, GeodesicExact = 2, SamplesPlain = 3 };
+    static bool samples_kind(Kind k) { return k == Kind::SamplesDelaunay || k == Kind::SamplesPlain; }
 
     std::shared_ptr<Fit> fit_for(int m, Kind kind) {
         const int64_t key = int64_t(m) * 4 + int64_t(kind);
@@ -242,7 +245,7 @@ public:
         }
         auto f = std::make_shared<Fit>();
         TriMesh target;
-        if (kind == Kind::SamplesDelaunay) {
+        if (samples_kind(kind)) {
             std::vector<Point> pts;
             const auto& S = samples_;
             for (int i = 0; i < m; ++i) pts.push_back({S[size_t(i)] % L_.grid_w, S[size_t(i)] / L_.grid_w});
@@ -257,7 +260,7 @@ public:
         sort_canonical(pts);
         if (pts.size() != target.vertices.size() || !delaunay_triangulate(pts, f->dt)) return nullptr;
         f->mesh = f->dt;
-        if (kind != Kind::SamplesDelaunay && params_.mesh == MeshMode::Geodesic) {
+        if (!samples_kind(kind) && params_.mesh == MeshMode::Geodesic) {
             // Connectivity: rounds of flips from the Delaunay triangulation
             // towards the geodesic mesh; the mesh they reach is the one coded.
             TriMesh g = to_canonical_order(target);
@@ -266,7 +269,7 @@ public:
         SplineSums sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
         if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram))
             return nullptr;
-        if (params_.mesh == MeshMode::Adaptive) {
+        if (params_.mesh == MeshMode::Adaptive && kind != Kind::SamplesPlain) {
             // Flip towards the image, refit, and code the flips as rounds.
             TriMesh target = f->mesh;
             SplineSums target_sums;
@@ -308,7 +311,7 @@ public:
         f->position_prior = choose_position_prior(f->dt.vertices, L_.grid_w, L_.grid_h);
         fits_[key] = f;
         fit_used_[key] = ++use_clock_;
-        if (kind == Kind::SamplesDelaunay) evict_samples_fits(key);
+        if (samples_kind(kind)) evict_samples_fits(key);
         return f;
     }
 
@@ -323,7 +326,7 @@ public:
             size_t n = 0;
             int64_t oldest = -1;
             for (const auto& [key, f] : fits_) {
-                if (key % 4 != int64_t(Kind::SamplesDelaunay)) continue;
+                if (!samples_kind(Kind(key % 4))) continue;
                 ++n;
                 if (key != just_made && (oldest < 0 || fit_used_[key] < fit_used_[oldest])) oldest = key;
             }
@@ -332,7 +335,7 @@ public:
             fit_used_.erase(oldest);
             const int count = int(oldest / 4);
             for (auto it = runs_.begin(); it != runs_.end();)
-                it = std::get<0>(it->first) == count && std::get<1>(it->first) == int(Kind::SamplesDelaunay) ? runs_.erase(it)
+                it = std::get<0>(it->first) == count && std::get<1>(it->first) == int(oldest % 4) ? runs_.erase(it)
                                                                                                             : ++it;
         }
     }
@@ -551,12 +554,18 @@ public:
         // Hill-climb on the step index; each step's vertex count fills the budget.
         std::map<int, Trial> tried;
         int guess = int(double(budget) * 8.0 / 12.0);
+        // The fastest effort climbs on fits without the data-dependent flips
+        // (a third of a fit's cost), then fills the budget at the step found
+        // with the full fits: 4096² 57 -> 46 s, probe set -0.03 dB a point
+        // (bench/notes.md, session 13).
+        const Kind climb_kind =
+            params_.mesh == MeshMode::Adaptive && params_.effort <= 1 ? Kind::SamplesPlain : Kind::SamplesDelaunay;
         auto eval = [&](int q) -> const Trial* {
             q = std::clamp(q, 0, 255);
             auto it = tried.find(q);
             if (it != tried.end()) return it->second.file.empty() ? nullptr : &it->second;
             Trial t;
-            if (!fill_budget(budget, uint8_t(q), t, Kind::SamplesDelaunay, guess, true)) t.file.clear();
+            if (!fill_budget(budget, uint8_t(q), t, climb_kind, guess, true)) t.file.clear();
             else guess = t.samples;
             auto& slot = tried[q] = std::move(t);
             return slot.file.empty() ? nullptr : &slot;
@@ -578,6 +587,7 @@ public:
                           [] { return false; });
         best = *cur;
         tried.clear();
+        if (climb_kind == Kind::SamplesPlain) forget(Kind::SamplesPlain);
         // The geodesic meshes come next: the samples' meshes and their trials
         // go first (with the geodesic engine alive, they were the peak).
         if (geodesic_meshing()) forget(Kind::SamplesDelaunay);
@@ -589,7 +599,8 @@ public:
             Trial g;
             if (geodesic_meshing() && fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) {
                 best = std::move(g);
-            } else if (fill_budget(budget, best.q, g, Kind::SamplesDelaunay, best.samples) && g.sse <= best.sse) {
+            } else if (fill_budget(budget, best.q, g, Kind::SamplesDelaunay, best.samples) &&
+                       (g.sse <= best.sse || climb_kind == Kind::SamplesPlain)) {
                 best = std::move(g);
             }
         }
