@@ -9,6 +9,26 @@
 
 using namespace gtri;
 
+// The canonical triangles of `pts` triangulated in a shuffled order: the
+// same indices, a different insertion order; the result re-indexed back to
+// `pts`' numbering and its canonical flips re-run (ties are broken by
+// index, so numbering matters). Empty if the triangulation fails.
+static std::vector<std::array<int32_t, 3>> shuffled_triangles(const std::vector<Point>& pts, std::mt19937& rng) {
+    std::vector<int> perm(pts.size());
+    for (size_t i = 0; i < perm.size(); ++i) perm[i] = int(i);
+    std::shuffle(perm.begin(), perm.end(), rng);
+    std::vector<Point> shuffled(pts.size());
+    for (size_t i = 0; i < perm.size(); ++i) shuffled[i] = pts[size_t(perm[i])];
+    TriMesh m;
+    if (!delaunay_triangulate(shuffled, m)) return {};
+    TriMesh back;
+    back.vertices = pts;
+    for (auto t : m.tris) back.tris.push_back({perm[size_t(t[0])], perm[size_t(t[1])], perm[size_t(t[2])]});
+    if (!back.build_adjacency()) return {};
+    lawson_to_delaunay(back);
+    return back.canonical_triangles();
+}
+
 // The canonical Delaunay triangulation must not depend on the order in which
 // CGAL sees the points; lattices are full of cocircular quadruples.
 TEST(Delaunay, CocircularLatticeIsOrderIndependent) {
@@ -21,24 +41,7 @@ TEST(Delaunay, CocircularLatticeIsOrderIndependent) {
     ASSERT_TRUE(ref.is_valid_rectangle_triangulation(31, 25));
     auto ref_tris = ref.canonical_triangles();
     std::mt19937 rng(5);
-    for (int trial = 0; trial < 10; ++trial) {
-        // Same indices, different insertion order: permute, triangulate, map back.
-        std::vector<int> perm(pts.size());
-        for (size_t i = 0; i < perm.size(); ++i) perm[i] = int(i);
-        std::shuffle(perm.begin(), perm.end(), rng);
-        std::vector<Point> shuffled(pts.size());
-        for (size_t i = 0; i < perm.size(); ++i) shuffled[i] = pts[size_t(perm[i])];
-        TriMesh m;
-        ASSERT_TRUE(delaunay_triangulate(shuffled, m));
-        // Re-index back to the canonical numbering, then re-run the canonical
-        // flips (ties are broken by index, so numbering matters).
-        TriMesh back;
-        back.vertices = pts;
-        for (auto t : m.tris) back.tris.push_back({perm[size_t(t[0])], perm[size_t(t[1])], perm[size_t(t[2])]});
-        ASSERT_TRUE(back.build_adjacency());
-        lawson_to_delaunay(back);
-        EXPECT_EQ(back.canonical_triangles(), ref_tris) << "trial " << trial;
-    }
+    for (int trial = 0; trial < 10; ++trial) EXPECT_EQ(shuffled_triangles(pts, rng), ref_tris) << "trial " << trial;
 }
 
 TEST(Delaunay, LawsonFromAnyTriangulationReachesTheSameMesh) {
@@ -261,17 +264,5 @@ TEST(Delaunay, MortonOrderInsertMatchesCgalsSortedInsertOnALargeSet) {
     TriMesh ref;
     ASSERT_TRUE(delaunay_triangulate(pts, ref));
     ASSERT_TRUE(ref.is_valid_rectangle_triangulation(1500, 1000));
-    std::vector<int> perm(pts.size());
-    for (size_t i = 0; i < perm.size(); ++i) perm[i] = int(i);
-    std::shuffle(perm.begin(), perm.end(), rng);
-    std::vector<Point> shuffled(pts.size());
-    for (size_t i = 0; i < perm.size(); ++i) shuffled[i] = pts[size_t(perm[i])];
-    TriMesh m;
-    ASSERT_TRUE(delaunay_triangulate(shuffled, m));
-    TriMesh back;
-    back.vertices = pts;
-    for (auto t : m.tris) back.tris.push_back({perm[size_t(t[0])], perm[size_t(t[1])], perm[size_t(t[2])]});
-    ASSERT_TRUE(back.build_adjacency());
-    lawson_to_delaunay(back);  // ties settle by index: the canonical numbering's
-    EXPECT_EQ(back.canonical_triangles(), ref.canonical_triangles());
+    EXPECT_EQ(shuffled_triangles(pts, rng), ref.canonical_triangles());
 }
