@@ -6,6 +6,7 @@
 #include "delaunay.h"
 #include "flip_coder.h"
 #include "position_coder.h"
+#include "test_util.h"
 
 using namespace gtri;
 
@@ -229,6 +230,42 @@ TEST(FlipRounds, ChangedEdgeRoundsReachTheSameMeshWithFewerFlags) {
     // Measured 2390 of 3578; on image meshes, where a round flips a few per
     // cent of the edges, the later rounds shrink far more.
     EXPECT_LT(4 * flags_changed, 3 * flags_full) << flags_changed << " of " << flags_full;
+}
+
+// The flip rounds visit edges by vertex pair, never by triangle index: the
+// decoder's Delaunay mesh may be stored in any order (CGAL's is its own and
+// may change between versions) and must still reach the coded mesh.
+TEST(FlipRounds, DecodingIgnoresTriangleStorageOrder) {
+    std::mt19937 rng(17);
+    for (unsigned seed = 1; seed <= 3; ++seed) {
+        const TriMesh target = scrambled_mesh(seed, 150);
+        TriMesh dt;
+        ASSERT_TRUE(delaunay_triangulate(target.vertices, dt));
+        for (FlipVisit visit : {FlipVisit::AllEdges, FlipVisit::ChangedEdges}) {
+            TriMesh coded = dt;
+            FlipRounds rounds;
+            const size_t n = plan_flip_rounds(coded, target, rounds, visit);
+            ASSERT_GT(n, 50u);
+            std::vector<uint8_t> stream;
+            {
+                RangeEncoder rc(stream);
+                TriMesh work = dt;
+                ASSERT_TRUE(encode_flip_rounds(rc, work, rounds, visit));
+                rc.finish();
+            }
+            for (int trial = 0; trial < 4; ++trial) {
+                TriMesh decoded = gtri_test::storage_shuffled(dt, rng);
+                ASSERT_EQ(decoded.canonical_triangles(), dt.canonical_triangles());
+                ASSERT_NE(decoded.tris, dt.tris);
+                RangeDecoder rd(stream.data(), stream.size());
+                size_t flips = 0;
+                ASSERT_TRUE(decode_flip_rounds(rd, decoded, n + 10, flips, visit));
+                EXPECT_EQ(flips, n) << "seed " << seed << " trial " << trial;
+                EXPECT_EQ(decoded.canonical_triangles(), coded.canonical_triangles())
+                    << "seed " << seed << " trial " << trial;
+            }
+        }
+    }
 }
 
 // The triangulation's adjacency is read off CGAL; it must be exactly what

@@ -139,6 +139,56 @@ TEST(SharpEdges, FlagsAndWedgeValuesSurviveThePayloadExactly) {
     EXPECT_FALSE(write_payload(p, 1, work, v1));
 }
 
+// Wedge numbering (which unknown sits at which corner) and rendering depend
+// on the mesh, not on how its triangles are stored: the same flags and values
+// on a reordered copy give the same picture, bit for bit, once the corners
+// are rotated as read_payload rotates them (without it, pixels differ in the
+// last bit: the barycentric sums follow the corner order).
+TEST(SharpEdges, WedgesAndRenderingIgnoreTriangleStorageOrder) {
+    const int w = 70, h = 50;
+    TriMesh m = random_mesh(w, h, 110, 21);
+    m.rotate_to_smallest_vertex();
+    const std::vector<Edge> edges = interior_edges(m);
+    std::mt19937 rng(4);
+    std::vector<uint8_t> sharp(edges.size());
+    for (auto& s : sharp) s = uint8_t(rng() % 3 == 0);
+    const Wedges ref = build_wedges(m, sharp);
+    ASSERT_GT(ref.unknowns, int(m.vertices.size()));
+    std::vector<float> values(size_t(ref.unknowns));
+    for (auto& v : values) v = float(rng() % 1000) / 999.0f;
+    // Unknown at corner (triangle, vertex), triangles by their sorted triple.
+    auto corners = [](const TriMesh& t, const Wedges& wg) {
+        std::vector<std::pair<std::array<int32_t, 4>, int32_t>> keyed;  // (sorted triple, vertex) -> unknown
+        for (size_t i = 0; i < t.tris.size(); ++i) {
+            std::array<int32_t, 3> s = t.tris[i];
+            std::sort(s.begin(), s.end());
+            for (int k = 0; k < 3; ++k)
+                keyed.push_back({{s[0], s[1], s[2], t.tris[i][size_t(k)]}, wg.corner[i][size_t(k)]});
+        }
+        std::sort(keyed.begin(), keyed.end());
+        return keyed;
+    };
+    std::vector<float> want(size_t(w) * h);
+    render_plane(m, ref.corner, values.data(), w, h, want.data());
+    for (int trial = 0; trial < 4; ++trial) {
+        TriMesh s = gtri_test::storage_shuffled(m, rng);
+        ASSERT_NE(s.tris, m.tris);
+        s.rotate_to_smallest_vertex();
+        EXPECT_EQ(s.canonical_triangles(), m.canonical_triangles());
+        TriMesh rebuilt = s;
+        ASSERT_TRUE(rebuilt.build_adjacency());
+        EXPECT_EQ(rebuilt.nbr, s.nbr);  // the rotation kept each nbr row with its triangle
+        EXPECT_EQ(interior_edges(s), edges);
+        const Wedges wg = build_wedges(s, sharp);
+        EXPECT_EQ(wg.unknowns, ref.unknowns);
+        EXPECT_EQ(wg.vertex_of, ref.vertex_of);
+        EXPECT_EQ(corners(s, wg), corners(m, ref)) << "trial " << trial;
+        std::vector<float> got(size_t(w) * h, -1.0f);
+        render_plane(s, wg.corner, values.data(), w, h, got.data());
+        EXPECT_EQ(got, want) << "trial " << trial;
+    }
+}
+
 TEST(SharpEdges, TwoRegionsSplitByAnObliqueLineAreCodedNearlyExactly) {
     // 0.2 | 0.8 across y = 0.45 x + 20 on 160 x 120, 40 vertices, the
     // geodesic mesh. Measured (8-bit-free PSNR, peak 1): on 30.8 dB, off

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <algorithm>
+
 namespace gtri_test {
 
 double psnr(const gtri::Image& a, const gtri::Image& b) {
@@ -34,6 +36,16 @@ gtri::Image oblique_edge_image(int w, int h, double angle_deg, double offset) {
         double s = (x - w / 2.0) * nx + (y - h / 2.0) * ny - offset;
         return float(s > 0 ? 0.8 : 0.2);
     });
+}
+
+gtri::TriMesh storage_shuffled(const gtri::TriMesh& m, std::mt19937& rng) {
+    gtri::TriMesh out;
+    out.vertices = m.vertices;
+    out.tris = m.tris;
+    std::shuffle(out.tris.begin(), out.tris.end(), rng);
+    for (auto& t : out.tris) std::rotate(t.begin(), t.begin() + rng() % 3, t.end());
+    if (!out.build_adjacency()) out.tris.clear();
+    return out;
 }
 
 }  // namespace gtri_test

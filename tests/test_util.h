@@ -5,6 +5,7 @@
 #include <random>
 
 #include "gtri/codec.h"
+#include "mesh.h"
 
 namespace gtri_test {
 
@@ -24,5 +25,11 @@ double psnr_8bit(const gtri::Image& decoded, const gtri::Image& ref);
 
 gtri::Image disc_image(int w, int h);      // a bright disc with a smooth background
 gtri::Image oblique_edge_image(int w, int h, double angle_deg, double offset = 0.0);
+
+// The same triangles stored differently: shuffled, each rotated by a random
+// number of corners, adjacency rebuilt. Any stage of the decoder given this
+// instead of `m` must produce the same result (CGAL's storage order is not
+// part of the format).
+gtri::TriMesh storage_shuffled(const gtri::TriMesh& m, std::mt19937& rng);
 
 }  // namespace gtri_test

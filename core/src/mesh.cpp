@@ -224,6 +224,16 @@ std::vector<std::array<int32_t, 3>> TriMesh::canonical_triangles() const {
     return out;
 }
 
+void TriMesh::rotate_to_smallest_vertex() {
+    for (size_t t = 0; t < tris.size(); ++t) {
+        auto& T = tris[t];
+        const int k = T[1] < T[0] ? (T[2] < T[1] ? 2 : 1) : (T[2] < T[0] ? 2 : 0);
+        if (k == 0) continue;
+        std::rotate(T.begin(), T.begin() + k, T.end());
+        std::rotate(nbr[t].begin(), nbr[t].begin() + k, nbr[t].end());
+    }
+}
+
 Mesh TriMesh::to_mesh() const {
     Mesh m;
     m.vertices = vertices;

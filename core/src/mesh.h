@@ -48,6 +48,11 @@ struct TriMesh {
     // Canonical form: each triangle rotated to start at its smallest vertex,
     // the list sorted. Equal meshes have equal canonical lists.
     std::vector<std::array<int32_t, 3>> canonical_triangles() const;
+    // Rotates each triangle (and its nbr row) to start at its smallest vertex,
+    // in place. The rasteriser's arithmetic follows the corner order, so the
+    // decoder does this before rendering: the same pixels, bit for bit,
+    // whatever order of corners CGAL and the flips left.
+    void rotate_to_smallest_vertex();
     Mesh to_mesh() const;
 
     // Validity of a triangulation of the rectangle [0,w-1]x[0,h-1]: positive

@@ -126,6 +126,7 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         flips != prefix.flips)
         return Status::failure("corrupt gtri payload: connectivity");
     p.flip_count = flips;
+    mesh.rotate_to_smallest_vertex();  // renders the same on any CGAL
     if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
         return Status::failure("corrupt gtri payload: boundary count mismatch");
     p.sharp.clear();
