@@ -1,5 +1,6 @@
 add_library(gtri STATIC
   src/coarse_seeds.cpp
+  src/corner_seeds.cpp
   src/coefficient_coder.cpp
   src/container.cpp
   src/crc32.cpp

@@ -256,7 +256,14 @@ TEST(Codec, EffortsKeepTheBudgetAndEffortThreeBeatsTwo) {
         last = st.psnr;
     }
     EXPECT_NE(files[1], files[3]);  // else the test shows nothing
-    for (int effort : {0, 4, -1}) {
+    // Unset (0), the effort is chosen by size: 3 below 2^23 pixels.
+    {
+        EncodeParams p;
+        p.target_bpp = 0.3;
+        EXPECT_EQ(p.effort, 0);
+        EXPECT_EQ(encode_ok(img, p), files[3]);
+    }
+    for (int effort : {4, -1}) {
         EncodeParams p;
         p.target_bpp = 0.3;
         p.effort = effort;

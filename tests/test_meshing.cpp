@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "coarse_seeds.h"
+#include "corner_seeds.h"
 #include "meshing.h"
 #include "metric.h"
 #include "raster.h"
@@ -247,4 +248,58 @@ TEST(CoarseSeeds, CoarseGridSeedsAreDistinctPixelsCornersFirstAndFollowTheMetric
     EXPECT_TRUE(coarse_farthest_points({tiny.plane(0)}, 3, 40, 0.75, 8, 4).empty());  // one column of cells
     const Image narrow = gtri_test::disc_image(5, 40);
     EXPECT_TRUE(coarse_farthest_points({narrow.plane(0)}, 5, 40, 0.75, 8, 4).size() == 8);
+}
+
+// A quadrilateral on a flat background: its four corners are the strongest
+// corner points (within the tensor's smoothing, 2 px); weaker ones may follow
+// on its sides (where a side crosses pixel columns), never in the flat parts;
+// the geodesic sampling inserts them right after the image corners.
+TEST(CornerSeeds, PolygonCornersComeFirstAndNothingOffTheOutline) {
+    const int w = 90, h = 70;
+    // Convex quadrilateral, corners off the pixel grid.
+    const double X[4] = {20.3, 71.2, 63.7, 14.6}, Y[4] = {12.4, 20.1, 57.3, 50.8};
+    auto side = [&](int k, double x, double y) {  // signed distance to side k, positive inside
+        const int j = (k + 1) % 4;
+        const double dx = X[j] - X[k], dy = Y[j] - Y[k];
+        return (dx * (y - Y[k]) - dy * (x - X[k])) / std::hypot(dx, dy);
+    };
+    auto inside = [&](double x, double y) {
+        for (int k = 0; k < 4; ++k)
+            if (side(k, x, y) < 0) return false;
+        return true;
+    };
+    // 16 x 16 supersampled, so the sides are anti-aliased as in a real image.
+    Image img = gtri_test::make_image(w, h, 1, [&](int x, int y, int) {
+        int n = 0;
+        for (int i = 0; i < 16; ++i)
+            for (int j = 0; j < 16; ++j) n += inside(x - 0.46875 + 0.0625 * i, y - 0.46875 + 0.0625 * j);
+        return float(0.2 + 0.6 * n / 256.0);
+    });
+    const std::vector<int32_t> all = corner_points({img.plane(0)}, w, h, 50);
+    ASSERT_GE(all.size(), 4u);
+    const std::vector<int32_t> c = corner_points({img.plane(0)}, w, h, 4);
+    ASSERT_EQ(c, std::vector<int32_t>(all.begin(), all.begin() + 4));
+    std::vector<int> matched(4, 0);
+    for (int32_t p : c) {
+        const double px = p % w, py = p / w;
+        int best = -1;
+        for (int k = 0; k < 4; ++k)
+            if (std::hypot(px - X[k], py - Y[k]) <= 2.0) best = k;
+        ASSERT_GE(best, 0) << "corner point (" << px << ", " << py << ") is no polygon corner";
+        ++matched[size_t(best)];
+    }
+    EXPECT_EQ(matched, std::vector<int>(4, 1));
+    for (int32_t p : all) {
+        double d = 1e9;
+        for (int k = 0; k < 4; ++k) d = std::min(d, std::fabs(side(k, p % w, p / w)));
+        EXPECT_LE(d, 1.5) << "corner point (" << p % w << ", " << p / w << ") off the outline";
+    }
+    Image flat = gtri_test::make_image(w, h, 1, [](int, int, int) { return 0.5f; });
+    EXPECT_TRUE(corner_points({flat.plane(0)}, w, h, 50).empty());
+
+    FarthestPointMesher fpm(make_metric({img.plane(0)}, w, h, codec_metric_params(1.0)));
+    fpm.sample(40, c);
+    ASSERT_EQ(fpm.samples().size(), 40u);
+    EXPECT_EQ(std::vector<int32_t>(fpm.samples().begin() + 4, fpm.samples().begin() + 8), c);
+    EXPECT_TRUE(fpm.mesh(40).mesh.is_valid_rectangle_triangulation(w, h));
 }

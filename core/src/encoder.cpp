@@ -4,6 +4,7 @@
 #include <atomic>
 #include <functional>
 #include <cmath>
+#include <cstdlib>
 #include <limits>
 #include <map>
 #include <memory>
@@ -13,6 +14,7 @@
 #include <tuple>
 
 #include "coarse_seeds.h"
+#include "corner_seeds.h"
 #include "container.h"
 #include "delaunay.h"
 #include "fast_marching.h"
@@ -52,6 +54,8 @@ constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
 // camera upscaled; at 1600² it cost a geometric image (phantom upscaled)
 // 1.1 dB, so smaller images keep the half grid.
 constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
+// At most this many corner points seed a geodesic candidate.
+constexpr int kMaxCornerSeeds = 400;
 
 // The rate search's first luma step index: where most searches end.
 constexpr int kFirstStepIndex = 176;
@@ -146,9 +150,9 @@ public:
     // work (rasterised sums, local fits) of this encoder, when it is the only
     // one running; the file is the same for any count.
     Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr, int seed_divisor = 16,
-            int inner_threads = 1)
+            int inner_threads = 1, bool corner_seeds = false)
         : in_(in), params_(p), seed_cache_(seeds), seed_divisor_(seed_divisor),
-          inner_threads_(std::max(1, inner_threads)) {
+          inner_threads_(std::max(1, inner_threads)), corner_seeds_(corner_seeds) {
         const Image& img = *in.image;
         L_ = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
         coded_ = to_coded_planes(img, L_);
@@ -216,7 +220,11 @@ public:
             }
         } else {
             mesher_ = make_mesher();
-            mesher_->sample(count);
+            // Auto's geodesic candidates start from the image's corner
+            // points (corner_seeds.h); `gtri:mesh geodesic` keeps the paper's.
+            std::vector<int32_t> initial;
+            if (corner_seeds_) initial = corner_points(planes_, L_.grid_w, L_.grid_h, std::min(count / 4, kMaxCornerSeeds));
+            mesher_->sample(count, initial);
             samples_ = mesher_->samples();
         }
     }
@@ -882,6 +890,7 @@ private:
     SeedCache* seed_cache_ = nullptr;  // shared with the other adaptive candidates, if any
     int seed_divisor_ = 16;
     int inner_threads_ = 1;  // threads for the per-triangle work of one candidate
+    bool corner_seeds_ = false;  // geodesic sampling starts from corner_points()
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
@@ -901,7 +910,7 @@ private:
 
 double quality_psnr(int quality) { return 15.0 + 0.35 * double(std::clamp(quality, 1, 100)); }
 
-Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uint8_t>& out, EncodeStats* stats) {
+Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<uint8_t>& out, EncodeStats* stats) {
     if (!in.image) return Status::failure("gtri: no image given");
     const Image& img = *in.image;
     if (img.width <= 0 || img.height <= 0) return Status::failure("gtri: cannot encode an empty (zero-size) image");
@@ -922,10 +931,16 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         return Status::failure("gtri: pixel buffer does not match the image size");
     if (!in.channel_names.empty() && int(in.channel_names.size()) != img.channels)
         return Status::failure("gtri: channel name count does not match the channel count");
-    if (params.target_bpp < 0 || !std::isfinite(params.target_bpp))
+    if (requested.target_bpp < 0 || !std::isfinite(requested.target_bpp))
         return Status::failure("gtri: the target bpp must be a positive number");
-    if (params.effort < 1 || params.effort > 3)
-        return Status::failure("gtri: the effort must be 1, 2 or 3, not " + std::to_string(params.effort));
+    if (requested.effort < 0 || requested.effort > 3)
+        return Status::failure("gtri: the effort must be 1, 2 or 3 (0: chosen by size), not " +
+                               std::to_string(requested.effort));
+    // The effort chosen by size: above 2^23 pixels the fastest one, which is
+    // also the better there (4096-pixel upscales of camera, phantom and pic5:
+    // +0.1 to +0.5 dB at a tenth of the time, bench/notes.md, session 14).
+    EncodeParams params = requested;
+    if (params.effort == 0) params.effort = int64_t(img.width) * img.height > kHugeImagePixels ? 1 : 3;
     try {
         const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
         const int threads = params.threads > 0 ? params.threads : int(hw);
@@ -946,6 +961,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
             int effort;                // the lowest effort that tries it
             double anisotropy = -1.0;  // < 0: the rule of params_for
             int seed_divisor = 16;     // adaptive: count / seed_divisor geodesic seeds
+            bool corners = false;      // geodesic: sampling starts from corner points
         };
         // The efforts: dropping any one candidate costs 1-4 dB summed over
         // the corpus at four rates; of single candidates the adaptive mesh
@@ -956,6 +972,10 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         if (params.edges) {
             all.push_back({MeshMode::Adaptive, true, 2});
             all.push_back({MeshMode::Geodesic, true, 2});
+            // The geodesic mesh again, its sampling started from the image's
+            // corner points: on geometric images +0.2 to +1.2 dB where the
+            // geodesic mesh wins (bench/notes.md, session 14).
+            all.push_back({MeshMode::Geodesic, true, 3, -1.0, 16, true});
         } else {
             all.push_back({MeshMode::Geodesic, false, 2});
         }
@@ -971,8 +991,10 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         const double target_bpp = params.target_bpp > 0 ? params.target_bpp
                                   : params.vertices > 0 || params.quality > 0 ? 0.0
                                                                              : kDefaultBpp;
-        if (params.edges && params.anisotropy < 0 && target_bpp > 0 && target_bpp < kLowRateBpp)
+        if (params.edges && params.anisotropy < 0 && target_bpp > 0 && target_bpp < kLowRateBpp) {
             all.push_back({MeshMode::Geodesic, true, 3, 1.5});
+            all.push_back({MeshMode::Geodesic, true, 3, 1.5, 16, true});
+        }
         std::vector<Candidate> candidates;
         for (const Candidate& c : all)
             if (c.effort <= params.effort) candidates.push_back(c);
@@ -1027,7 +1049,8 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
         std::vector<size_t> geodesic;
         for (size_t k = 0; k < candidates.size(); ++k) {
             // (Only geodesic candidates of one metric share samples.)
-            if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0 && candidates[k].anisotropy < 0)
+            if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0 && candidates[k].anisotropy < 0 &&
+                !candidates[k].corners)
                 geodesic.push_back(k);
             else tasks.push_back({k});
         }
@@ -1046,7 +1069,7 @@ Status encode(const EncodeInput& in, const EncodeParams& params, std::vector<uin
                         shared->set_edges(p.edges);
                     } else {
                         shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor,
-                                                           inner_threads);
+                                                           inner_threads, candidates[k].corners);
                     }
                     results[k].status = shared->encode(results[k].file, &results[k].stats);
                 });

@@ -52,14 +52,19 @@ int32_t FarthestPointMesher::insert_with_border_rule(int32_t p, int32_t label) {
     return best;
 }
 
-void FarthestPointMesher::sample(int count) {
+void FarthestPointMesher::sample(int count, const std::vector<int32_t>& initial) {
     const int32_t corners[4] = {0, w_ - 1, (h_ - 1) * w_, h_ * w_ - 1};
     engine_.clear();
     order_.assign(corners, corners + 4);
     engine_.add_seeds(order_, {0, 1, 2, 3});
     GridMaxTracker tracker(w_, h_);
-    tracker.rebuild(engine_.distance());
     const int64_t limit = std::min<int64_t>(count, int64_t(w_) * h_);
+    for (int32_t p : initial) {
+        if (int64_t(order_.size()) >= limit) break;
+        if (!(engine_.distance()[size_t(p)] > 0)) continue;
+        order_.push_back(insert_with_border_rule(p, int32_t(order_.size())));
+    }
+    tracker.rebuild(engine_.distance());
     while (int64_t(order_.size()) < limit) {
         const int32_t p = tracker.argmax();
         if (!(engine_.distance()[size_t(p)] > 0)) break;

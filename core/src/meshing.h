@@ -36,7 +36,9 @@ public:
     explicit FarthestPointMesher(MetricField&& metric);
 
     // Farthest point sampling with the border rule, up to `count` samples.
-    void sample(int count);
+    // `initial`: points inserted (with the border rule) right after the
+    // image corners, before the farthest points proper.
+    void sample(int count, const std::vector<int32_t>& initial = {});
     const std::vector<int32_t>& samples() const { return order_; }
 
     // Geodesic mesh on the first m samples (m <= samples().size()), repaired
