@@ -11,9 +11,9 @@
 namespace gtri {
 
 // Up to `max_count` pixel indices, strongest first (ties by index): the
-// pixels off the image border whose smaller eigenvalue is the largest in their 7 x 7 window and
-// at least kCornerFloor of the image's largest. Empty for flat images and
-// images under 8 x 8.
+// pixels off the image border whose smaller eigenvalue is the largest in
+// their 7 x 7 window and at least 0.05 of the image's largest. Empty for
+// flat images and images under 8 x 8.
 std::vector<int32_t> corner_points(const std::vector<const float*>& planes, int w, int h, int max_count);
 
 }  // namespace gtri

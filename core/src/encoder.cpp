@@ -4,7 +4,6 @@
 #include <atomic>
 #include <functional>
 #include <cmath>
-#include <cstdlib>
 #include <limits>
 #include <map>
 #include <memory>

@@ -215,21 +215,23 @@ void TriMesh::neighbors(int v, std::vector<int32_t>& out) const {
     out.erase(std::unique(out.begin(), out.end()), out.end());
 }
 
+// The corner holding the triangle's smallest vertex.
+static int smallest_corner(const std::array<int32_t, 3>& T) {
+    return T[1] < T[0] ? (T[2] < T[1] ? 2 : 1) : (T[2] < T[0] ? 2 : 0);
+}
+
 std::vector<std::array<int32_t, 3>> TriMesh::canonical_triangles() const {
     std::vector<std::array<int32_t, 3>> out = tris;
-    for (auto& t : out) {
-        while (t[0] > t[1] || t[0] > t[2]) t = {t[1], t[2], t[0]};
-    }
+    for (auto& t : out) std::rotate(t.begin(), t.begin() + smallest_corner(t), t.end());
     std::sort(out.begin(), out.end());
     return out;
 }
 
 void TriMesh::rotate_to_smallest_vertex() {
     for (size_t t = 0; t < tris.size(); ++t) {
-        auto& T = tris[t];
-        const int k = T[1] < T[0] ? (T[2] < T[1] ? 2 : 1) : (T[2] < T[0] ? 2 : 0);
+        const int k = smallest_corner(tris[t]);
         if (k == 0) continue;
-        std::rotate(T.begin(), T.begin() + k, T.end());
+        std::rotate(tris[t].begin(), tris[t].begin() + k, tris[t].end());
         std::rotate(nbr[t].begin(), nbr[t].begin() + k, nbr[t].end());
     }
 }
