@@ -218,11 +218,13 @@ public:
                     }
             }
         } else {
-            mesher_ = make_mesher();
             // Auto's geodesic candidates start from the image's corner
             // points (corner_seeds.h); `gtri:mesh geodesic` keeps the paper's.
+            // (Found before the mesher exists: their 32 bytes a pixel are
+            // gone before its engine's.)
             std::vector<int32_t> initial;
             if (corner_seeds_) initial = corner_points(planes_, L_.grid_w, L_.grid_h, std::min(count / 4, kMaxCornerSeeds));
+            mesher_ = make_mesher();
             mesher_->sample(count, initial);
             samples_ = mesher_->samples();
         }
