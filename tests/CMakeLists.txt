@@ -34,7 +34,14 @@ if(GTRI_BUILD_PLUGIN)
   add_test(NAME integration_oiio
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_oiio_tests.sh
                    $<TARGET_FILE_DIR:gtri_imageio> ${CMAKE_SOURCE_DIR}/testimages)
-  set_tests_properties(integration_oiio PROPERTIES TIMEOUT 900)
+  # Under the sanitizers every encode is 3-5 times slower (session 14: 455 s
+  # alone, over 900 s beside a benchmark, with the default's corner-seeded
+  # candidates).
+  if(GTRI_SANITIZE)
+    set_tests_properties(integration_oiio PROPERTIES TIMEOUT 2400)
+  else()
+    set_tests_properties(integration_oiio PROPERTIES TIMEOUT 900)
+  endif()
   # The real iv under Xvfb shows a .gtri (and its wireframe).
   add_test(NAME integration_iv
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/viewer/iv_screenshot.sh
