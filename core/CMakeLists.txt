@@ -7,6 +7,7 @@ add_library(gtri STATIC
   src/decoder.cpp
   src/delaunay.cpp
   src/edge_optimizer.cpp
+  src/vertex_relocation.cpp
   src/encoder.cpp
   src/fast_marching.cpp
   src/fm_accuracy.cpp

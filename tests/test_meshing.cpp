@@ -7,10 +7,12 @@
 
 #include "coarse_seeds.h"
 #include "corner_seeds.h"
+#include "delaunay.h"
 #include "meshing.h"
 #include "metric.h"
 #include "raster.h"
 #include "test_util.h"
+#include "vertex_relocation.h"
 
 using namespace gtri;
 
@@ -302,4 +304,41 @@ TEST(CornerSeeds, PolygonCornersComeFirstAndNothingOffTheOutline) {
     ASSERT_EQ(fpm.samples().size(), 40u);
     EXPECT_EQ(std::vector<int32_t>(fpm.samples().begin() + 4, fpm.samples().begin() + 8), c);
     EXPECT_TRUE(fpm.mesh(40).mesh.is_valid_rectangle_triangulation(w, h));
+}
+
+TEST(VertexRelocation, AVertexMovesToWhereItsStarFitsTheImageExactly) {
+    // The image is the hat function of the centre of a 21 x 21 square's
+    // four-triangle fan: exact with the vertex at (10, 10) and value 1. The
+    // vertex starts two pixels off, every value 0: the moves (one pixel at a
+    // time, the value at its best for each position) must take it there,
+    // keep the connectivity and leave the corners where they are.
+    const int w = 21, h = 21;
+    std::vector<float> plane(size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x)
+            plane[size_t(y) * w + size_t(x)] = float(1.0 - std::max(std::abs(x - 10), std::abs(y - 10)) / 10.0);
+    TriMesh mesh;
+    ASSERT_TRUE(delaunay_triangulate({{0, 0}, {20, 0}, {0, 20}, {20, 20}, {12, 8}}, mesh));
+    ASSERT_EQ(mesh.tris.size(), 4u);
+    const auto before = mesh.canonical_triangles();
+    int centre = -1;
+    for (size_t v = 0; v < mesh.vertices.size(); ++v)
+        if (mesh.vertices[v] == Point{12, 8}) centre = int(v);
+    ASSERT_GE(centre, 0);
+    std::vector<std::vector<double>> values(1, std::vector<double>(mesh.vertices.size(), 0.0));
+    const std::vector<Point> corners_before = mesh.vertices;
+    EXPECT_EQ(relocate_vertices(mesh, {plane.data()}, w, h, values, 2, 3, 0.0), 2u);
+    EXPECT_EQ(mesh.vertices[size_t(centre)], (Point{10, 10}));
+    EXPECT_NEAR(values[0][size_t(centre)], 1.0, 1e-6);  // (float pixels)
+    for (size_t v = 0; v < mesh.vertices.size(); ++v)
+        if (int(v) != centre) {
+            EXPECT_EQ(mesh.vertices[v], corners_before[v]);
+        }
+    EXPECT_EQ(mesh.canonical_triangles(), before);
+    EXPECT_TRUE(mesh.is_valid_rectangle_triangulation(w, h));
+    // Asked for a gain no move can give, nothing moves.
+    TriMesh again;
+    ASSERT_TRUE(delaunay_triangulate({{0, 0}, {20, 0}, {0, 20}, {20, 20}, {12, 8}}, again));
+    std::vector<std::vector<double>> zero(1, std::vector<double>(again.vertices.size(), 0.0));
+    EXPECT_EQ(relocate_vertices(again, {plane.data()}, w, h, zero, 2, 3, 1.0), 0u);
 }

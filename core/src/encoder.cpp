@@ -32,6 +32,7 @@
 #include "sharp_edges.h"
 #include "sharp_edge_rd.h"
 #include "spline_fit.h"
+#include "vertex_relocation.h"
 #include "wedges.h"
 
 namespace gtri {
@@ -55,6 +56,19 @@ constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
 constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
 // At most this many corner points seed a geodesic candidate.
 constexpr int kMaxCornerSeeds = 400;
+// Vertex relocation (vertex_relocation.h) of every fit but the samples'
+// plain one: passes, one-pixel moves per vertex and pass, and the least
+// relative gain of a move. The adaptive mesh's vertices sit on its worst
+// errors and on steps, where a small gain moves a vertex off a region it
+// fitted exactly and its value then costs more than the error saved
+// (phantom 0.2 bpp: 41.1 dB taking gains of 0.1, 46.5 of 0.2). On 21 probe
+// points of the geometric images +27.4 dB summed, for 1.8 times the time
+// (bench/notes.md, session 15). `gtri:mesh geodesic` keeps the paper's mesh;
+// auto's geodesic candidates relocate.
+constexpr int kRelocationPasses = 2;
+constexpr int kRelocationSteps = 3;
+constexpr double kAdaptiveRelocationGain = 0.2;
+constexpr double kGeodesicRelocationGain = 0.0;
 
 // The rate search's first luma step index: where most searches end.
 constexpr int kFirstStepIndex = 176;
@@ -149,9 +163,12 @@ public:
     // work (rasterised sums, local fits) of this encoder, when it is the only
     // one running; the file is the same for any count.
     Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr, int seed_divisor = 16,
-            int inner_threads = 1, bool corner_seeds = false)
+            int inner_threads = 1, bool corner_seeds = false, bool relocate_geodesic = false)
         : in_(in), params_(p), seed_cache_(seeds), seed_divisor_(seed_divisor),
-          inner_threads_(std::max(1, inner_threads)), corner_seeds_(corner_seeds) {
+          inner_threads_(std::max(1, inner_threads)), corner_seeds_(corner_seeds),
+          relocation_gain_(p.mesh == MeshMode::Adaptive ? kAdaptiveRelocationGain
+                           : relocate_geodesic         ? kGeodesicRelocationGain
+                                                       : -1.0) {
         const Image& img = *in.image;
         L_ = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
         coded_ = to_coded_planes(img, L_);
@@ -278,18 +295,46 @@ public:
         SplineSums sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
         if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram))
             return nullptr;
+        // Data-dependent flips: rounds towards the image on m, each refitted.
+        auto flip_to_image = [&](TriMesh& m, SplineSums& m_sums, bool& flipped) {
+            for (int round = 0; round < 2; ++round) {
+                if (optimize_edges_for_fit(m, planes_, L_.grid_w, f->coefficients, 2) == 0) break;
+                m_sums = spline_sums(m, L_.grid_w, planes_, inner_threads_);
+                if (!fit_spline(m, build_wedges(m, {}), m_sums, L_.grid_w, L_.grid_h, planes_, f->coefficients,
+                                &f->gram))
+                    return false;
+                flipped = true;
+            }
+            return true;
+        };
+        // Moves m's vertices (relocate_vertices); on a move, f->dt becomes
+        // the Delaunay triangulation of the new positions and m is put on
+        // their canonical order (its coefficients are stale then).
+        auto relocate = [&](TriMesh& m) {
+            if (relocation_gain_ < 0 || relocate_vertices(m, planes_, L_.grid_w, L_.grid_h, f->coefficients,
+                                                          kRelocationPasses, kRelocationSteps, relocation_gain_) == 0)
+                return 0;
+            m = to_canonical_order(m);
+            std::vector<Point> pts = m.vertices;
+            return delaunay_triangulate(pts, f->dt) ? 1 : -1;
+        };
         if (params_.mesh == MeshMode::Adaptive && kind != Kind::SamplesPlain) {
             // Flip towards the image, refit, and code the flips as rounds.
             TriMesh target = f->mesh;
             SplineSums target_sums;
             bool flipped = false;
-            for (int round = 0; round < 2; ++round) {
-                if (optimize_edges_for_fit(target, planes_, L_.grid_w, f->coefficients, 2) == 0) break;
+            if (!flip_to_image(target, target_sums, flipped)) return nullptr;
+            const int moved = relocate(target);
+            if (moved < 0) return nullptr;
+            if (moved > 0) {
+                // The flips again, from the new positions' Delaunay triangulation.
+                target = f->dt;
                 target_sums = spline_sums(target, L_.grid_w, planes_, inner_threads_);
                 if (!fit_spline(target, build_wedges(target, {}), target_sums, L_.grid_w, L_.grid_h, planes_,
                                 f->coefficients, &f->gram))
                     return nullptr;
-                flipped = true;
+                if (!flip_to_image(target, target_sums, flipped)) return nullptr;
+                flipped = true;  // (the start moved: the rounds are new even without flips)
             }
             if (flipped) {
                 f->mesh = f->dt;
@@ -302,6 +347,20 @@ public:
                                     f->coefficients, &f->gram))
                         return nullptr;
                 }
+            }
+        } else if (!samples_kind(kind)) {
+            // The geodesic mesh's vertices moved, its connectivity kept: the
+            // rounds now run from the new positions' Delaunay triangulation.
+            TriMesh target = f->mesh;
+            const int moved = relocate(target);
+            if (moved < 0) return nullptr;
+            if (moved > 0) {
+                f->mesh = f->dt;
+                f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
+                sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
+                if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_,
+                                f->coefficients, &f->gram))
+                    return nullptr;
             }
         }
         if (params_.edges) {
@@ -892,6 +951,7 @@ private:
     int seed_divisor_ = 16;
     int inner_threads_ = 1;  // threads for the per-triangle work of one candidate
     bool corner_seeds_ = false;  // geodesic sampling starts from corner_points()
+    double relocation_gain_;     // relocate_vertices' least gain; < 0: no relocation
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
     int requested_samples_ = 0;     // the count sample() was asked for (samples_ may hold fewer)
@@ -1070,7 +1130,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                         shared->set_edges(p.edges);
                     } else {
                         shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor,
-                                                           inner_threads, candidates[k].corners);
+                                                           inner_threads, candidates[k].corners, true);
                     }
                     results[k].status = shared->encode(results[k].file, &results[k].stats);
                 });

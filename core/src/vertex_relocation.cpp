@@ -1,0 +1,149 @@
+#include "vertex_relocation.h"
+
+#include <algorithm>
+#include <array>
+#include <cstdint>
+
+#include "raster.h"
+
+
+namespace gtri {
+
+namespace {
+// Over triangle T = (v, b, c), all edges inclusive (as linear_triangle_sse):
+// per channel, adds the squared residual r = f - s to sse and <phi, r> to
+// pr, where phi is v's hat function; returns <phi, phi>.
+double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const std::vector<const float*>& planes,
+                        int w, const std::vector<std::vector<double>>& values, std::vector<double>& sse,
+                        std::vector<double>& pr) {
+    const Point& A = m.vertices[size_t(T[0])];
+    const Point& B = m.vertices[size_t(T[1])];
+    const Point& C = m.vertices[size_t(T[2])];
+    const int64_t area2 = orient(A, B, C);
+    if (area2 <= 0) return 0.0;
+    const double inv = 1.0 / double(area2);
+    const detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
+                                       detail::edge_function(A, B)};
+    const bool inclusive[3] = {true, true, true};
+    double pp = 0;
+    for (size_t ch = 0; ch < planes.size(); ++ch) {
+        const auto& val = values[ch];
+        const double va = val[size_t(T[0])], vb = val[size_t(T[1])], vc = val[size_t(T[2])];
+        const double gx = (double(E[0].a) * va + double(E[1].a) * vb + double(E[2].a) * vc) * inv;
+        const double gy = (double(E[0].b) * va + double(E[1].b) * vb + double(E[2].b) * vc) * inv;
+        const double g0 = (double(E[0].c) * va + double(E[1].c) * vb + double(E[2].c) * vc) * inv;
+        const float* plane = planes[ch];
+        double s2 = 0, sp = 0, p2 = 0;
+        triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
+            const float* row = plane + size_t(y) * size_t(w);
+            const double start = g0 + gy * y;
+            const double phi0 = (double(E[0].b) * y + double(E[0].c)) * inv, dphi = double(E[0].a) * inv;
+            for (int x = lo; x <= hi; ++x) {
+                const double d = row[x] - (start + gx * x);
+                const double phi = phi0 + dphi * x;
+                s2 += d * d;
+                sp += phi * d;
+                p2 += phi * phi;
+            }
+        });
+        sse[ch] += s2;
+        pr[ch] += sp;
+        if (ch == 0) pp = p2;
+    }
+    return pp;
+}
+}  // namespace
+
+size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes, int w, int h,
+                         std::vector<std::vector<double>>& values, int passes, int steps, double min_gain) {
+    const size_t nv = mesh.vertices.size();
+    // Each vertex's star: the triangles around it (CSR), fixed while only
+    // positions change.
+    std::vector<uint32_t> first(nv + 1, 0);
+    for (const auto& T : mesh.tris)
+        for (int32_t v : T) ++first[size_t(v) + 1];
+    for (size_t v = 0; v < nv; ++v) first[v + 1] += first[v];
+    std::vector<int32_t> star(first[nv]);
+    {
+        std::vector<uint32_t> fill(first.begin(), first.end() - 1);
+        for (size_t t = 0; t < mesh.tris.size(); ++t)
+            for (int32_t v : mesh.tris[t]) star[fill[size_t(v)]++] = int32_t(t);
+    }
+    std::vector<uint8_t> occupied(size_t(w) * size_t(h), 0);
+    for (const Point& p : mesh.vertices) occupied[size_t(p[1]) * size_t(w) + size_t(p[0])] = 1;
+    const std::vector<uint8_t> border = mesh.border_vertices();
+
+    // The star's squared error with v's values at their best for its
+    // position: the error is quadratic in each value, so one pass gives the
+    // sums that say where its minimum is (best_values, per channel).
+    const size_t channels = planes.size();
+    std::vector<double> sse(channels), pr(channels), best_values(channels);
+    auto star_error = [&](size_t v) {
+        std::fill(sse.begin(), sse.end(), 0.0);
+        std::fill(pr.begin(), pr.end(), 0.0);
+        double pp = 0;
+        for (uint32_t k = first[v]; k < first[v + 1]; ++k) {
+            auto T = mesh.tris[size_t(star[k])];
+            while (T[0] != int32_t(v)) std::rotate(T.begin(), T.begin() + 1, T.end());
+            pp += triangle_moments(mesh, T, planes, w, values, sse, pr);
+        }
+        double total = 0;
+        for (size_t c = 0; c < channels; ++c) {
+            const double shift = pp > 0 ? pr[c] / pp : 0.0;
+            best_values[c] = values[c][v] + shift;
+            total += sse[c] - shift * pr[c];
+        }
+        return total;
+    };
+    // The star stays a fan around v: every triangle keeps a positive area.
+    auto star_valid = [&](size_t v) {
+        for (uint32_t k = first[v]; k < first[v + 1]; ++k) {
+            const auto& T = mesh.tris[size_t(star[k])];
+            if (orient(mesh.vertices[size_t(T[0])], mesh.vertices[size_t(T[1])], mesh.vertices[size_t(T[2])]) <= 0)
+                return false;
+        }
+        return true;
+    };
+    static const int kOffsets[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+    size_t moves = 0;
+    for (int pass = 0; pass < passes; ++pass) {
+        size_t made = 0;
+        for (size_t v = 0; v < nv; ++v) {
+            if (border[v]) continue;
+            double current = star_error(v);
+            for (int step = 0; step < steps; ++step) {
+                const Point home = mesh.vertices[v];
+                Point best = home;
+                double best_sse = current;
+                std::vector<double> moved_values;
+                for (const auto& d : kOffsets) {
+                    const Point p{home[0] + d[0], home[1] + d[1]};
+                    if (p[0] < 0 || p[1] < 0 || p[0] >= w || p[1] >= h) continue;
+                    if (occupied[size_t(p[1]) * size_t(w) + size_t(p[0])]) continue;
+                    mesh.vertices[v] = p;
+                    if (star_valid(v)) {
+                        const double s = star_error(v);
+                        if (s < best_sse) {
+                            best_sse = s;
+                            best = p;
+                            moved_values = best_values;
+                        }
+                    }
+                    mesh.vertices[v] = home;
+                }
+                if (best == home || best_sse > current * (1.0 - min_gain)) break;
+                occupied[size_t(home[1]) * size_t(w) + size_t(home[0])] = 0;
+                occupied[size_t(best[1]) * size_t(w) + size_t(best[0])] = 1;
+                mesh.vertices[v] = best;
+                for (size_t c = 0; c < channels; ++c) values[c][v] = moved_values[c];
+                current = star_error(v);
+                ++made;
+            }
+        }
+        moves += made;
+        if (made == 0) break;
+    }
+    return moves;
+}
+
+}  // namespace gtri

@@ -1,0 +1,24 @@
+// Vertex relocation (beyond the paper): the sampling places each vertex
+// where the error was largest when it came, not where the finished mesh
+// needs it. Each interior vertex moves one pixel at a time to the
+// neighbouring pixel that lowers the squared error of its star most (the
+// connectivity and the other vertices' values held), while its star stays
+// a valid fan. Positions are coded at pixel precision anyway, so a move
+// costs no bits of its own.
+#pragma once
+#include <vector>
+
+#include "mesh.h"
+
+namespace gtri {
+
+// Moves interior vertices of `mesh` (a triangulation of the w x h pixel
+// rectangle; border vertices stay) in up to `passes` passes over the
+// vertices in index order, at most `steps` one-pixel moves per vertex and
+// pass. `values[c][v]` are the vertex values of channel c. Returns the
+// number of moves made; the mesh stays a valid triangulation with distinct
+// vertices, its connectivity unchanged.
+size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes, int w, int h,
+                         std::vector<std::vector<double>>& values, int passes, int steps, double min_gain);
+
+}  // namespace gtri
