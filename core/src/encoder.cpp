@@ -65,6 +65,8 @@ constexpr int kMaxCornerSeeds = 400;
 // points of the geometric images +27.4 dB summed, for 1.8 times the time
 // (bench/notes.md, session 15). `gtri:mesh geodesic` keeps the paper's mesh;
 // auto's geodesic candidates relocate.
+// (One pass above kHugeImagePixels, where the relocation, serial, was a
+// sixth of the fastest effort's time and took it past a minute at 4096².)
 constexpr int kRelocationPasses = 2;
 constexpr int kRelocationSteps = 3;
 constexpr double kAdaptiveRelocationGain = 0.2;
@@ -251,6 +253,9 @@ public:
     // encode (bench/notes.md, session 13).
     int seed_grid_factor() const { return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 4 : 2; }
     int max_vertices() const { return int(samples_.size()); }
+    int relocation_passes() const {
+        return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 1 : kRelocationPasses;
+    }
     // The meshing proper (geodesic dual) only applies to farthest point samples.
     bool geodesic_meshing() const { return params_.mesh != MeshMode::Adaptive; }
 
@@ -312,7 +317,7 @@ public:
         // their canonical order (its coefficients are stale then).
         auto relocate = [&](TriMesh& m) {
             if (relocation_gain_ < 0 || relocate_vertices(m, planes_, L_.grid_w, L_.grid_h, f->coefficients,
-                                                          kRelocationPasses, kRelocationSteps, relocation_gain_) == 0)
+                                                          relocation_passes(), kRelocationSteps, relocation_gain_) == 0)
                 return 0;
             m = to_canonical_order(m);
             std::vector<Point> pts = m.vertices;

@@ -105,11 +105,22 @@ size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes,
         return true;
     };
     static const int kOffsets[8][2] = {{1, 0}, {-1, 0}, {0, 1}, {0, -1}, {1, 1}, {-1, -1}, {1, -1}, {-1, 1}};
+    // A later pass looks again only at vertices whose star moved since
+    // their last look (itself or a neighbour): the others would stay.
+    uint64_t clock = 0;
+    std::vector<uint64_t> last_move(nv, 0), last_look(nv, 0);
+    auto star_moved_since_look = [&](size_t v) {
+        for (uint32_t k = first[v]; k < first[v + 1]; ++k)
+            for (int32_t u : mesh.tris[size_t(star[k])])
+                if (last_move[size_t(u)] > last_look[v]) return true;
+        return false;
+    };
     size_t moves = 0;
     for (int pass = 0; pass < passes; ++pass) {
         size_t made = 0;
         for (size_t v = 0; v < nv; ++v) {
-            if (border[v]) continue;
+            if (border[v] || (pass > 0 && !star_moved_since_look(v))) continue;
+            last_look[v] = ++clock;
             double current = star_error(v);
             for (int step = 0; step < steps; ++step) {
                 const Point home = mesh.vertices[v];
@@ -136,7 +147,8 @@ size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes,
                 occupied[size_t(best[1]) * size_t(w) + size_t(best[0])] = 1;
                 mesh.vertices[v] = best;
                 for (size_t c = 0; c < channels; ++c) values[c][v] = moved_values[c];
-                current = star_error(v);
+                current = best_sse;  // (star_error at the new home, its values set)
+                last_move[v] = ++clock;
                 ++made;
             }
         }
