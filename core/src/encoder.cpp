@@ -57,16 +57,19 @@ constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
 // At most this many corner points seed a geodesic candidate.
 constexpr int kMaxCornerSeeds = 400;
 // Vertex relocation (vertex_relocation.h) of every fit but the samples'
-// plain one: passes, one-pixel moves per vertex and pass, and the least
-// relative gain of a move. The adaptive mesh's vertices sit on its worst
-// errors and on steps, where a small gain moves a vertex off a region it
-// fitted exactly and its value then costs more than the error saved
-// (phantom 0.2 bpp: 41.1 dB taking gains of 0.1, 46.5 of 0.2). On 21 probe
-// points of the geometric images +27.4 dB summed, for 1.8 times the time
-// (bench/notes.md, session 15). `gtri:mesh geodesic` keeps the paper's mesh;
-// auto's geodesic candidates relocate.
-// (One pass above kHugeImagePixels, where the relocation, serial, was a
-// sixth of the fastest effort's time and took it past a minute at 4096².)
+// plain one: cycles of relocation and refit (the adaptive mesh's flips
+// again each time), passes per cycle, one-pixel moves per vertex and pass,
+// and the least relative gain of a move. The adaptive mesh's vertices sit
+// on its worst errors and on steps, where a small gain moves a vertex off a
+// region it fitted exactly and its value then costs more than the error
+// saved (phantom 0.2 bpp: 41.1 dB taking gains of 0.1, 46.5 of 0.2). On 21
+// probe points of the geometric images +27.4 dB summed with one cycle,
+// +39.7 with two (every point up), for about 1.8 and 2.2 times the time
+// (bench/notes.md, session 15). `gtri:mesh geodesic` keeps the paper's
+// mesh; auto's geodesic candidates relocate. One cycle of one pass above
+// kHugeImagePixels: the relocation is serial, and took the fastest effort
+// past a minute at 4096².
+constexpr int kRelocationCycles = 2;
 constexpr int kRelocationPasses = 2;
 constexpr int kRelocationSteps = 3;
 constexpr double kAdaptiveRelocationGain = 0.2;
@@ -256,6 +259,9 @@ public:
     int relocation_passes() const {
         return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 1 : kRelocationPasses;
     }
+    int relocation_cycles() const {
+        return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 1 : kRelocationCycles;
+    }
     // The meshing proper (geodesic dual) only applies to farthest point samples.
     bool geodesic_meshing() const { return params_.mesh != MeshMode::Adaptive; }
 
@@ -329,9 +335,10 @@ public:
             SplineSums target_sums;
             bool flipped = false;
             if (!flip_to_image(target, target_sums, flipped)) return nullptr;
-            const int moved = relocate(target);
-            if (moved < 0) return nullptr;
-            if (moved > 0) {
+            for (int cycle = 0; cycle < relocation_cycles(); ++cycle) {
+                const int moved = relocate(target);
+                if (moved < 0) return nullptr;
+                if (moved == 0) break;
                 // The flips again, from the new positions' Delaunay triangulation.
                 target = f->dt;
                 target_sums = spline_sums(target, L_.grid_w, planes_, inner_threads_);
@@ -356,10 +363,11 @@ public:
         } else if (!samples_kind(kind)) {
             // The geodesic mesh's vertices moved, its connectivity kept: the
             // rounds now run from the new positions' Delaunay triangulation.
-            TriMesh target = f->mesh;
-            const int moved = relocate(target);
-            if (moved < 0) return nullptr;
-            if (moved > 0) {
+            for (int cycle = 0; cycle < relocation_cycles(); ++cycle) {
+                TriMesh target = f->mesh;
+                const int moved = relocate(target);
+                if (moved < 0) return nullptr;
+                if (moved == 0) break;
                 f->mesh = f->dt;
                 f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
                 sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
