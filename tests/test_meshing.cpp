@@ -147,6 +147,7 @@ TEST(Meshing, GeodesicMeshBeatsTheDelaunayMeshOfTheSameSamples) {
         ASSERT_TRUE(load(name, img));
         for (int n : {500, 1000, 2000}) {
             double psnr[2];
+            std::vector<std::array<int32_t, 2>> vertices[2];
             for (int mode = 0; mode < 2; ++mode) {
                 EncodeInput in;
                 in.image = &img;
@@ -168,7 +169,11 @@ TEST(Meshing, GeodesicMeshBeatsTheDelaunayMeshOfTheSameSamples) {
                     EXPECT_GT(st.flips, 0u);
                 }
                 psnr[mode] = gtri_test::psnr(out, img);
+                vertices[mode] = mesh.vertices;
+                std::sort(vertices[mode].begin(), vertices[mode].end());
             }
+            // Both are the paper's samples: `gtri:mesh geodesic` relocates no vertex.
+            EXPECT_EQ(vertices[0], vertices[1]) << name << " at " << n;
             std::printf("%s %d vertices: geodesic %.2f dB, delaunay %.2f dB\n", name, n, psnr[0], psnr[1]);
             EXPECT_GT(psnr[0], psnr[1]) << name << " at " << n;
         }
