@@ -347,3 +347,19 @@ TEST(VertexRelocation, AVertexMovesToWhereItsStarFitsTheImageExactly) {
     std::vector<std::vector<double>> zero(1, std::vector<double>(again.vertices.size(), 0.0));
     EXPECT_EQ(relocate_vertices(again, {plane.data()}, w, h, zero, 2, 3, 1.0), 0u);
 }
+
+TEST(VertexRelocation, AStarThatFitsToRoundingStays) {
+    // A flat image with noise far below any quantiser step (1e-6): every
+    // move would lower the star's error by some fraction, none by anything
+    // that matters. Nothing moves, even when every gain is taken.
+    const int w = 21, h = 21;
+    std::vector<float> plane(size_t(w) * h);
+    for (size_t i = 0; i < plane.size(); ++i) plane[i] = float(0.5 + 1e-6 * double((i * 7919) % 13) / 13.0);
+    TriMesh mesh;
+    ASSERT_TRUE(delaunay_triangulate({{0, 0}, {20, 0}, {0, 20}, {20, 20}, {12, 8}, {6, 14}}, mesh));
+    std::vector<std::vector<double>> values(1, std::vector<double>(mesh.vertices.size(), 0.5));
+    EXPECT_EQ(relocate_vertices(mesh, {plane.data()}, w, h, values, 2, 3, 0.0), 0u);
+    // The same with a visible bump near a vertex: it moves.
+    plane[size_t(9) * w + 13] += 0.25f;
+    EXPECT_GT(relocate_vertices(mesh, {plane.data()}, w, h, values, 2, 3, 0.0), 0u);
+}

@@ -66,9 +66,9 @@ constexpr int kMaxCornerSeeds = 400;
 // probe points of the geometric images +27.4 dB summed with one cycle,
 // +39.7 with two (every point up), for about 1.8 and 2.2 times the time
 // (bench/notes.md, session 15). `gtri:mesh geodesic` keeps the paper's
-// mesh; auto's geodesic candidates relocate. One cycle of one pass above
-// kHugeImagePixels: the relocation is serial, and took the fastest effort
-// past a minute at 4096².
+// mesh; auto's geodesic candidates relocate. None above kHugeImagePixels:
+// the relocation is serial, and even one cycle of one pass took the fastest
+// effort past a minute at 4096² through oiiotool (61.8 s, +0.66 dB).
 constexpr int kRelocationCycles = 2;
 constexpr int kRelocationPasses = 2;
 constexpr int kRelocationSteps = 3;
@@ -256,11 +256,8 @@ public:
     // encode (bench/notes.md, session 13).
     int seed_grid_factor() const { return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 4 : 2; }
     int max_vertices() const { return int(samples_.size()); }
-    int relocation_passes() const {
-        return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 1 : kRelocationPasses;
-    }
     int relocation_cycles() const {
-        return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 1 : kRelocationCycles;
+        return int64_t(L_.grid_w) * L_.grid_h > kHugeImagePixels ? 0 : kRelocationCycles;
     }
     // The meshing proper (geodesic dual) only applies to farthest point samples.
     bool geodesic_meshing() const { return params_.mesh != MeshMode::Adaptive; }
@@ -323,7 +320,7 @@ public:
         // their canonical order (its coefficients are stale then).
         auto relocate = [&](TriMesh& m) {
             if (relocation_gain_ < 0 || relocate_vertices(m, planes_, L_.grid_w, L_.grid_h, f->coefficients,
-                                                          relocation_passes(), kRelocationSteps, relocation_gain_) == 0)
+                                                          kRelocationPasses, kRelocationSteps, relocation_gain_) == 0)
                 return 0;
             m = to_canonical_order(m);
             std::vector<Point> pts = m.vertices;

@@ -10,6 +10,10 @@
 namespace gtri {
 
 namespace {
+// Mean squared error per pixel and channel (unit range) below which a star
+// counts as exact: PSNR 90 dB, as the encoder's exact fits.
+constexpr double kNegligibleMse = 1e-9;
+
 // Over triangle T = (v, b, c), all edges inclusive (as linear_triangle_sse):
 // per channel, adds the squared residual r = f - s to sse and <phi, r> to
 // pr, where phi is v's hat function; returns <phi, phi>.
@@ -95,6 +99,14 @@ size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes,
         }
         return total;
     };
+    auto star_area = [&](size_t v) {
+        int64_t area2 = 0;
+        for (uint32_t k = first[v]; k < first[v + 1]; ++k) {
+            const auto& T = mesh.tris[size_t(star[k])];
+            area2 += orient(mesh.vertices[size_t(T[0])], mesh.vertices[size_t(T[1])], mesh.vertices[size_t(T[2])]);
+        }
+        return 0.5 * double(area2);
+    };
     // The star stays a fan around v: every triangle keeps a positive area.
     auto star_valid = [&](size_t v) {
         for (uint32_t k = first[v]; k < first[v + 1]; ++k) {
@@ -122,6 +134,9 @@ size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes,
             if (border[v] || (pass > 0 && !star_moved_since_look(v))) continue;
             last_look[v] = ++clock;
             double current = star_error(v);
+            // A star that fits to rounding (an exact region) stays: relative
+            // gains there are noise, and a move would only unsettle it.
+            if (current <= kNegligibleMse * double(channels) * star_area(v)) continue;
             for (int step = 0; step < steps; ++step) {
                 const Point home = mesh.vertices[v];
                 Point best = home;
