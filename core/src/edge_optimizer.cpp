@@ -24,7 +24,6 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std
     const int64_t area2 = orient(A, B, C);
     if (area2 <= 0) return 1e300;
     const double inv = 1.0 / double(area2);
-    // value(x, y) = (E0 va + E1 vb + E2 vc) / area2 with E_k the edge functions.
     const detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
                                        detail::edge_function(A, B)};
     const bool inclusive[3] = {true, true, true};
@@ -32,9 +31,8 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std
     for (size_t ch = 0; ch < planes.size(); ++ch) {
         const auto& v = values[ch];
         const double va = v[size_t(a)], vb = v[size_t(b)], vc = v[size_t(c)];
-        const double gx = (double(E[0].a) * va + double(E[1].a) * vb + double(E[2].a) * vc) * inv;
-        const double gy = (double(E[0].b) * va + double(E[1].b) * vb + double(E[2].b) * vc) * inv;
-        const double g0 = (double(E[0].c) * va + double(E[1].c) * vb + double(E[2].c) * vc) * inv;
+        const detail::AffineInterpolant g = detail::affine_interpolant(E, va, vb, vc, inv);
+        const double gx = g.gx, gy = g.gy, g0 = g.g0;
         const float* plane = planes[ch];
         triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
             const float* row = plane + size_t(y) * size_t(w);

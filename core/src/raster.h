@@ -77,6 +77,17 @@ inline EdgeFunction edge_function(const Point& p, const Point& q) {
     const int64_t a = -(int64_t(q[1]) - p[1]), b = int64_t(q[0]) - p[0];
     return {a, b, -(a * p[0] + b * p[1])};
 }
+// The linear interpolant of values va, vb, vc at the corners of a triangle
+// whose edge functions (edge k opposite corner k) are E and whose doubled
+// area is 1 / inv: value(x, y) = gx x + gy y + g0.
+struct AffineInterpolant {
+    double gx, gy, g0;
+};
+inline AffineInterpolant affine_interpolant(const EdgeFunction E[3], double va, double vb, double vc, double inv) {
+    return {(double(E[0].a) * va + double(E[1].a) * vb + double(E[2].a) * vc) * inv,
+            (double(E[0].b) * va + double(E[1].b) * vb + double(E[2].b) * vc) * inv,
+            (double(E[0].c) * va + double(E[1].c) * vb + double(E[2].c) * vc) * inv};
+}
 }  // namespace detail
 
 template <class Span>

@@ -33,9 +33,8 @@ double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const
     for (size_t ch = 0; ch < planes.size(); ++ch) {
         const auto& val = values[ch];
         const double va = val[size_t(T[0])], vb = val[size_t(T[1])], vc = val[size_t(T[2])];
-        const double gx = (double(E[0].a) * va + double(E[1].a) * vb + double(E[2].a) * vc) * inv;
-        const double gy = (double(E[0].b) * va + double(E[1].b) * vb + double(E[2].b) * vc) * inv;
-        const double g0 = (double(E[0].c) * va + double(E[1].c) * vb + double(E[2].c) * vc) * inv;
+        const detail::AffineInterpolant g = detail::affine_interpolant(E, va, vb, vc, inv);
+        const double gx = g.gx, gy = g.gy, g0 = g.g0;
         const float* plane = planes[ch];
         double s2 = 0, sp = 0, p2 = 0;
         triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
