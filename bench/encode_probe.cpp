@@ -60,6 +60,7 @@ int main(int argc, char** argv) {
     std::printf("%s bpp %.4f psnr %.2f vertices %u unknowns %u sharp %zu time %.2fs flips %u fallback %d repairs %u\n",
                 argv[1], 8.0 * double(st.bytes) / (double(spec.width) * spec.height), st.psnr, st.vertices,
                 st.unknowns, st.mesh.sharp_edges.size(), sec, st.flips, int(st.mesh_fallback), st.repairs);
+    std::printf("  lines %zu (%zu bits)\n", st.mesh.line_edges.size(), st.line_bits);
     std::printf("  bits/vertex: positions %.2f connectivity %.2f values %.2f sharp %.2f (total payload %.1f)\n",
                 double(st.position_bits) / V, double(st.connectivity_bits) / V, double(st.coefficient_bits) / V,
                 double(st.sharp_edge_bits) / V,

@@ -7,7 +7,7 @@ its gtri:bpp rate control). Writes a CSV, a Markdown section and one plot per
 image.
 
 usage: rd_bench.py [--images a.png,b.png] [--rates 0.05,0.1,0.2,0.4]
-                   [--codecs gtri,gtri-noedges,gtri-e1,gtri-e2,j2k,webp,avif,jxl,jpeg] [--out DIR]
+                   [--codecs gtri,gtri-noedges,gtri-nolines,gtri-e1,gtri-e2,j2k,webp,avif,jxl,jpeg] [--out DIR]
 """
 import argparse
 import os
@@ -21,8 +21,10 @@ NATURAL = ["camera.png", "astronaut.png", "coffee.png", "moon.png", "ml.png"]
 
 
 # gtri variants: the default, without sharp edges (the gain of gtri:edges),
-# and the lower efforts (what the speed costs).
+# without line edges (the gain of gtri:lines), and the lower efforts (what
+# the speed costs).
 GTRI_VARIANTS = {"gtri": [], "gtri-noedges": ["--attrib", "gtri:edges", "off"],
+                 "gtri-nolines": ["--attrib", "gtri:lines", "off"],
                  "gtri-e1": ["--attrib", "gtri:effort", "1"], "gtri-e2": ["--attrib", "gtri:effort", "2"]}
 
 

@@ -13,6 +13,7 @@ add_library(gtri STATIC
   src/fm_accuracy.cpp
   src/flip_coder.cpp
   src/greedy_sampling.cpp
+  src/line_edges.cpp
   src/mesh.cpp
   src/meshing.cpp
   src/metric.cpp

@@ -82,6 +82,24 @@ static double spec_float(const ImageSpec& spec, string_view name, double dflt) {
     return double(p->get_float());
 }
 
+// An on/off attribute: "on" / "1" or "off" / "0" (any case) into `value`,
+// which stays as it is when the attribute is absent; false if malformed.
+static bool spec_on_off(const ImageSpec& spec, const char* name, bool& value) {
+    const ParamValue* p = spec.find_attribute(name);
+    if (!p) return true;
+    if (p->type() != TypeString) {  // oiiotool --attrib gtri:edges 0 makes an int
+        const double v = spec_float(spec, name, 0.0);
+        if (v != 0 && v != 1) return false;
+        value = v == 1;
+        return true;
+    }
+    const std::string s = p->get_string();
+    if (Strutil::iequals(s, "on") || s == "1") value = true;
+    else if (Strutil::iequals(s, "off") || s == "0") value = false;
+    else return false;
+    return true;
+}
+
 bool GtriOutput::encode_and_write() {
     gtri::Image img;
     gtri_plugin::native_to_planar(m_pixels.data(), m_spec.format, m_spec.width, m_spec.height, m_spec.nchannels, img);
@@ -115,11 +133,8 @@ bool GtriOutput::encode_and_write() {
         errorfmt("gtri: gtri:mesh must be \"auto\", \"adaptive\", \"geodesic\" or \"delaunay\", not \"{}\"", mesh);
         return false;
     }
-    std::string edges = m_spec.get_string_attribute("gtri:edges", params.edges ? "on" : "off");
-    if (Strutil::iequals(edges, "on") || edges == "1") params.edges = true;
-    else if (Strutil::iequals(edges, "off") || edges == "0") params.edges = false;
-    else {
-        errorfmt("gtri: gtri:edges must be \"on\" or \"off\", not \"{}\"", edges);
+    if (!spec_on_off(m_spec, "gtri:edges", params.edges) || !spec_on_off(m_spec, "gtri:lines", params.lines)) {
+        errorfmt("gtri: gtri:edges and gtri:lines must be \"on\" or \"off\" (or 1 / 0)");
         return false;
     }
     const double effort = spec_float(m_spec, "gtri:effort", double(params.effort));

@@ -5,6 +5,7 @@ add_executable(gtri_unit_tests
   test_codec.cpp
   test_container.cpp
   test_delaunay.cpp
+  test_line_edges.cpp
   test_geodesic.cpp
   test_meshing.cpp
   test_range_coder.cpp

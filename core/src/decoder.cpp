@@ -105,7 +105,14 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         } else {
             from_coded_planes(render_payload(mesh, p, &wedges, threads), L, out);
         }
-        if (mesh_out) *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
+        if (mesh_out) {
+            *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
+            if (!p.line.empty()) {
+                const std::vector<Edge> edges = interior_edges(mesh);
+                for (size_t i = 0; i < edges.size(); ++i)
+                    if (p.line[i]) mesh_out->line_edges.push_back(edges[i]);
+            }
+        }
         return Status::success();
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while decoding");

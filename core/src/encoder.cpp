@@ -4,6 +4,7 @@
 #include <atomic>
 #include <functional>
 #include <cmath>
+#include <iterator>
 #include <limits>
 #include <map>
 #include <memory>
@@ -20,6 +21,7 @@
 #include "gtri/codec.h"
 #include "edge_optimizer.h"
 #include "greedy_sampling.h"
+#include "line_edges.h"
 #include "meshing.h"
 #include "encoder_testing.h"
 #include "metric.h"
@@ -132,6 +134,7 @@ struct Trial {
     uint8_t q = 0;
     int kind = 0;      // Encoder::Kind of the trial mesh
     PayloadBits bits;
+    std::vector<Edge> lines;  // the line edges (for the stats)
     // No mesh or fit here: the searches keep many trials, and at large sizes
     // each fit is tens of MB. Encoder::fit_for(samples, kind) gives it back.
 };
@@ -413,7 +416,7 @@ public:
             fit_used_.erase(oldest);
             const int count = int(oldest / 4);
             for (auto it = runs_.begin(); it != runs_.end();)
-                it = std::get<0>(it->first) == count && std::get<1>(it->first) == int(oldest % 4) ? runs_.erase(it)
+                it = std::get<0>(it->first) == count && std::get<1>(it->first) % 4 == int(oldest % 4) ? runs_.erase(it)
                                                                                                             : ++it;
         }
     }
@@ -463,6 +466,65 @@ public:
         return s;
     }
 
+    // The line edges of trial payload p (line_edges.h), priced like the
+    // quantiser's bits: on the decoder's planes without lines, every interior
+    // edge whose line removes more error than its bits cost. The bits a line
+    // costs depend on how many there are (the flags' and values' models
+    // learn), so the estimate is corrected once from the coded size, and the
+    // set is kept only if its coded bits pay for it (else no line at all).
+    static constexpr double kLineFlagBits = 3.0, kLineValueBits = 3.0;
+    // The quantiser's price of a bit overprices a line's: filling the
+    // budget again at each of these multiples of it and keeping the best
+    // (pic5 0.2 bpp: 1.0 left 29.59 dB unchanged, 0.5 29.95, 0.25 30.22).
+    static constexpr double kLinePriceScale[] = {0.5, 0.25};
+    bool lines_wanted() const { return params_.lines; }
+    bool choose_lines(const Fit& f, double mean_weight, const VertexGraph& graph, Payload& p, Trial& t) const {
+        const std::vector<float> rendered = render_payload(f.mesh, p, nullptr, inner_threads_);
+        LinePrice price;
+        for (int c = 0; c < L_.channels; ++c) {
+            price.step.push_back(step_from_index(p.step_index[size_t(c)]));
+            price.weight.push_back(channel_weight(c));
+        }
+        price.bit_price = kLinePriceScale[lines_level_ - 1] * kRdoqSlope * price.step[0] * price.step[0] * mean_weight *
+                          channel_weight(0);
+        price.flag_bits = kLineFlagBits;
+        price.value_bits = kLineValueBits;
+        const std::vector<Edge> edges = interior_edges(f.mesh);
+        auto coded_bits = [&](const LineChoice& c, size_t& bits) {
+            Payload q = p;  // (values and steps only: the head is coded)
+            q.line = c.line;
+            q.line_values = c.values;
+            std::vector<uint8_t> out;
+            if (!write_payload_tail(q, kVersion, f.mesh, *f.head, out, nullptr, &graph)) return false;
+            bits = out.size() * 8;
+            return true;
+        };
+        size_t none_bits = 0;
+        LineChoice best;  // none
+        double best_cost = 0;  // error change + price of the bits, against no line
+        if (!coded_bits(best, none_bits)) return false;
+        for (int round = 0; round < 2; ++round) {
+            LineChoice c =
+                choose_line_edges(f.mesh, edges, planes_, rendered.data(), L_.grid_w, L_.grid_h, price);
+            if (c.lines == 0) break;
+            size_t bits = 0;
+            if (!coded_bits(c, bits)) return false;
+            const double extra = double(bits) - double(none_bits);
+            const double cost = -c.gain + price.bit_price * extra;
+            // Next round: the value bits a line really took.
+            price.value_bits = std::max(0.0, (extra / double(c.lines) - price.flag_bits) / double(L_.channels));
+            if (cost < best_cost) {
+                best_cost = cost;
+                best = std::move(c);
+            }
+        }
+        for (size_t i = 0; i < best.line.size(); ++i)
+            if (best.line[i]) t.lines.push_back(edges[i]);
+        p.line = std::move(best.line);
+        p.line_values = std::move(best.values);
+        return true;
+    }
+
     std::vector<uint8_t> step_indices(uint8_t qy) const {
         std::vector<uint8_t> s(size_t(L_.channels), qy);
         // Chroma a quarter octave coarser: +4 rather than session 4's +16
@@ -477,7 +539,8 @@ public:
     // memoised: the searches come back to the same (count, step) often, and
     // a measurement usually follows the size trial it picks.
     bool run(int m, uint8_t qy, bool measure, Trial& t, Kind kind) {
-        const auto key = std::make_tuple(m, int(kind), int(qy));
+        // (Trials with line edges are memoised apart: kind + 4.)
+        const auto key = std::make_tuple(m, int(kind) + 4 * lines_level_, int(qy));
         auto it = runs_.find(key);
         if (it == runs_.end()) {
             RunMemo r;
@@ -539,6 +602,9 @@ public:
             if (!write_payload_head(p, version, work, *head)) return false;
             f->head = std::move(head);
         }
+        t.lines.clear();
+        if (lines_level_ > 0 && !choose_lines(*f, mean_weight, *graph, p, t))
+            return false;
         if (!write_payload_tail(p, version, f->mesh, *f->head, payload, &t.bits, graph)) return false;
         t.file.clear();
         Header h = header_;
@@ -698,7 +764,7 @@ public:
             }
         }
         for (auto it = runs_.begin(); it != runs_.end();)
-            it = std::get<1>(it->first) == int(kind) && std::get<0>(it->first) != keep ? runs_.erase(it) : ++it;
+            it = std::get<1>(it->first) % 4 == int(kind) && std::get<0>(it->first) != keep ? runs_.erase(it) : ++it;
     }
 
     // Filling the budget is right while vertices buy accuracy. When the
@@ -878,11 +944,16 @@ public:
     Status encode(std::vector<uint8_t>& out, EncodeStats* stats) {
         const int64_t pixels = int64_t(L_.grid_w) * L_.grid_h;
         Trial best;
+        // Line edges: in the one trial of an exact vertex count, after the
+        // search under a rate, not under a quality (its search for the
+        // smallest file in a PSNR window is not redone with them).
+        lines_level_ = 0;
         if (params_.vertices > 0) {
             int m = int(std::clamp<int64_t>(params_.vertices, 4, pixels));
             sample(m);
             int q = params_.quality > 0 ? params_.quality : -1;
             uint8_t qy = q > 0 ? step_index_for_quality(q) : uint8_t(128);
+            lines_level_ = lines_wanted() ? 1 : 0;
             if (!run(std::min(m, max_vertices()), qy, true, best, geodesic_meshing() ? Kind::GeodesicExact : Kind::SamplesDelaunay))
                 return Status::failure("gtri: triangulation failed");
         } else if (params_.target_bpp <= 0 && params_.quality > 0) {
@@ -913,6 +984,26 @@ public:
             int cap = int(std::clamp<double>(bits / 7.0 + 16.0, 4.0, double(pixels)));
             if (samples_.empty() || !samples_independent_of_edges()) sample(cap);
             Status s = encode_to_budget(budget, best);
+            // Line edges last, on the mesh and step the search chose: the
+            // budget filled again with them from its vertex count, kept if
+            // better. (In the search itself they made the rate searches
+            // wander: pic5 at 0.1 bpp ended a candidate at 171 vertices and
+            // 107 lines, 22.0 dB against 27.2 without lines.)
+            const double samples_n = double(L_.width) * L_.height * L_.channels;
+            if (s && lines_wanted() && best.sse > kExactMse * samples_n) {  // (an exact fit needs none)
+                const Trial without = best;
+                // Each price is a fill of its own (new fits, camera at 512²:
+                // +42 % time with three): the two that won most often, and
+                // none at effort 1 (one fill took it 1.2 -> 1.6 s).
+                const int levels = params_.effort >= 2 ? int(std::size(kLinePriceScale)) : 0;
+                for (int level = 1; level <= levels; ++level) {
+                    lines_level_ = level;
+                    Trial with;
+                    const bool ok = fill_budget(budget, without.q, with, Kind(without.kind), without.samples);
+                    if (ok && with.sse < best.sse) best = std::move(with);
+                }
+                lines_level_ = 0;
+            }
             if (!s) {
                 // Only an explicit rate is a hard limit; a quality setting on
                 // a tiny image gets the smallest file there is.
@@ -942,6 +1033,8 @@ public:
             double mse = best.sse / n;
             stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
             stats->mesh = to_mesh_with_sharp_edges(fit->mesh, spline ? spline->sharp : fit->sharp);
+            stats->mesh.line_edges = best.lines;
+            stats->line_bits = best.bits.lines;
             stats->mesh_fallback = fit->fallback;
             stats->repairs = uint32_t(fit->repairs);
         }
@@ -974,7 +1067,10 @@ private:
         std::shared_ptr<Fit> fit;  // the mesh, until measured
         bool measured = false;
     };
-    std::map<std::tuple<int, int, int>, RunMemo> runs_;  // (count, kind, step index)
+    std::map<std::tuple<int, int, int>, RunMemo> runs_;  // (count, kind (+ 4 with lines), step index)
+    // > 0: trials choose line edges (line_edges.h), their bits priced at
+    // kLinePriceScale[lines_level_ - 1] times the quantiser's price.
+    int lines_level_ = 0;
 };
 
 }  // namespace

@@ -6,6 +6,7 @@
 #include "coefficient_coder.h"
 #include "delaunay.h"
 #include "flip_coder.h"
+#include "line_edges.h"
 #include "position_coder.h"
 #include "raster.h"
 #include "sharp_edge_coder.h"
@@ -36,11 +37,12 @@ bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, con
     const size_t stream_start = out.size();
     RangeEncoder rc(out, head.coder);
     std::vector<uint8_t> sharp;
+    std::vector<Edge> edges;  // interior_edges(coded), listed once if needed
     // Version 3 opens the section with one raw bit: any sharp edge at all.
     const bool any_sharp = !p.sharp.empty();
     if (version >= 3) rc.encode_direct(any_sharp ? 1u : 0u, 1);
     if (version == 2 || (version >= 3 && any_sharp)) {
-        const std::vector<Edge> edges = interior_edges(coded);
+        edges = interior_edges(coded);
         if (p.sharp.size() != edges.size()) return false;
         encode_sharp_flags(rc, edges, coded.vertices.size(), p.sharp);
         sharp = p.sharp;
@@ -56,13 +58,34 @@ bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, con
         if (ch.size() != unknowns) return false;
         encode_coefficients(rc, *graph, ch);
     }
+    const size_t after_coefficients = rc.bytes_so_far();
+    if (version < 5 && !p.line.empty()) return false;
+    if (version >= 5) {
+        const bool any_line = !p.line.empty();
+        rc.encode_direct(any_line ? 1u : 0u, 1);
+        if (any_line) {
+            if (edges.empty()) edges = interior_edges(coded);
+            if (p.line.size() != edges.size() || p.line_values.size() != p.values.size()) return false;
+            const size_t lines = size_t(std::count_if(p.line.begin(), p.line.end(), [](uint8_t b) { return b != 0; }));
+            if (!encode_line_flags(rc, edges,
+                                   line_flag_contexts(coded, p.values[0], step_from_index(p.step_index[0])),
+                                   coded.vertices.size(), p.line))
+                return false;
+            const VertexGraph lg = line_graph(edges, p.line, coded.vertices.size());
+            for (const auto& ch : p.line_values) {
+                if (ch.size() != lines) return false;
+                encode_coefficients(rc, lg, ch);
+            }
+        }
+    }
     rc.finish();
     if (bits) {
         bits->positions = head.position_bytes * 8;
         bits->connectivity = (head.flip_bytes - head.position_bytes) * 8;
         bits->sharp_edges = (after_sharp - head.flip_bytes) * 8;
         const size_t total = out.size() - stream_start;
-        bits->coefficients = total > after_sharp ? (total - after_sharp) * 8 : 0;
+        bits->coefficients = after_coefficients > after_sharp ? (after_coefficients - after_sharp) * 8 : 0;
+        bits->lines = total > after_coefficients ? (total - after_coefficients) * 8 : 0;
     }
     return true;
 }
@@ -131,8 +154,9 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         return Status::failure("corrupt gtri payload: boundary count mismatch");
     p.sharp.clear();
     const bool any_sharp = version == 2 || (version >= 3 && rc.decode_direct(1) != 0);
+    std::vector<Edge> edges;
     if (any_sharp) {
-        const std::vector<Edge> edges = interior_edges(mesh);
+        edges = interior_edges(mesh);
         if (!decode_sharp_flags(rc, edges, mesh.vertices.size(), p.sharp))
             return Status::failure("corrupt gtri payload: sharp edges");
     }
@@ -142,6 +166,20 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     for (int c = 0; c < channels; ++c)
         if (!decode_coefficients(rc, g, size_t(wedges.unknowns), p.values[size_t(c)]))
             return Status::failure("corrupt gtri payload: coefficients");
+    p.line.clear();
+    p.line_values.clear();
+    if (version >= 5 && rc.decode_direct(1) != 0) {
+        if (edges.empty()) edges = interior_edges(mesh);
+        if (!decode_line_flags(rc, edges, line_flag_contexts(mesh, p.values[0], step_from_index(p.step_index[0])),
+                               mesh.vertices.size(), p.line))
+            return Status::failure("corrupt gtri payload: line edges");
+        const size_t lines = size_t(std::count_if(p.line.begin(), p.line.end(), [](uint8_t b) { return b != 0; }));
+        const VertexGraph lg = line_graph(edges, p.line, mesh.vertices.size());
+        p.line_values.resize(size_t(channels));
+        for (int c = 0; c < channels; ++c)
+            if (!decode_coefficients(rc, lg, lines, p.line_values[size_t(c)]))
+                return Status::failure("corrupt gtri payload: line values");
+    }
     if (rc.overrun()) return Status::failure("truncated gtri payload");
     if (wedges_out) *wedges_out = std::move(wedges);
     return Status::success();
@@ -157,6 +195,11 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
         const double step = step_from_index(p.step_index[c]);
         for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[c][i] * step);
         render_plane(mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes + c * gn, threads);
+    }
+    if (!p.line.empty()) {
+        std::vector<double> steps;
+        for (uint8_t q : p.step_index) steps.push_back(step_from_index(q));
+        paint_lines(mesh, interior_edges(mesh), p.line, p.line_values, steps, p.grid_w, p.grid_h, planes);
     }
 }
 

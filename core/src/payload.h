@@ -27,6 +27,10 @@ struct Payload {
     // Version 2: one flag per interior edge of the coded mesh (wedges.h);
     // empty in version 1, where every unknown is a vertex.
     std::vector<uint8_t> sharp;
+    // Version 5: one flag per interior edge, the line edges (line_edges.h);
+    // empty: none. line_values[channel][line], lines in flag order.
+    std::vector<uint8_t> line;
+    std::vector<std::vector<int32_t>> line_values;
 };
 
 struct PayloadPrefix {
@@ -37,14 +41,15 @@ inline double step_from_index(uint8_t q) { return std::exp2(double(q) / 16.0 - 1
 
 // Coded sizes in bits of the three sections (estimates from the coder state).
 struct PayloadBits {
-    size_t positions = 0, connectivity = 0, coefficients = 0, sharp_edges = 0;
+    size_t positions = 0, connectivity = 0, coefficients = 0, sharp_edges = 0, lines = 0;
 };
 
 // `dt` is the Delaunay triangulation of payload.vertices; it ends as the
 // coded mesh. Returns false if a flip is not applicable (a bug upstream).
 // `version` 2 codes p.sharp after the flips (FORMAT.md); 1 requires it empty;
 // 3 codes it after one bit that says whether it is empty (and the positions
-// with the version 3 contexts).
+// with the version 3 contexts); 5 adds the line edges after the coefficients
+// (one bit, then, if set, their flags and values).
 bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits = nullptr);
 
 // The same in two parts. The stream's head (positions, flips) depends only

@@ -57,6 +57,7 @@ struct Mesh {
     std::vector<std::array<int32_t, 2>> vertices;   // (x, y)
     std::vector<std::array<int32_t, 3>> triangles;  // counter-clockwise in (x right, y down)
     std::vector<std::array<int32_t, 2>> sharp_edges;  // (a, b), a < b: the spline jumps across them
+    std::vector<std::array<int32_t, 2>> line_edges;   // (a, b), a < b: one-pixel lines of their own value
 };
 
 // What the header and the payload prefix say, without decoding pixels.
@@ -105,6 +106,12 @@ struct EncodeParams {
     // is worth their bits at the chosen step. Off: the paper's continuous spline.
     bool edges = true;
     double edge_threshold = 0.05;
+    // Line edges (format version 5): edges whose one-pixel digital line takes
+    // values of its own (thin outlines), kept where the error they remove is
+    // worth their bits: under a rate, on the mesh and step its search chose
+    // (the budget filled again with lines, kept if better; not at effort 1);
+    // with a vertex count; not under a quality alone. Off: no line edges.
+    bool lines = true;
     // Worker threads: for the mesh candidates of MeshMode::Auto, or for the
     // per-triangle work of a candidate that runs alone (one mesh mode, one
     // effort-1 candidate, large images); 0: one per core. The file is the
@@ -122,7 +129,7 @@ struct EncodeParams {
 struct EncodeStats {
     uint32_t vertices = 0, triangles = 0, flips = 0;
     size_t bytes = 0;
-    size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0, sharp_edge_bits = 0;
+    size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0, sharp_edge_bits = 0, line_bits = 0;
     uint32_t unknowns = 0;  // coded values per channel: vertices + extra wedges
     double psnr = 0.0;  // of the decoded result against the input, peak 1
     bool mesh_fallback = false;  // the geodesic dual needed the fallback (meshing.h)
