@@ -490,14 +490,16 @@ public:
         price.flag_bits = kLineFlagBits;
         price.value_bits = kLineValueBits;
         const std::vector<Edge> edges = interior_edges(f.mesh);
-        auto coded_bits = [&](const LineChoice& c, size_t& bits) {
-            Payload q = p;  // (values and steps only: the head is coded)
-            q.line = c.line;
-            q.line_values = c.values;
+        // The tail's size with lines c (in p for the write: no copy of the values).
+        auto coded_bits = [&](LineChoice& c, size_t& bits) {
+            std::swap(p.line, c.line);
+            std::swap(p.line_values, c.values);
             std::vector<uint8_t> out;
-            if (!write_payload_tail(q, kVersion, f.mesh, *f.head, out, nullptr, &graph)) return false;
+            const bool ok = write_payload_tail(p, kVersion, f.mesh, *f.head, out, nullptr, &graph);
+            std::swap(p.line, c.line);
+            std::swap(p.line_values, c.values);
             bits = out.size() * 8;
-            return true;
+            return ok;
         };
         size_t none_bits = 0;
         LineChoice best;  // none
