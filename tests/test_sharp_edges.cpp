@@ -279,6 +279,9 @@ void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int
     ASSERT_TRUE(s) << s.message;
     EXPECT_EQ(info.version, version);
     EXPECT_FALSE(mesh.sharp_edges.empty());
+    if (version >= 5) {
+        EXPECT_FALSE(mesh.line_edges.empty());
+    }
     ASSERT_EQ(out.width, 64);
     ASSERT_EQ(out.height, 64);
     ASSERT_EQ(out.channels, 1);
@@ -310,4 +313,11 @@ TEST(SharpEdges, VersionFourFilesDecodeAsRecorded) {
     // Written by the first version 4 encoder (session 9, same settings as the
     // version 3 file): guards the version 4 flip rounds.
     expect_decodes_as_recorded("v4_phantom64.gtri", "v4_phantom64_decoded.pgm", 4);
+}
+
+TEST(SharpEdges, VersionFiveFilesDecodeAsRecorded) {
+    // Written by the first version 5 encoder (session 16: a 64 x 64 grey crop
+    // of pic5, adaptive mesh, 70 vertices; 30 sharp edges, 73 line edges):
+    // guards the line edges' flags, values and painting.
+    expect_decodes_as_recorded("v5_pic5crop64.gtri", "v5_pic5crop64_decoded.pgm", 5);
 }
