@@ -477,6 +477,7 @@ public:
     // budget again at each of these multiples of it and keeping the best
     // (pic5 0.2 bpp: 1.0 left 29.59 dB unchanged, 0.5 29.95, 0.25 30.22).
     static constexpr double kLinePriceScale[] = {0.5, 0.25};
+    static constexpr double kLineRateFloor = 0.96;
     bool lines_wanted() const { return params_.lines; }
     bool choose_lines(const Fit& f, double mean_weight, const VertexGraph& graph, Payload& p, Trial& t) const {
         const std::vector<float> rendered = render_payload(f.mesh, p, nullptr, inner_threads_);
@@ -1002,7 +1003,11 @@ public:
                     lines_level_ = level;
                     Trial with;
                     const bool ok = fill_budget(budget, without.q, with, Kind(without.kind), without.samples);
-                    if (ok && with.sse < best.sse) best = std::move(with);
+                    // (Kept within the rate promise: lines that leave the
+                    // file below 96 % of the budget, where the plain one was
+                    // not, are not taken; phantom at 0.05 bpp ended at 0.948.)
+                    const double floor = std::min(double(without.file.size()), kLineRateFloor * double(budget));
+                    if (ok && with.sse < best.sse && double(with.file.size()) >= floor) best = std::move(with);
                 }
                 lines_level_ = 0;
             }
