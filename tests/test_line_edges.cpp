@@ -16,15 +16,8 @@ using namespace gtri;
 namespace {
 
 TriMesh random_mesh(int w, int h, int n, unsigned seed) {
-    std::mt19937 rng(seed);
-    std::vector<Point> pts = {{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}};
-    while (int(pts.size()) < n) {
-        Point p{int(rng() % unsigned(w)), int(rng() % unsigned(h))};
-        if (std::find(pts.begin(), pts.end(), p) == pts.end()) pts.push_back(p);
-    }
-    std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return morton_key(a) < morton_key(b); });
-    TriMesh m;
-    EXPECT_TRUE(delaunay_triangulate(pts, m));
+    TriMesh m = gtri_test::random_delaunay_mesh(w, h, n, seed);
+    EXPECT_FALSE(m.tris.empty());
     return m;
 }
 

@@ -2,6 +2,9 @@
 
 #include <algorithm>
 
+#include "delaunay.h"
+#include "position_coder.h"
+
 namespace gtri_test {
 
 double psnr(const gtri::Image& a, const gtri::Image& b) {
@@ -46,6 +49,20 @@ gtri::TriMesh storage_shuffled(const gtri::TriMesh& m, std::mt19937& rng) {
     for (auto& t : out.tris) std::rotate(t.begin(), t.begin() + rng() % 3, t.end());
     if (!out.build_adjacency()) out.tris.clear();
     return out;
+}
+
+gtri::TriMesh random_delaunay_mesh(int w, int h, int n, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<gtri::Point> pts = {{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}};
+    while (int(pts.size()) < n) {
+        gtri::Point p{int(rng() % unsigned(w)), int(rng() % unsigned(h))};
+        if (std::find(pts.begin(), pts.end(), p) == pts.end()) pts.push_back(p);
+    }
+    std::sort(pts.begin(), pts.end(),
+              [](const gtri::Point& a, const gtri::Point& b) { return gtri::morton_key(a) < gtri::morton_key(b); });
+    gtri::TriMesh m;
+    if (!gtri::delaunay_triangulate(pts, m)) m = gtri::TriMesh();
+    return m;
 }
 
 }  // namespace gtri_test

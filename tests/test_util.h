@@ -32,4 +32,8 @@ gtri::Image oblique_edge_image(int w, int h, double angle_deg, double offset = 0
 // part of the format).
 gtri::TriMesh storage_shuffled(const gtri::TriMesh& m, std::mt19937& rng);
 
+// The Delaunay triangulation of the four corners and n - 4 distinct random
+// pixels of a w x h image, in canonical (Morton) order.
+gtri::TriMesh random_delaunay_mesh(int w, int h, int n, unsigned seed);
+
 }  // namespace gtri_test
