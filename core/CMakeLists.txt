@@ -19,6 +19,7 @@ add_library(gtri STATIC
   src/metric.cpp
   src/payload.cpp
   src/planes.cpp
+  src/plane_moments.cpp
   src/quantizer.cpp
   src/position_coder.cpp
   src/range_coder.cpp

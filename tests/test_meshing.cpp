@@ -332,7 +332,7 @@ TEST(VertexRelocation, AVertexMovesToWhereItsStarFitsTheImageExactly) {
     ASSERT_GE(centre, 0);
     std::vector<std::vector<double>> values(1, std::vector<double>(mesh.vertices.size(), 0.0));
     const std::vector<Point> corners_before = mesh.vertices;
-    EXPECT_EQ(relocate_vertices(mesh, {plane.data()}, w, h, values, 2, 3, 0.0), 2u);
+    EXPECT_EQ(relocate_vertices(mesh, PlaneMoments({plane.data()}, w, h), values, 2, 3, 0.0), 2u);
     EXPECT_EQ(mesh.vertices[size_t(centre)], (Point{10, 10}));
     EXPECT_NEAR(values[0][size_t(centre)], 1.0, 1e-6);  // (float pixels)
     for (size_t v = 0; v < mesh.vertices.size(); ++v)
@@ -345,7 +345,7 @@ TEST(VertexRelocation, AVertexMovesToWhereItsStarFitsTheImageExactly) {
     TriMesh again;
     ASSERT_TRUE(delaunay_triangulate({{0, 0}, {20, 0}, {0, 20}, {20, 20}, {12, 8}}, again));
     std::vector<std::vector<double>> zero(1, std::vector<double>(again.vertices.size(), 0.0));
-    EXPECT_EQ(relocate_vertices(again, {plane.data()}, w, h, zero, 2, 3, 1.0), 0u);
+    EXPECT_EQ(relocate_vertices(again, PlaneMoments({plane.data()}, w, h), zero, 2, 3, 1.0), 0u);
 }
 
 TEST(VertexRelocation, AStarThatFitsToRoundingStays) {
@@ -358,8 +358,8 @@ TEST(VertexRelocation, AStarThatFitsToRoundingStays) {
     TriMesh mesh;
     ASSERT_TRUE(delaunay_triangulate({{0, 0}, {20, 0}, {0, 20}, {20, 20}, {12, 8}, {6, 14}}, mesh));
     std::vector<std::vector<double>> values(1, std::vector<double>(mesh.vertices.size(), 0.5));
-    EXPECT_EQ(relocate_vertices(mesh, {plane.data()}, w, h, values, 2, 3, 0.0), 0u);
+    EXPECT_EQ(relocate_vertices(mesh, PlaneMoments({plane.data()}, w, h), values, 2, 3, 0.0), 0u);
     // The same with a visible bump near a vertex: it moves.
     plane[size_t(9) * w + 13] += 0.25f;
-    EXPECT_GT(relocate_vertices(mesh, {plane.data()}, w, h, values, 2, 3, 0.0), 0u);
+    EXPECT_GT(relocate_vertices(mesh, PlaneMoments({plane.data()}, w, h), values, 2, 3, 0.0), 0u);
 }

@@ -39,7 +39,7 @@ Case make_case(gtri::Image img, double threshold, unsigned seed) {
     pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
     EXPECT_TRUE(delaunay_triangulate(pts, c.mesh));
     const std::vector<const float*> planes = {c.img.plane(0)};
-    c.sharp = choose_sharp_edges(c.mesh, kW, planes, threshold);
+    c.sharp = choose_sharp_edges(c.mesh, PlaneMoments(planes, kW, kH), threshold);
     EXPECT_TRUE(fit_spline(c.mesh, build_wedges(c.mesh, c.sharp), kW, kH, planes, c.fit, &c.gram));
     return c;
 }

@@ -7,6 +7,7 @@
 
 #include "delaunay.h"
 #include "flip_coder.h"
+#include "plane_moments.h"
 #include "raster.h"
 #include "sharp_edges.h"
 #include "spline_fit.h"
@@ -91,14 +92,15 @@ TEST(Raster, TriangleRunsCoverEachTriangleOnceAndGiveTheSameSums) {
     });
     const std::vector<const float*> planes = {img.data.data(), img.data.data() + size_t(w) * h};
     // (make_image is interleaved; any two planes of w x h floats will do.)
-    const SplineSums one = spline_sums(m, w, planes, 1);
-    const std::vector<uint8_t> sharp_one = choose_sharp_edges(m, w, planes, 0.05, 1);
+    const PlaneMoments moments(planes, w, h);
+    const SplineSums one = spline_sums(m, moments, 1);
+    const std::vector<uint8_t> sharp_one = choose_sharp_edges(m, moments, 0.05, 1);
     EXPECT_TRUE(std::any_of(sharp_one.begin(), sharp_one.end(), [](uint8_t b) { return b != 0; }));
     for (int threads : {2, 3}) {
-        const SplineSums many = spline_sums(m, w, planes, threads);
+        const SplineSums many = spline_sums(m, moments, threads);
         EXPECT_TRUE(many.M == one.M) << threads << " threads";
         EXPECT_TRUE(many.L == one.L) << threads << " threads";
-        EXPECT_EQ(choose_sharp_edges(m, w, planes, 0.05, threads), sharp_one) << threads << " threads";
+        EXPECT_EQ(choose_sharp_edges(m, moments, 0.05, threads), sharp_one) << threads << " threads";
     }
 }
 
@@ -117,12 +119,13 @@ TEST(Spline, TriangleErrorFromSumsMatchesThePixels) {
         p1[i] = img.data[2 * i + 1];
     }
     const std::vector<const float*> planes = {p0.data(), p1.data()};
-    const SplineSums sums = spline_sums(m, w, planes, 1, true);
+    const PlaneMoments moments(planes, w, h);
+    const SplineSums sums = spline_sums(m, moments, 1, true);
     ASSERT_EQ(sums.F2.size(), m.tris.size() * 2);
-    const SplineSums plain = spline_sums(m, w, planes, 1);
+    const SplineSums plain = spline_sums(m, moments, 1);
     EXPECT_TRUE(plain.M == sums.M && plain.L == sums.L);
     for (bool sharp : {false, true}) {
-        const Wedges wedges = build_wedges(m, sharp ? choose_sharp_edges(m, w, planes, 0.05, 1) : std::vector<uint8_t>());
+        const Wedges wedges = build_wedges(m, sharp ? choose_sharp_edges(m, moments, 0.05, 1) : std::vector<uint8_t>());
         std::vector<std::vector<double>> a;
         ASSERT_TRUE(fit_spline(m, wedges, sums, w, h, planes, a));
         // Perturbed values: a generic spline, not only the optimum.
@@ -162,8 +165,8 @@ TEST(Spline, SumsCarryOverToTheSameTrianglesInAnotherOrder) {
     ASSERT_GT(plan_flip_rounds(reached, target, rounds, FlipVisit::ChangedEdges), 0u);
     ASSERT_NE(reached.tris, target.tris);  // (otherwise nothing is tested)
     Image img = gtri_test::make_image(w, h, 1, [](int x, int y, int) { return float(0.5 + 0.4 * std::sin(0.2 * x + 0.1 * y)); });
-    const std::vector<const float*> planes = {img.plane(0)};
-    const SplineSums from = spline_sums(target, w, planes, 1, true), fresh = spline_sums(reached, w, planes, 1, true);
+    const PlaneMoments moments({img.plane(0)}, w, h);
+    const SplineSums from = spline_sums(target, moments, 1, true), fresh = spline_sums(reached, moments, 1, true);
     SplineSums carried;
     ASSERT_TRUE(carry_sums(target, from, reached, carried));
     ASSERT_EQ(carried.M.size(), fresh.M.size());
@@ -173,7 +176,7 @@ TEST(Spline, SumsCarryOverToTheSameTrianglesInAnotherOrder) {
         ASSERT_NEAR(carried.F2[t], fresh.F2[t], 1e-9) << t;
     }
     // Another triangulation of the same points: no carrying over.
-    EXPECT_FALSE(carry_sums(dt, spline_sums(dt, w, planes), target, carried));
+    EXPECT_FALSE(carry_sums(dt, spline_sums(dt, moments), target, carried));
 }
 
 TEST(Spline, ReproducesAnAffineImage) {
@@ -208,4 +211,40 @@ TEST(Spline, AffineImageSurvivesTheCodecUpToQuantisation) {
     // The quantiser rounds each value down or up (quantizer.h): within one
     // step of the exact fit.
     EXPECT_LE(maxerr, std::exp2(-12) + 1e-5);
+}
+
+// The row prefix sums give every run's sums of f, k f and f^2 as a loop over
+// its pixels would (three channels, runs anywhere in a row, empty ones too),
+// and an affine function's squared error over the run in closed form.
+TEST(PlaneMoments, RunSumsMatchTheirPixels) {
+    const int w = 97, h = 13;
+    std::mt19937 rng(5);
+    std::vector<std::vector<float>> data(3, std::vector<float>(size_t(w) * h));
+    for (auto& plane : data)
+        for (float& v : plane) v = float(rng() % 1000) / 999.0f;
+    const std::vector<const float*> planes = {data[0].data(), data[1].data(), data[2].data()};
+    const PlaneMoments moments(planes, w, h);
+    EXPECT_EQ(moments.channels(), 3u);
+    for (int trial = 0; trial < 3000; ++trial) {
+        const int y = int(rng() % unsigned(h)), x0 = int(rng() % unsigned(w));
+        const int n = int(rng() % unsigned(w - x0 + 1));
+        const size_t c = rng() % 3;
+        const double s0 = double(int(rng() % 200) - 100) / 50.0, g = double(int(rng() % 200) - 100) / 2000.0;
+        double f = 0, kf = 0, ff = 0, sse = 0;
+        for (int k = 0; k < n; ++k) {
+            const double v = planes[c][size_t(y) * w + size_t(x0 + k)];
+            f += v;
+            kf += k * v;
+            ff += v * v;
+            sse += (v - (s0 + g * k)) * (v - (s0 + g * k));
+        }
+        const PlaneMoments::Run r = moments.run(c, y, x0, n);
+        ASSERT_NEAR(r.f, f, 1e-9) << y << " " << x0 << " " << n;
+        ASSERT_NEAR(r.kf, kf, 1e-8) << y << " " << x0 << " " << n;
+        ASSERT_NEAR(r.ff, ff, 1e-9) << y << " " << x0 << " " << n;
+        ASSERT_NEAR(run_affine_sse(r, n, s0, g), sse, 1e-8 * (1.0 + sse));
+        const PlaneMoments::Run q = moments.run(c, size_t(y) * w + size_t(x0), n);
+        ASSERT_EQ(q.f, r.f);
+        ASSERT_EQ(q.kf, r.kf);
+    }
 }

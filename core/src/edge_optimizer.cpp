@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "plane_moments.h"
 #include "raster.h"
 
 namespace gtri {
@@ -15,9 +16,9 @@ constexpr double kMinGain = 0.75;
 // Squared error of the linear interpolant on triangle (a, b, c) against the
 // pixels it covers (all edges inclusive: a shared edge counts in both
 // triangles of either configuration alike, so comparisons stay fair). Along a
-// row the interpolant is affine in x, so each pixel costs one add per channel.
-double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std::vector<const float*>& planes,
-                    int w, const std::vector<std::vector<double>>& values) {
+// row the interpolant is affine in x: a row costs one closed form a channel.
+double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const PlaneMoments& moments,
+                    const std::vector<std::vector<double>>& values) {
     const Point& A = m.vertices[size_t(a)];
     const Point& B = m.vertices[size_t(b)];
     const Point& C = m.vertices[size_t(c)];
@@ -28,35 +29,21 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const std
                                        detail::edge_function(A, B)};
     const bool inclusive[3] = {true, true, true};
     double sse = 0;
-    for (size_t ch = 0; ch < planes.size(); ++ch) {
+    for (size_t ch = 0; ch < moments.channels(); ++ch) {
         const auto& v = values[ch];
         const double va = v[size_t(a)], vb = v[size_t(b)], vc = v[size_t(c)];
         const detail::AffineInterpolant g = detail::affine_interpolant(E, va, vb, vc, inv);
-        const double gx = g.gx, gy = g.gy, g0 = g.g0;
-        const float* plane = planes[ch];
         triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
-            const float* row = plane + size_t(y) * size_t(w);
-            const double start = g0 + gy * y;
-            // Four partial sums: the adds do not wait on each other.
-            double part[4] = {0, 0, 0, 0};
-            int x = lo;
-            for (; x + 4 <= hi + 1; x += 4)
-                for (int j = 0; j < 4; ++j) {
-                    const double d = row[x + j] - (start + gx * (x + j));
-                    part[j] += d * d;
-                }
-            for (; x <= hi; ++x) {
-                const double d = row[x] - (start + gx * x);
-                part[0] += d * d;
-            }
-            sse += (part[0] + part[1]) + (part[2] + part[3]);
+            const int n = hi - lo + 1;
+            sse += run_affine_sse(moments.run(ch, y, lo, n), double(n), g.g0 + g.gy * y + g.gx * lo, g.gx);
         });
     }
-    return sse;
+    // (Rounding of the closed forms can leave a hair below zero.)
+    return std::max(sse, 0.0);
 }
 }  // namespace
 
-size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& planes, int w,
+size_t optimize_edges_for_fit(TriMesh& mesh, const PlaneMoments& moments,
                               const std::vector<std::vector<double>>& values, int passes) {
     size_t flips = 0;
     // SSE of each current triangle, computed on first use; a flip rewrites
@@ -65,7 +52,7 @@ size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& pl
     auto current_sse = [&](int t) {
         if (cached[size_t(t)] < 0) {
             const auto& T = mesh.tris[size_t(t)];
-            cached[size_t(t)] = triangle_sse(mesh, T[0], T[1], T[2], planes, w, values);
+            cached[size_t(t)] = triangle_sse(mesh, T[0], T[1], T[2], moments, values);
         }
         return cached[size_t(t)];
     };
@@ -91,8 +78,8 @@ size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& pl
                 const int32_t d = mesh.tris[size_t(u)][size_t(j)];
                 // Now: (a, b, c) + (d, c, b); flipped: (a, b, d) + (a, d, c).
                 const double now = current_sse(int(t)) + current_sse(u);
-                const double flipped = triangle_sse(mesh, a, b, d, planes, w, values) +
-                                       triangle_sse(mesh, a, d, c, planes, w, values);
+                const double flipped = triangle_sse(mesh, a, b, d, moments, values) +
+                                       triangle_sse(mesh, a, d, c, moments, values);
                 if (flipped < now * kMinGain) {
                     mesh.flip(int(t), i);
                     cached[t] = cached[size_t(u)] = -1.0;

@@ -6,12 +6,13 @@
 #include <vector>
 
 #include "mesh.h"
+#include "plane_moments.h"
 
 namespace gtri {
 
 // Greedy passes over the interior edges; `values[c][v]` are the vertex values
 // of channel c. Returns the number of flips made. The mesh stays valid.
-size_t optimize_edges_for_fit(TriMesh& mesh, const std::vector<const float*>& planes, int w,
+size_t optimize_edges_for_fit(TriMesh& mesh, const PlaneMoments& moments,
                               const std::vector<std::vector<double>>& values, int passes);
 
 }  // namespace gtri

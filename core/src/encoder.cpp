@@ -26,6 +26,7 @@
 #include "encoder_testing.h"
 #include "metric.h"
 #include "payload.h"
+#include "plane_moments.h"
 #include "planes.h"
 #include "position_coder.h"
 #include "quantizer.h"
@@ -182,6 +183,7 @@ public:
         coded_ = to_coded_planes(img, L_);
         const size_t gn = size_t(L_.grid_w) * size_t(L_.grid_h);
         for (int c = 0; c < L_.channels; ++c) planes_.push_back(coded_.data() + size_t(c) * gn);
+        moments_ = std::make_unique<PlaneMoments>(planes_, L_.grid_w, L_.grid_h);
         header_.width = uint32_t(img.width);
         header_.height = uint32_t(img.height);
         header_.channels = uint8_t(img.channels);
@@ -227,7 +229,7 @@ public:
             const std::vector<int32_t> seeds =
                 seed_cache_ ? seed_cache_->get(seed_count, seeds_for(seed_cache_->densest_divisor()), draw)
                             : draw(seed_count);
-            samples_ = error_driven_sampling(planes_, L_.grid_w, L_.grid_h, seeds, count,
+            samples_ = error_driven_sampling(*moments_, seeds, count,
                                              params_.edges ? params_.edge_threshold : 0.0, inner_threads_);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
                 // The fit became exact before `count`; an exact vertex count
@@ -303,14 +305,14 @@ public:
             TriMesh g = to_canonical_order(target);
             f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds, flip_visit_for_version(kVersion));
         }
-        SplineSums sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
+        SplineSums sums = spline_sums(f->mesh, *moments_, inner_threads_);
         if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram))
             return nullptr;
         // Data-dependent flips: rounds towards the image on m, each refitted.
         auto flip_to_image = [&](TriMesh& m, SplineSums& m_sums, bool& flipped) {
             for (int round = 0; round < 2; ++round) {
-                if (optimize_edges_for_fit(m, planes_, L_.grid_w, f->coefficients, 2) == 0) break;
-                m_sums = spline_sums(m, L_.grid_w, planes_, inner_threads_);
+                if (optimize_edges_for_fit(m, *moments_, f->coefficients, 2) == 0) break;
+                m_sums = spline_sums(m, *moments_, inner_threads_);
                 if (!fit_spline(m, build_wedges(m, {}), m_sums, L_.grid_w, L_.grid_h, planes_, f->coefficients,
                                 &f->gram))
                     return false;
@@ -322,7 +324,7 @@ public:
         // the Delaunay triangulation of the new positions and m is put on
         // their canonical order (its coefficients are stale then).
         auto relocate = [&](TriMesh& m) {
-            if (relocation_gain_ < 0 || relocate_vertices(m, planes_, L_.grid_w, L_.grid_h, f->coefficients,
+            if (relocation_gain_ < 0 || relocate_vertices(m, *moments_, f->coefficients,
                                                           kRelocationPasses, kRelocationSteps, relocation_gain_) == 0)
                 return 0;
             m = to_canonical_order(m);
@@ -341,7 +343,7 @@ public:
                 if (moved == 0) break;
                 // The flips again, from the new positions' Delaunay triangulation.
                 target = f->dt;
-                target_sums = spline_sums(target, L_.grid_w, planes_, inner_threads_);
+                target_sums = spline_sums(target, *moments_, inner_threads_);
                 if (!fit_spline(target, build_wedges(target, {}), target_sums, L_.grid_w, L_.grid_h, planes_,
                                 f->coefficients, &f->gram))
                     return nullptr;
@@ -354,7 +356,7 @@ public:
                 // The rounds reach the target (its triangles, stored in
                 // another order) nearly always: its fit stands, its sums carry over.
                 if (!carry_sums(target, target_sums, f->mesh, sums)) {
-                    sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
+                    sums = spline_sums(f->mesh, *moments_, inner_threads_);
                     if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_,
                                     f->coefficients, &f->gram))
                         return nullptr;
@@ -370,7 +372,7 @@ public:
                 if (moved == 0) break;
                 f->mesh = f->dt;
                 f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
-                sums = spline_sums(f->mesh, L_.grid_w, planes_, inner_threads_);
+                sums = spline_sums(f->mesh, *moments_, inner_threads_);
                 if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_,
                                 f->coefficients, &f->gram))
                     return nullptr;
@@ -379,7 +381,7 @@ public:
         if (params_.edges) {
             // The proposed sharp edges; run() keeps those that pay at its step.
             std::vector<uint8_t> sharp =
-                choose_sharp_edges(f->mesh, L_.grid_w, planes_, params_.edge_threshold, inner_threads_);
+                choose_sharp_edges(f->mesh, *moments_, params_.edge_threshold, inner_threads_);
             if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
                 std::vector<std::vector<double>> coef;
                 if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), sums, L_.grid_w, L_.grid_h, planes_, coef, &f->gram))
@@ -1054,6 +1056,7 @@ private:
     PlaneLayout L_;
     std::vector<float> coded_;
     std::vector<const float*> planes_;
+    std::unique_ptr<PlaneMoments> moments_;  // planes_' row prefix sums (the fits' pixel sums)
     Header header_;
     std::vector<std::string> names_;
     size_t fixed_bytes_ = 0;  // container + metadata: the part of the file that does not grow with the mesh

@@ -21,9 +21,10 @@ constexpr double kGrowth = 0.1;
 constexpr double kNegligibleError = 1.0 / (double(1 << 17) * double(1 << 17));
 }  // namespace
 
-std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& planes, int w, int h,
-                                           const std::vector<int32_t>& initial, int count,
-                                           double edge_threshold, int threads) {
+std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const std::vector<int32_t>& initial,
+                                           int count, double edge_threshold, int threads) {
+    const std::vector<const float*>& planes = moments.planes();
+    const int w = moments.width(), h = moments.height();
     const size_t n = size_t(w) * size_t(h);
     count = int(std::min<int64_t>(count, int64_t(n)));
     std::vector<int32_t> order;
@@ -82,9 +83,9 @@ std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& plan
         std::vector<std::vector<double>> coef;
         if (!delaunay_triangulate(pts, mesh)) break;
         const Wedges wedges = build_wedges(mesh, edge_threshold > 0
-                                                     ? choose_sharp_edges(mesh, w, planes, edge_threshold, threads)
+                                                     ? choose_sharp_edges(mesh, moments, edge_threshold, threads)
                                                      : std::vector<uint8_t>());
-        SplineSums sums = spline_sums(mesh, w, planes, threads, true);
+        SplineSums sums = spline_sums(mesh, moments, threads, true);
         if (!fit_spline(mesh, wedges, sums, w, h, planes, coef)) break;
         // Per triangle its squared error, from the fit's sums; the worst
         // pixel only of the triangles visited below (a tenth or so).

@@ -8,6 +8,8 @@
 #include <cstdint>
 #include <vector>
 
+#include "plane_moments.h"
+
 namespace gtri {
 
 // `initial`: pixel indices to start from (the corners first). Returns up to
@@ -18,8 +20,7 @@ namespace gtri {
 // them follow the step instead of zig-zagging across it.
 // `threads` > 1: each round's per-triangle work on that many threads (the
 // same samples).
-std::vector<int32_t> error_driven_sampling(const std::vector<const float*>& planes, int w, int h,
-                                           const std::vector<int32_t>& initial, int count,
-                                           double edge_threshold = 0.0, int threads = 1);
+std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const std::vector<int32_t>& initial,
+                                           int count, double edge_threshold = 0.0, int threads = 1);
 
 }  // namespace gtri

@@ -4,6 +4,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "plane_moments.h"
 #include "raster.h"
 #include "wedges.h"
 
@@ -19,26 +20,46 @@ struct LocalFit {
     double at(size_t ch, const Point& p) const { return c[ch][0] + c[ch][1] * (p[0] - cx) + c[ch][2] * (p[1] - cy); }
 };
 
-LocalFit fit_triangle(const TriMesh& m, int t, int w, const std::vector<const float*>& planes) {
+LocalFit fit_triangle(const TriMesh& m, int t, const PlaneMoments& moments) {
     LocalFit f;
     const auto& T = m.tris[size_t(t)];
     for (int k = 0; k < 3; ++k) {
         f.cx += m.vertices[size_t(T[k])][0] / 3.0;
         f.cy += m.vertices[size_t(T[k])][1] / 3.0;
     }
-    const size_t nc = planes.size();
+    const size_t nc = moments.channels();
+    const int w = moments.width();
     Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
     Eigen::MatrixXd B = Eigen::MatrixXd::Zero(3, Eigen::Index(nc));
     int n = 0;
-    auto add = [&](size_t p) {
-        const double x = double(p % size_t(w)) - f.cx, y = double(p / size_t(w)) - f.cy;
-        const Eigen::Vector3d r(1.0, x, y);
-        A += r * r.transpose();
-        for (size_t c = 0; c < nc; ++c) B.col(Eigen::Index(c)) += r * double(planes[c][p]);
-        ++n;
+    // Pixels x0 .. x0 + len - 1 of row y: with X = x - cx = u0 + k and
+    // Y = y - cy, the sums of r r^T and r f, r = (1, X, Y), in closed form.
+    auto add_run = [&](int y, int x0, int len) {
+        const double N = double(len), K1 = run_k1(N), K2 = run_k2(N);
+        const double u0 = double(x0) - f.cx, Y = double(y) - f.cy;
+        const double sx = u0 * N + K1, sxx = u0 * u0 * N + 2.0 * u0 * K1 + K2;
+        A(0, 0) += N;
+        A(0, 1) += sx;
+        A(0, 2) += Y * N;
+        A(1, 1) += sxx;
+        A(1, 2) += Y * sx;
+        A(2, 2) += Y * Y * N;
+        for (size_t c = 0; c < nc; ++c) {
+            const PlaneMoments::Run r = moments.run(c, y, x0, len);
+            B(0, Eigen::Index(c)) += r.f;
+            B(1, Eigen::Index(c)) += u0 * r.f + r.kf;
+            B(2, Eigen::Index(c)) += Y * r.f;
+        }
+        n += len;
     };
-    raster_triangle(m, t, w, [&](size_t p, double, double, double) { add(p); });
-    for (int k = 0; k < 3; ++k) add(size_t(m.vertices[size_t(T[k])][1]) * size_t(w) + size_t(m.vertices[size_t(T[k])][0]));
+    raster_triangle_runs(m, t, w, [&](size_t p, int len, double, double, double, double, double) {
+        const size_t y = p / size_t(w);
+        add_run(int(y), int(p - y * size_t(w)), len);
+    });
+    for (int k = 0; k < 3; ++k) add_run(m.vertices[size_t(T[k])][1], m.vertices[size_t(T[k])][0], 1);
+    A(1, 0) = A(0, 1);
+    A(2, 0) = A(0, 2);
+    A(2, 1) = A(1, 2);
     if (n < 6) return f;  // too few pixels to tell a jump from noise
     // A touch of ridge on the slopes for needle-thin triangles.
     A(1, 1) += 1e-3;
@@ -53,13 +74,13 @@ LocalFit fit_triangle(const TriMesh& m, int t, int w, const std::vector<const fl
 
 }  // namespace
 
-std::vector<uint8_t> choose_sharp_edges(const TriMesh& m, int w, const std::vector<const float*>& planes,
-                                        double threshold, int threads) {
+std::vector<uint8_t> choose_sharp_edges(const TriMesh& m, const PlaneMoments& moments, double threshold,
+                                        int threads) {
     const std::vector<Edge> edges = interior_edges(m);
     std::vector<uint8_t> sharp(edges.size(), 0);
     std::vector<LocalFit> fits(m.tris.size());
     for_each_triangle_run(m, threads, [&](size_t first, size_t last) {
-        for (size_t t = first; t < last; ++t) fits[t] = fit_triangle(m, int(t), w, planes);
+        for (size_t t = first; t < last; ++t) fits[t] = fit_triangle(m, int(t), moments);
     });
     const double limit2 = threshold * threshold;
     for (size_t e = 0; e < edges.size(); ++e) {
@@ -70,7 +91,7 @@ std::vector<uint8_t> choose_sharp_edges(const TriMesh& m, int w, const std::vect
         const Point& a = m.vertices[size_t(edges[e][0])];
         const Point& b = m.vertices[size_t(edges[e][1])];
         double j2 = 0;
-        for (size_t c = 0; c < planes.size(); ++c) {
+        for (size_t c = 0; c < moments.channels(); ++c) {
             const double da = fits[size_t(t)].at(c, a) - fits[size_t(u)].at(c, a);
             const double db = fits[size_t(t)].at(c, b) - fits[size_t(u)].at(c, b);
             j2 += (da * da + da * db + db * db) / 3.0;  // mean square of the linear gap along the edge

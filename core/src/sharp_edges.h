@@ -12,11 +12,12 @@
 #include <vector>
 
 #include "mesh.h"
+#include "plane_moments.h"
 
 namespace gtri {
 
 // (threads > 1: the triangles' local fits on that many threads, the same edges.)
-std::vector<uint8_t> choose_sharp_edges(const TriMesh& m, int w, const std::vector<const float*>& planes,
-                                        double threshold, int threads = 1);
+std::vector<uint8_t> choose_sharp_edges(const TriMesh& m, const PlaneMoments& moments, double threshold,
+                                        int threads = 1);
 
 }  // namespace gtri

@@ -4,6 +4,7 @@
 
 #include <Eigen/Sparse>
 
+#include "plane_moments.h"
 #include "raster.h"
 #include "spd_solver.h"
 
@@ -16,7 +17,7 @@ bool fit_spline(const TriMesh& mesh, int w, int h, const std::vector<const float
 
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, int w, int h, const std::vector<const float*>& planes,
                 std::vector<std::vector<double>>& coefficients, Eigen::SparseMatrix<double>* gram) {
-    return fit_spline(mesh, wedges, spline_sums(mesh, w, planes), w, h, planes, coefficients, gram);
+    return fit_spline(mesh, wedges, spline_sums(mesh, PlaneMoments(planes, w, h)), w, h, planes, coefficients, gram);
 }
 
 namespace {
@@ -25,9 +26,10 @@ namespace {
 constexpr int kAt[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
 
 template <bool kSquares>
-SplineSums spline_sums_impl(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads) {
+SplineSums spline_sums_impl(const TriMesh& mesh, const PlaneMoments& moments, int threads) {
     SplineSums S;
-    const int nc = int(planes.size());
+    const int nc = int(moments.channels());
+    const int w = moments.width();
     S.channels = nc;
     S.M.resize(mesh.tris.size());
     S.L.assign(mesh.tris.size() * 3 * size_t(nc), 0.0);
@@ -37,41 +39,28 @@ SplineSums spline_sums_impl(const TriMesh& mesh, int w, const std::vector<const 
             // Along a run the weights are affine in the pixel's position k:
             // b_i = beta_i + delta_i k (b2 = 1 - b0 - b1). The Gram block then
             // has a closed form in n, sum k and sum k^2, and the data terms
-            // need only sum f and sum k f per channel: two adds a pixel.
+            // need only sum f and sum k f per channel: the row prefix sums'.
             double s00 = 0, s01 = 0, s11 = 0, s0 = 0, s1 = 0, count = 0;
             double* L = S.L.data() + t * 3 * size_t(nc);
             double* F2 = kSquares ? S.F2.data() + t * size_t(nc) : nullptr;
             raster_triangle_runs(mesh, int(t), w, [&](size_t p, int n, double e0, double e1, double a0, double a1,
                                                       double inv) {
                 const double b0 = e0 * inv, b1 = e1 * inv, d0 = a0 * inv, d1 = a1 * inv;
-                const double N = double(n), K1 = N * (N - 1.0) / 2.0, K2 = (N - 1.0) * N * (2.0 * N - 1.0) / 6.0;
+                const double N = double(n), K1 = run_k1(N), K2 = run_k2(N);
                 s00 += b0 * b0 * N + 2.0 * b0 * d0 * K1 + d0 * d0 * K2;
                 s01 += b0 * b1 * N + (b0 * d1 + b1 * d0) * K1 + d0 * d1 * K2;
                 s11 += b1 * b1 * N + 2.0 * b1 * d1 * K1 + d1 * d1 * K2;
                 s0 += b0 * N + d0 * K1;
                 s1 += b1 * N + d1 * K1;
                 count += N;
+                const size_t y = p / size_t(w);
+                const int x0 = int(p - y * size_t(w));
                 for (int c = 0; c < nc; ++c) {
-                    const float* f = planes[size_t(c)] + p;
-                    // Four partial sums: the adds do not wait on each other.
-                    double F4[4] = {0, 0, 0, 0}, G4[4] = {0, 0, 0, 0}, Q4[4] = {0, 0, 0, 0};
-                    int k = 0;
-                    for (; k + 4 <= n; k += 4)
-                        for (int j = 0; j < 4; ++j) {
-                            F4[j] += f[k + j];
-                            G4[j] += double(k + j) * f[k + j];
-                            if (kSquares) Q4[j] += double(f[k + j]) * f[k + j];
-                        }
-                    for (; k < n; ++k) {
-                        F4[0] += f[k];
-                        G4[0] += double(k) * f[k];
-                        if (kSquares) Q4[0] += double(f[k]) * f[k];
-                    }
-                    const double F = (F4[0] + F4[1]) + (F4[2] + F4[3]), G = (G4[0] + G4[1]) + (G4[2] + G4[3]);
-                    L[0 * nc + c] += b0 * F + d0 * G;
-                    L[1 * nc + c] += b1 * F + d1 * G;
-                    L[2 * nc + c] += F;  // minus the other two, below
-                    if (kSquares) F2[c] += (Q4[0] + Q4[1]) + (Q4[2] + Q4[3]);
+                    const PlaneMoments::Run r = moments.run(size_t(c), int(y), x0, n);
+                    L[0 * nc + c] += b0 * r.f + d0 * r.kf;
+                    L[1 * nc + c] += b1 * r.f + d1 * r.kf;
+                    L[2 * nc + c] += r.f;  // minus the other two, below
+                    if (kSquares) F2[c] += r.ff;
                 }
             });
             for (int c = 0; c < nc; ++c) L[2 * nc + c] -= L[0 * nc + c] + L[1 * nc + c];
@@ -84,10 +73,8 @@ SplineSums spline_sums_impl(const TriMesh& mesh, int w, const std::vector<const 
 }
 }  // namespace
 
-SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads,
-                       bool squares) {
-    return squares ? spline_sums_impl<true>(mesh, w, planes, threads)
-                   : spline_sums_impl<false>(mesh, w, planes, threads);
+SplineSums spline_sums(const TriMesh& mesh, const PlaneMoments& moments, int threads, bool squares) {
+    return squares ? spline_sums_impl<true>(mesh, moments, threads) : spline_sums_impl<false>(mesh, moments, threads);
 }
 
 bool carry_sums(const TriMesh& from, const SplineSums& sums, const TriMesh& to, SplineSums& out) {

@@ -11,6 +11,7 @@
 #include <Eigen/SparseCore>
 
 #include "mesh.h"
+#include "plane_moments.h"
 #include "wedges.h"
 
 namespace gtri {
@@ -40,8 +41,7 @@ struct SplineSums {
 };
 // (threads > 1: runs of triangles on that many threads, the same sums.)
 // squares: also the sums of f^2, for triangle_sse.
-SplineSums spline_sums(const TriMesh& mesh, int w, const std::vector<const float*>& planes, int threads = 1,
-                       bool squares = false);
+SplineSums spline_sums(const TriMesh& mesh, const PlaneMoments& moments, int threads = 1, bool squares = false);
 // The sums of mesh `from` for mesh `to` when both hold the same triangles
 // (in any order, corners rotated): a flip planner's result, for instance.
 // false if some triangle of `to` is not one of `from`'s.

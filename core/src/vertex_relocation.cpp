@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "plane_moments.h"
 #include "raster.h"
 
 
@@ -16,9 +17,10 @@ constexpr double kNegligibleMse = 1e-9;
 
 // Over triangle T = (v, b, c), all edges inclusive (as linear_triangle_sse):
 // per channel, adds the squared residual r = f - s to sse and <phi, r> to
-// pr, where phi is v's hat function; returns <phi, phi>.
-double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const std::vector<const float*>& planes,
-                        int w, const std::vector<std::vector<double>>& values, std::vector<double>& sse,
+// pr, where phi is v's hat function; returns <phi, phi>. Along a row s and
+// phi are affine, so a row costs closed forms in the row's moments.
+double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const PlaneMoments& moments,
+                        const std::vector<std::vector<double>>& values, std::vector<double>& sse,
                         std::vector<double>& pr) {
     const Point& A = m.vertices[size_t(T[0])];
     const Point& B = m.vertices[size_t(T[1])];
@@ -29,36 +31,36 @@ double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const
     const detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
                                        detail::edge_function(A, B)};
     const bool inclusive[3] = {true, true, true};
-    double pp = 0;
-    for (size_t ch = 0; ch < planes.size(); ++ch) {
+    const size_t channels = moments.channels();
+    // (Up to four channels, as the codec's planes.)
+    detail::AffineInterpolant g[4];
+    for (size_t ch = 0; ch < channels; ++ch) {
         const auto& val = values[ch];
-        const double va = val[size_t(T[0])], vb = val[size_t(T[1])], vc = val[size_t(T[2])];
-        const detail::AffineInterpolant g = detail::affine_interpolant(E, va, vb, vc, inv);
-        const double gx = g.gx, gy = g.gy, g0 = g.g0;
-        const float* plane = planes[ch];
-        double s2 = 0, sp = 0, p2 = 0;
-        triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
-            const float* row = plane + size_t(y) * size_t(w);
-            const double start = g0 + gy * y;
-            const double phi0 = (double(E[0].b) * y + double(E[0].c)) * inv, dphi = double(E[0].a) * inv;
-            for (int x = lo; x <= hi; ++x) {
-                const double d = row[x] - (start + gx * x);
-                const double phi = phi0 + dphi * x;
-                s2 += d * d;
-                sp += phi * d;
-                p2 += phi * phi;
-            }
-        });
-        sse[ch] += s2;
-        pr[ch] += sp;
-        if (ch == 0) pp = p2;
+        g[ch] = detail::affine_interpolant(E, val[size_t(T[0])], val[size_t(T[1])], val[size_t(T[2])], inv);
     }
+    double pp = 0;
+    const double dphi = double(E[0].a) * inv;
+    triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
+        const double n = double(hi - lo + 1), K1 = run_k1(n), K2 = run_k2(n);
+        // phi = p0 + dphi k and s = s0 + gx k at pixel lo + k.
+        const double p0 = (double(E[0].a) * lo + double(E[0].b) * y + double(E[0].c)) * inv;
+        pp += p0 * p0 * n + 2.0 * p0 * dphi * K1 + dphi * dphi * K2;
+        for (size_t ch = 0; ch < channels; ++ch) {
+            const PlaneMoments::Run r = moments.run(ch, y, lo, hi - lo + 1);
+            const double gx = g[ch].gx, s0 = g[ch].g0 + g[ch].gy * y + gx * lo;
+            sse[ch] += run_affine_sse(r, n, s0, gx);
+            // sum phi (f - s) = p0 (F - s0 n - gx K1) + dphi (KF - s0 K1 - gx K2)
+            pr[ch] += p0 * (r.f - s0 * n - gx * K1) + dphi * (r.kf - s0 * K1 - gx * K2);
+        }
+    });
     return pp;
 }
 }  // namespace
 
-size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes, int w, int h,
-                         std::vector<std::vector<double>>& values, int passes, int steps, double min_gain) {
+size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector<std::vector<double>>& values,
+                         int passes, int steps, double min_gain) {
+    const int w = moments.width(), h = moments.height();
+    if (moments.channels() > 4) return 0;
     const size_t nv = mesh.vertices.size();
     // Each vertex's star: the triangles around it (CSR), fixed while only
     // positions change.
@@ -79,7 +81,7 @@ size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes,
     // The star's squared error with v's values at their best for its
     // position: the error is quadratic in each value, so one pass gives the
     // sums that say where its minimum is (best_values, per channel).
-    const size_t channels = planes.size();
+    const size_t channels = moments.channels();
     std::vector<double> sse(channels), pr(channels), best_values(channels);
     auto star_error = [&](size_t v) {
         std::fill(sse.begin(), sse.end(), 0.0);
@@ -88,7 +90,7 @@ size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes,
         for (uint32_t k = first[v]; k < first[v + 1]; ++k) {
             auto T = mesh.tris[size_t(star[k])];
             while (T[0] != int32_t(v)) std::rotate(T.begin(), T.begin() + 1, T.end());
-            pp += triangle_moments(mesh, T, planes, w, values, sse, pr);
+            pp += triangle_moments(mesh, T, moments, values, sse, pr);
         }
         double total = 0;
         for (size_t c = 0; c < channels; ++c) {

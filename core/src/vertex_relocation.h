@@ -9,19 +9,20 @@
 #include <vector>
 
 #include "mesh.h"
+#include "plane_moments.h"
 
 namespace gtri {
 
-// Moves interior vertices of `mesh` (a triangulation of the w x h pixel
-// rectangle; border vertices stay) in up to `passes` passes over the
-// vertices in index order, at most `steps` one-pixel moves per vertex and
-// pass; a move must lower the star's error by the fraction `min_gain`, and a
-// vertex whose star fits to rounding stays. `values[c][v]` are the vertex
-// values of channel c (a moved vertex's are set to their best for its new
-// position, as the moves are judged). Returns the
-// number of moves made; the mesh stays a valid triangulation with distinct
-// vertices, its connectivity unchanged.
-size_t relocate_vertices(TriMesh& mesh, const std::vector<const float*>& planes, int w, int h,
-                         std::vector<std::vector<double>>& values, int passes, int steps, double min_gain);
+// Moves interior vertices of `mesh` (a triangulation of the pixel
+// rectangle of `moments`; border vertices stay) in up to `passes` passes
+// over the vertices in index order, at most `steps` one-pixel moves per
+// vertex and pass; a move must lower the star's error by the fraction
+// `min_gain`, and a vertex whose star fits to rounding stays. `values[c][v]`
+// are the vertex values of channel c (a moved vertex's are set to their best
+// for its new position, as the moves are judged). Up to four channels (more:
+// no move). Returns the number of moves made; the mesh stays a valid
+// triangulation with distinct vertices, its connectivity unchanged.
+size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector<std::vector<double>>& values,
+                         int passes, int steps, double min_gain);
 
 }  // namespace gtri
