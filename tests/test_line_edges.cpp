@@ -183,3 +183,39 @@ TEST(LineEdges, AOnePixelLineIsCodedBetterWithThem) {
     EXPECT_GT(p_on, 37.0);
     EXPECT_GT(p_on, p_off + 2.5) << "on " << p_on << " off " << p_off;
 }
+
+TEST(LineEdges, UnderARateAutoGivesItsWinnerLines) {
+    // `auto` searches its candidates without lines, then fills the budget
+    // again with them on the winner alone: the file has lines, is better
+    // than without them, keeps the budget, and is the same with one thread
+    // or two (the winner's encoder is kept across threads). Thin dark lines
+    // over a smooth field, more than the budget has vertices for.
+    const int w = 128, h = 96;
+    Image img = gtri_test::make_image(w, h, 1, [](int x, int y, int) { return float(0.6 + 0.002 * x + 0.001 * y); });
+    for (const auto& [a, b] : std::vector<std::pair<Point, Point>>{
+             {{5, 10}, {120, 30}}, {{8, 80}, {110, 20}}, {{20, 90}, {125, 70}}, {{60, 2}, {70, 93}}, {{3, 50}, {124, 55}}})
+        for_each_line_pixel(a, b, [&](int x, int y) { img.plane(0)[size_t(y) * size_t(w) + size_t(x)] = 0.1f; });
+    EncodeInput in;
+    in.image = &img;
+    std::vector<uint8_t> files[3];
+    EncodeStats stats[3];
+    for (int k = 0; k < 3; ++k) {
+        EncodeParams p;
+        p.target_bpp = 0.1;
+        p.threads = k == 1 ? 2 : 1;
+        p.lines = k != 2;
+        Status s = encode(in, p, files[k], &stats[k]);
+        ASSERT_TRUE(s) << s.message;
+        EXPECT_LE(files[k].size(), size_t(0.1 * w * h / 8));
+    }
+    EXPECT_EQ(files[0], files[1]);
+    EXPECT_FALSE(stats[0].mesh.line_edges.empty());
+    EXPECT_TRUE(stats[2].mesh.line_edges.empty());
+    EXPECT_GT(stats[0].psnr, stats[2].psnr);
+    Image out;
+    FileInfo info;
+    Mesh mesh;
+    ASSERT_TRUE(decode(files[0].data(), files[0].size(), out, info, &mesh));
+    EXPECT_EQ(mesh.line_edges, stats[0].mesh.line_edges);
+    EXPECT_NEAR(gtri_test::psnr(out, img), stats[0].psnr, 0.1);
+}

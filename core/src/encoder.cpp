@@ -946,7 +946,9 @@ public:
     }
     bool samples_independent_of_edges() const { return params_.mesh != MeshMode::Adaptive && params_.vertices == 0; }
 
-    Status encode(std::vector<uint8_t>& out, EncodeStats* stats) {
+    // defer_lines: under a rate, the line stage waits for refill_lines()
+    // (`auto` runs it on its winning candidate only).
+    Status encode(std::vector<uint8_t>& out, EncodeStats* stats, bool defer_lines = false) {
         const int64_t pixels = int64_t(L_.grid_w) * L_.grid_h;
         Trial best;
         // Line edges: in the one trial of an exact vertex count, after the
@@ -989,29 +991,10 @@ public:
             int cap = int(std::clamp<double>(bits / 7.0 + 16.0, 4.0, double(pixels)));
             if (samples_.empty() || !samples_independent_of_edges()) sample(cap);
             Status s = encode_to_budget(budget, best);
-            // Line edges last, on the mesh and step the search chose: the
-            // budget filled again with them from its vertex count, kept if
-            // better. (In the search itself they made the rate searches
-            // wander: pic5 at 0.1 bpp ended a candidate at 171 vertices and
-            // 107 lines, 22.0 dB against 27.2 without lines.)
-            const double samples_n = double(L_.width) * L_.height * L_.channels;
-            if (s && lines_wanted() && best.sse > kExactMse * samples_n) {  // (an exact fit needs none)
-                const Trial without = best;
-                // Each price is a fill of its own (new fits, camera at 512²:
-                // +42 % time with three): the two that won most often, and
-                // none at effort 1 (one fill took it 1.2 -> 1.6 s).
-                const int levels = params_.effort >= 2 ? int(std::size(kLinePriceScale)) : 0;
-                for (int level = 1; level <= levels; ++level) {
-                    lines_level_ = level;
-                    Trial with;
-                    const bool ok = fill_budget(budget, without.q, with, Kind(without.kind), without.samples);
-                    // (Kept within the rate promise: lines that leave the
-                    // file below 96 % of the budget, where the plain one was
-                    // not, are not taken; phantom at 0.05 bpp ended at 0.948.)
-                    const double floor = std::min(double(without.file.size()), kLineRateFloor * double(budget));
-                    if (ok && with.sse < best.sse && double(with.file.size()) >= floor) best = std::move(with);
-                }
-                lines_level_ = 0;
+            if (s) {
+                budget_ = budget;
+                line_refill_pending_ = true;
+                if (!defer_lines) refill_lines(best);
             }
             if (!s) {
                 // Only an explicit rate is a hard limit; a quality setting on
@@ -1020,6 +1003,57 @@ public:
                 if (!run(4, 144, true, best, Kind::SamplesDelaunay)) return Status::failure("gtri: triangulation failed");
             }
         }
+        best_ = best;
+        return report(best, out, stats);
+    }
+
+    // The line stage of a rate-controlled encode() made with defer_lines:
+    // out and stats become those of the better file. Runs once.
+    Status refill_lines(std::vector<uint8_t>& out, EncodeStats* stats) {
+        if (!line_refill_pending_) return Status::success();
+        Trial best = best_;
+        if (!refill_lines(best)) return Status::success();
+        best_ = best;
+        return report(best, out, stats);
+    }
+    // Threads for the per-triangle work from now on (the same results).
+    void set_inner_threads(int threads) { inner_threads_ = std::max(1, threads); }
+
+private:
+    // Line edges last, on the mesh and step the search chose: the budget
+    // filled again with them from its vertex count, kept if better. (In the
+    // search itself they made the rate searches wander: pic5 at 0.1 bpp ended
+    // a candidate at 171 vertices and 107 lines, 22.0 dB against 27.2
+    // without lines.) True if `best` changed.
+    bool refill_lines(Trial& best) {
+        line_refill_pending_ = false;
+        const double samples_n = double(L_.width) * L_.height * L_.channels;
+        if (!lines_wanted() || best.sse <= kExactMse * samples_n) return false;  // (an exact fit needs none)
+        const Trial without = best;
+        // Each price is a fill of its own (new fits, camera at 512²: +42 %
+        // time with three): the two that won most often, and none at effort
+        // 1 (one fill took it 1.2 -> 1.6 s).
+        const int levels = params_.effort >= 2 ? int(std::size(kLinePriceScale)) : 0;
+        bool changed = false;
+        for (int level = 1; level <= levels; ++level) {
+            lines_level_ = level;
+            Trial with;
+            const bool ok = fill_budget(budget_, without.q, with, Kind(without.kind), without.samples);
+            // (Kept within the rate promise: lines that leave the file below
+            // 96 % of the budget, where the plain one was not, are not taken;
+            // phantom at 0.05 bpp ended at 0.948.)
+            const double floor = std::min(double(without.file.size()), kLineRateFloor * double(budget_));
+            if (ok && with.sse < best.sse && double(with.file.size()) >= floor) {
+                best = std::move(with);
+                changed = true;
+            }
+        }
+        lines_level_ = 0;
+        return changed;
+    }
+
+    // The file of trial `best` and its statistics.
+    Status report(const Trial& best, std::vector<uint8_t>& out, EncodeStats* stats) {
         out = best.file;
         if (stats) {
             // The chosen trial's fit and sharp edges (rebuilt, the same, if
@@ -1050,7 +1084,6 @@ public:
         return Status::success();
     }
 
-private:
     const EncodeInput& in_;
     EncodeParams params_;
     PlaneLayout L_;
@@ -1081,6 +1114,9 @@ private:
     // > 0: trials choose line edges (line_edges.h), their bits priced at
     // kLinePriceScale[lines_level_ - 1] times the quantiser's price.
     int lines_level_ = 0;
+    Trial best_;                        // encode()'s file, for refill_lines()
+    size_t budget_ = 0;                 // its byte budget, under a rate
+    bool line_refill_pending_ = false;  // encode() deferred its line stage
 };
 
 }  // namespace
@@ -1235,6 +1271,41 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         const size_t workers = large ? 1 : std::min(size_t(threads), tasks.size());
         // One candidate at a time (or only one): it has the threads to itself.
         const int inner_threads = workers <= 1 ? threads : 1;
+        // Under a quality setting the smallest file of those in the quality's
+        // PSNR window wins (then of those above its floor); under a rate, the
+        // best PSNR.
+        const bool by_quality = params.target_bpp <= 0 && params.vertices <= 0 && params.quality > 0;
+        auto rank = [&](size_t k) {
+            if (!by_quality) return 0;
+            const int q = std::min(params.quality, 100);
+            const double p = results[k].stats.psnr;
+            if (p < quality_psnr(q)) return 2;
+            return q < 100 && p >= quality_psnr(q + 1) ? 1 : 0;
+        };
+        auto beats = [&](size_t k, size_t j) {
+            if (!by_quality) return results[k].stats.psnr > results[j].stats.psnr;
+            if (rank(k) != rank(j)) return rank(k) < rank(j);
+            if (rank(k) == 2) return results[k].stats.psnr > results[j].stats.psnr;
+            return results[k].file.size() < results[j].file.size();
+        };
+        // The line stage (rate control, effort 2 and up) runs on the winner
+        // alone: the best finished candidate so far keeps its encoder for it,
+        // the others let theirs go, so memory is that of the running
+        // candidates and one more. (On every candidate it had cost the
+        // default some 40 % of its time, bench/notes.md, session 16.)
+        const bool line_stage = params.lines && params.effort >= 2 && params.vertices <= 0 && !by_quality;
+        std::mutex kept_mutex;
+        std::unique_ptr<Encoder> kept;
+        int kept_k = -1;
+        auto keep_if_best = [&](size_t k, std::unique_ptr<Encoder>& enc) {
+            std::lock_guard<std::mutex> lock(kept_mutex);
+            if (!line_stage || !results[k].status) return;
+            // (The winner below: the first of the best.)
+            if (kept_k < 0 || beats(k, size_t(kept_k)) || (!beats(size_t(kept_k), k) && int(k) < kept_k)) {
+                kept = std::move(enc);
+                kept_k = int(k);
+            }
+        };
         auto run_task = [&](const std::vector<size_t>& ks) {
             std::unique_ptr<Encoder> shared;
             for (size_t k : ks) {
@@ -1248,9 +1319,11 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                         shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor,
                                                            inner_threads, candidates[k].corners, true);
                     }
-                    results[k].status = shared->encode(results[k].file, &results[k].stats);
+                    results[k].status = shared->encode(results[k].file, &results[k].stats, line_stage);
                 });
             }
+            // (A shared encoder holds its last candidate's search.)
+            if (shared) keep_if_best(ks.back(), shared);
         };
         // The first task is the first candidate alone (an adaptive mesh):
         // when it is exact (constant or planar images), nothing after it can
@@ -1272,23 +1345,6 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             worker();
             for (std::thread& t : pool) t.join();
         }
-        // Under a quality setting the smallest file of those in the quality's
-        // PSNR window wins (then of those above its floor); under a rate, the
-        // best PSNR.
-        const bool by_quality = params.target_bpp <= 0 && params.vertices <= 0 && params.quality > 0;
-        auto rank = [&](size_t k) {
-            if (!by_quality) return 0;
-            const int q = std::min(params.quality, 100);
-            const double p = results[k].stats.psnr;
-            if (p < quality_psnr(q)) return 2;
-            return q < 100 && p >= quality_psnr(q + 1) ? 1 : 0;
-        };
-        auto beats = [&](size_t k, size_t j) {
-            if (!by_quality) return results[k].stats.psnr > results[j].stats.psnr;
-            if (rank(k) != rank(j)) return rank(k) < rank(j);
-            if (rank(k) == 2) return results[k].stats.psnr > results[j].stats.psnr;
-            return results[k].file.size() < results[j].file.size();
-        };
         int pick = -1;
         Status first_error = Status::success();
         for (size_t k = 0; k < candidates.size(); ++k) {
@@ -1301,6 +1357,20 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             if (pick < 0 || beats(k, size_t(pick))) pick = int(k);
         }
         if (pick < 0) return first_error;
+        if (line_stage && !is_exact(size_t(pick))) {
+            Result& r = results[size_t(pick)];
+            if (kept_k == pick) {
+                kept->set_inner_threads(threads);
+                r.status = kept->refill_lines(r.file, &r.stats);
+            } else {
+                // The winner's encoder went on to another candidate of its
+                // task: encoded again, its line stage included.
+                Encoder enc(in, params_for(size_t(pick)), &adaptive_seeds, candidates[size_t(pick)].seed_divisor,
+                            threads, candidates[size_t(pick)].corners, true);
+                r.status = enc.encode(r.file, &r.stats);
+            }
+            if (!r.status) return r.status;
+        }
         out = std::move(results[size_t(pick)].file);
         if (stats) *stats = std::move(results[size_t(pick)].stats);
         return Status::success();
