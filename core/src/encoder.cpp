@@ -165,6 +165,24 @@ private:
     std::vector<int32_t> seeds_;
 };
 
+// The image as the encoder codes it: its layout, coded planes and their row
+// prefix sums. Made once and shared by `auto`'s candidates (the prefix sums
+// are 24 bytes a pixel and channel: 100 MB for a grey 2048² image).
+struct CodedImage {
+    PlaneLayout layout;
+    std::vector<float> coded;
+    std::vector<const float*> planes;
+    std::unique_ptr<PlaneMoments> moments;
+    explicit CodedImage(const EncodeInput& in) {
+        const Image& img = *in.image;
+        layout = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
+        coded = to_coded_planes(img, layout);
+        const size_t gn = size_t(layout.grid_w) * size_t(layout.grid_h);
+        for (int c = 0; c < layout.channels; ++c) planes.push_back(coded.data() + size_t(c) * gn);
+        moments = std::make_unique<PlaneMoments>(planes, layout.grid_w, layout.grid_h);
+    }
+};
+
 class Encoder {
 public:
     // seed_divisor: the adaptive mesh starts from count / seed_divisor
@@ -172,18 +190,16 @@ public:
     // work (rasterised sums, local fits) of this encoder, when it is the only
     // one running; the file is the same for any count.
     Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr, int seed_divisor = 16,
-            int inner_threads = 1, bool corner_seeds = false, bool relocate_geodesic = false)
-        : in_(in), params_(p), seed_cache_(seeds), seed_divisor_(seed_divisor),
+            int inner_threads = 1, bool corner_seeds = false, bool relocate_geodesic = false,
+            std::shared_ptr<const CodedImage> image = nullptr)
+        : in_(in), params_(p), image_(image ? std::move(image) : std::make_shared<const CodedImage>(in)),
+          L_(image_->layout), planes_(image_->planes), moments_(image_->moments.get()), seed_cache_(seeds),
+          seed_divisor_(seed_divisor),
           inner_threads_(std::max(1, inner_threads)), corner_seeds_(corner_seeds),
           relocation_gain_(p.mesh == MeshMode::Adaptive ? kAdaptiveRelocationGain
                            : relocate_geodesic         ? kGeodesicRelocationGain
                                                        : -1.0) {
         const Image& img = *in.image;
-        L_ = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
-        coded_ = to_coded_planes(img, L_);
-        const size_t gn = size_t(L_.grid_w) * size_t(L_.grid_h);
-        for (int c = 0; c < L_.channels; ++c) planes_.push_back(coded_.data() + size_t(c) * gn);
-        moments_ = std::make_unique<PlaneMoments>(planes_, L_.grid_w, L_.grid_h);
         header_.width = uint32_t(img.width);
         header_.height = uint32_t(img.height);
         header_.channels = uint8_t(img.channels);
@@ -1086,10 +1102,10 @@ private:
 
     const EncodeInput& in_;
     EncodeParams params_;
+    std::shared_ptr<const CodedImage> image_;
     PlaneLayout L_;
-    std::vector<float> coded_;
-    std::vector<const float*> planes_;
-    std::unique_ptr<PlaneMoments> moments_;  // planes_' row prefix sums (the fits' pixel sums)
+    std::vector<const float*> planes_;  // image_'s coded planes
+    const PlaneMoments* moments_;       // their row prefix sums (the fits' pixel sums)
     Header header_;
     std::vector<std::string> names_;
     size_t fixed_bytes_ = 0;  // container + metadata: the part of the file that does not grow with the mesh
@@ -1256,6 +1272,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         int densest = 16;
         for (const Candidate& c : candidates) densest = std::min(densest, c.seed_divisor);
         SeedCache adaptive_seeds(densest);
+        const auto image = std::make_shared<const CodedImage>(in);
         // A task: candidate indices encoded one after another, on one
         // encoder where they share samples.
         std::vector<std::vector<size_t>> tasks;
@@ -1317,7 +1334,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                         shared->set_edges(p.edges);
                     } else {
                         shared = std::make_unique<Encoder>(in, p, &adaptive_seeds, candidates[k].seed_divisor,
-                                                           inner_threads, candidates[k].corners, true);
+                                                           inner_threads, candidates[k].corners, true, image);
                     }
                     results[k].status = shared->encode(results[k].file, &results[k].stats, line_stage);
                 });
@@ -1366,7 +1383,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                 // The winner's encoder went on to another candidate of its
                 // task: encoded again, its line stage included.
                 Encoder enc(in, params_for(size_t(pick)), &adaptive_seeds, candidates[size_t(pick)].seed_divisor,
-                            threads, candidates[size_t(pick)].corners, true);
+                            threads, candidates[size_t(pick)].corners, true, image);
                 r.status = enc.encode(r.file, &r.stats);
             }
             if (!r.status) return r.status;
