@@ -57,6 +57,9 @@ constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
 // camera upscaled; at 1600² it cost a geometric image (phantom upscaled)
 // 1.1 dB, so smaller images keep the half grid.
 constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
+// `auto` fills the budget again with line edges on its best two candidates
+// of the search (bench/notes.md, session 17).
+constexpr size_t kLineCandidates = 2;
 // At most this many corner points seed a geodesic candidate.
 constexpr int kMaxCornerSeeds = 400;
 // Vertex relocation (vertex_relocation.h) of every fit but the samples'
@@ -1305,23 +1308,29 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             if (rank(k) == 2) return results[k].stats.psnr > results[j].stats.psnr;
             return results[k].file.size() < results[j].file.size();
         };
-        // The line stage (rate control, effort 2 and up) runs on the winner
-        // alone: the best finished candidate so far keeps its encoder for it,
-        // the others let theirs go, so memory is that of the running
-        // candidates and one more. (On every candidate it had cost the
-        // default some 40 % of its time, bench/notes.md, session 16.)
+        // The line stage (rate control, effort 2 and up) runs on the best
+        // kLineCandidates candidates of the search alone: they keep their
+        // encoders for it, the others let theirs go as they finish, so
+        // memory is that of the running candidates and two more. (On every
+        // candidate it had cost the default some 40 % of its time; on the
+        // winner alone pic5 at 0.1 bpp lost 1.04 dB, its second candidate
+        // gaining 1.49 dB from lines and its first 0.18: bench/notes.md,
+        // session 17.)
         const bool line_stage = params.lines && params.effort >= 2 && params.vertices <= 0 && !by_quality;
+        struct Kept {
+            size_t k;
+            std::unique_ptr<Encoder> encoder;  // null: it went on to another candidate of its task
+        };
         std::mutex kept_mutex;
-        std::unique_ptr<Encoder> kept;
-        int kept_k = -1;
-        auto keep_if_best = [&](size_t k, std::unique_ptr<Encoder>& enc) {
+        std::vector<Kept> kept;  // the best finished so far, best first (the first of equals)
+        auto keep = [&](size_t k, std::unique_ptr<Encoder> enc) {
             std::lock_guard<std::mutex> lock(kept_mutex);
             if (!line_stage || !results[k].status) return;
-            // (The winner below: the first of the best.)
-            if (kept_k < 0 || beats(k, size_t(kept_k)) || (!beats(size_t(kept_k), k) && int(k) < kept_k)) {
-                kept = std::move(enc);
-                kept_k = int(k);
-            }
+            kept.push_back({k, std::move(enc)});
+            std::sort(kept.begin(), kept.end(), [&](const Kept& a, const Kept& b) {
+                return beats(a.k, b.k) || (!beats(b.k, a.k) && a.k < b.k);
+            });
+            if (kept.size() > kLineCandidates) kept.pop_back();
         };
         auto run_task = [&](const std::vector<size_t>& ks) {
             std::unique_ptr<Encoder> shared;
@@ -1338,9 +1347,10 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                     }
                     results[k].status = shared->encode(results[k].file, &results[k].stats, line_stage);
                 });
+                // (A shared encoder holds its last candidate's search.)
+                if (k != ks.back()) keep(k, nullptr);
             }
-            // (A shared encoder holds its last candidate's search.)
-            if (shared) keep_if_best(ks.back(), shared);
+            keep(ks.back(), std::move(shared));
         };
         // The first task is the first candidate alone (an adaptive mesh):
         // when it is exact (constant or planar images), nothing after it can
@@ -1362,6 +1372,37 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             worker();
             for (std::thread& t : pool) t.join();
         }
+        if (line_stage) {
+            // Their line stages, on the threads when they fit in memory (the
+            // same files either way).
+            std::vector<Kept*> todo;
+            for (Kept& c : kept)
+                if (!is_exact(c.k)) todo.push_back(&c);
+            const size_t line_workers = large ? 1 : std::min(size_t(threads), todo.size());
+            auto refill = [&](Kept& c) {
+                Result& r = results[c.k];
+                guarded(c.k, [&] {
+                    const int inner = line_workers <= 1 ? threads : 1;
+                    if (c.encoder) {
+                        c.encoder->set_inner_threads(inner);
+                        r.status = c.encoder->refill_lines(r.file, &r.stats);
+                    } else {
+                        Encoder enc(in, params_for(c.k), &adaptive_seeds, candidates[c.k].seed_divisor, inner,
+                                    candidates[c.k].corners, true, image);
+                        r.status = enc.encode(r.file, &r.stats);
+                    }
+                });
+                c.encoder.reset();
+            };
+            std::atomic<size_t> next{0};
+            auto worker = [&] {
+                for (size_t i; (i = next.fetch_add(1)) < todo.size();) refill(*todo[i]);
+            };
+            std::vector<std::thread> pool;
+            for (size_t i = 1; i < line_workers; ++i) pool.emplace_back(worker);
+            worker();
+            for (std::thread& t : pool) t.join();
+        }
         int pick = -1;
         Status first_error = Status::success();
         for (size_t k = 0; k < candidates.size(); ++k) {
@@ -1374,20 +1415,6 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             if (pick < 0 || beats(k, size_t(pick))) pick = int(k);
         }
         if (pick < 0) return first_error;
-        if (line_stage && !is_exact(size_t(pick))) {
-            Result& r = results[size_t(pick)];
-            if (kept_k == pick) {
-                kept->set_inner_threads(threads);
-                r.status = kept->refill_lines(r.file, &r.stats);
-            } else {
-                // The winner's encoder went on to another candidate of its
-                // task: encoded again, its line stage included.
-                Encoder enc(in, params_for(size_t(pick)), &adaptive_seeds, candidates[size_t(pick)].seed_divisor,
-                            threads, candidates[size_t(pick)].corners, true, image);
-                r.status = enc.encode(r.file, &r.stats);
-            }
-            if (!r.status) return r.status;
-        }
         out = std::move(results[size_t(pick)].file);
         if (stats) *stats = std::move(results[size_t(pick)].stats);
         return Status::success();
