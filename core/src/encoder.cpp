@@ -1315,14 +1315,16 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         // candidate it had cost the default some 40 % of its time; on the
         // winner alone pic5 at 0.1 bpp lost 1.04 dB, its second candidate
         // gaining 1.49 dB from lines and its first 0.18: bench/notes.md,
-        // session 17.)
-        const bool line_stage = params.lines && params.effort >= 2 && params.vertices <= 0 && !by_quality;
+        // session 17.) Above 2^22 pixels, where the candidates run one at a
+        // time for memory's sake, each runs its line stage itself, as before.
+        const bool line_stage = params.lines && params.effort >= 2 && params.vertices <= 0 && !by_quality && !large;
         struct Kept {
             size_t k;
             std::unique_ptr<Encoder> encoder;  // null: it went on to another candidate of its task
         };
         std::mutex kept_mutex;
         std::vector<Kept> kept;  // the best finished so far, best first (the first of equals)
+        kept.reserve(kLineCandidates + 1);  // (keep() allocates nothing on the worker threads)
         auto keep = [&](size_t k, std::unique_ptr<Encoder> enc) {
             std::lock_guard<std::mutex> lock(kept_mutex);
             if (!line_stage || !results[k].status) return;
@@ -1373,12 +1375,11 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             for (std::thread& t : pool) t.join();
         }
         if (line_stage) {
-            // Their line stages, on the threads when they fit in memory (the
-            // same files either way).
+            // Their line stages, on the threads (the same files either way).
             std::vector<Kept*> todo;
             for (Kept& c : kept)
                 if (!is_exact(c.k)) todo.push_back(&c);
-            const size_t line_workers = large ? 1 : std::min(size_t(threads), todo.size());
+            const size_t line_workers = std::min(size_t(threads), todo.size());
             auto refill = [&](Kept& c) {
                 Result& r = results[c.k];
                 guarded(c.k, [&] {
