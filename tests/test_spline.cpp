@@ -243,8 +243,5 @@ TEST(PlaneMoments, RunSumsMatchTheirPixels) {
         ASSERT_NEAR(r.kf, kf, 1e-8) << y << " " << x0 << " " << n;
         ASSERT_NEAR(r.ff, ff, 1e-9) << y << " " << x0 << " " << n;
         ASSERT_NEAR(run_affine_sse(r, n, s0, g), sse, 1e-8 * (1.0 + sse));
-        const PlaneMoments::Run q = moments.run(c, size_t(y) * w + size_t(x0), n);
-        ASSERT_EQ(q.f, r.f);
-        ASSERT_EQ(q.kf, r.kf);
     }
 }

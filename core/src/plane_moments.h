@@ -26,11 +26,6 @@ public:
         const double f = b[0] - a[0];
         return {f, (b[1] - a[1]) - double(x0) * f, b[2] - a[2]};
     }
-    // The same from a pixel index p = y * width + x0.
-    Run run(size_t c, size_t p, int n) const {
-        const size_t y = p / size_t(w_);
-        return run(c, int(y), int(p - y * size_t(w_)), n);
-    }
 
     const std::vector<const float*>& planes() const { return planes_; }
     int width() const { return w_; }
