@@ -1276,6 +1276,19 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         for (const Candidate& c : candidates) densest = std::min(densest, c.seed_divisor);
         SeedCache adaptive_seeds(densest);
         const auto image = std::make_shared<const CodedImage>(in);
+        // Jobs 0 .. count - 1 on up to `workers` threads (one of them the
+        // caller's), each taking the next; none starts once stop() holds.
+        auto run_jobs = [](size_t count, size_t workers, const std::function<void(size_t)>& job,
+                           const std::function<bool()>& stop) {
+            std::atomic<size_t> next{0};
+            auto worker = [&] {
+                for (size_t i; !stop() && (i = next.fetch_add(1)) < count;) job(i);
+            };
+            std::vector<std::thread> pool;
+            for (size_t i = 1; i < std::min(workers, count); ++i) pool.emplace_back(worker);
+            worker();
+            for (std::thread& t : pool) t.join();
+        };
         // A task: candidate indices encoded one after another, on one
         // encoder where they share samples.
         std::vector<std::vector<size_t>> tasks;
@@ -1362,18 +1375,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             run_task(tasks[t]);
             if (t == 0 && is_exact(0)) first_is_exact = true;
         };
-        if (workers <= 1) {
-            for (size_t t = 0; t < tasks.size() && !first_is_exact; ++t) run_in_order(t);
-        } else {
-            std::atomic<size_t> next{0};
-            auto worker = [&] {
-                for (size_t t; !first_is_exact && (t = next.fetch_add(1)) < tasks.size();) run_in_order(t);
-            };
-            std::vector<std::thread> pool;
-            for (size_t i = 1; i < std::min(workers, tasks.size()); ++i) pool.emplace_back(worker);
-            worker();
-            for (std::thread& t : pool) t.join();
-        }
+        run_jobs(tasks.size(), workers, run_in_order, [&] { return bool(first_is_exact); });
         if (line_stage) {
             // Their line stages, on the threads (the same files either way).
             std::vector<Kept*> todo;
@@ -1395,14 +1397,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                 });
                 c.encoder.reset();
             };
-            std::atomic<size_t> next{0};
-            auto worker = [&] {
-                for (size_t i; (i = next.fetch_add(1)) < todo.size();) refill(*todo[i]);
-            };
-            std::vector<std::thread> pool;
-            for (size_t i = 1; i < line_workers; ++i) pool.emplace_back(worker);
-            worker();
-            for (std::thread& t : pool) t.join();
+            run_jobs(todo.size(), line_workers, [&](size_t i) { refill(*todo[i]); }, [] { return false; });
         }
         int pick = -1;
         Status first_error = Status::success();
