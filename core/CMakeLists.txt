@@ -14,6 +14,7 @@ add_library(gtri STATIC
   src/flip_coder.cpp
   src/greedy_sampling.cpp
   src/line_edges.cpp
+  src/value_snaps.cpp
   src/mesh.cpp
   src/meshing.cpp
   src/metric.cpp

@@ -133,8 +133,9 @@ bool GtriOutput::encode_and_write() {
         errorfmt("gtri: gtri:mesh must be \"auto\", \"adaptive\", \"geodesic\" or \"delaunay\", not \"{}\"", mesh);
         return false;
     }
-    if (!spec_on_off(m_spec, "gtri:edges", params.edges) || !spec_on_off(m_spec, "gtri:lines", params.lines)) {
-        errorfmt("gtri: gtri:edges and gtri:lines must be \"on\" or \"off\" (or 1 / 0)");
+    if (!spec_on_off(m_spec, "gtri:edges", params.edges) || !spec_on_off(m_spec, "gtri:lines", params.lines) ||
+        !spec_on_off(m_spec, "gtri:snaps", params.snaps)) {
+        errorfmt("gtri: gtri:edges, gtri:lines and gtri:snaps must be \"on\" or \"off\" (or 1 / 0)");
         return false;
     }
     const double effort = spec_float(m_spec, "gtri:effort", double(params.effort));

@@ -13,6 +13,7 @@ add_executable(gtri_unit_tests
   test_sharp_edge_rd.cpp
   test_spline.cpp
   test_quantizer.cpp
+  test_value_snaps.cpp
   test_position_coder.cpp
   test_util.cpp
 )

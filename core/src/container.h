@@ -15,9 +15,10 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // neighbour contexts and a density prior, and says in one bit whether any
 // edge is sharp. Version 4 codes flip flags after the first round only for
 // edges whose quadrilateral the previous round changed (flip_coder.h).
-// Version 5 adds line edges after the coefficients (line_edges.h); it is
-// what the encoder writes. Readers read all five.
-constexpr uint8_t kVersion = 5;
+// Version 5 adds line edges after the coefficients (line_edges.h). Version 6
+// adds snapped quantiser levels to the payload prefix (value_snaps.h); it is
+// what the encoder writes. Readers read all six.
+constexpr uint8_t kVersion = 6;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.

@@ -35,6 +35,7 @@
 #include "sharp_edges.h"
 #include "sharp_edge_rd.h"
 #include "spline_fit.h"
+#include "value_snaps.h"
 #include "vertex_relocation.h"
 #include "wedges.h"
 
@@ -62,6 +63,8 @@ constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
 constexpr size_t kLineCandidates = 2;
 // At most this many corner points seed a geodesic candidate.
 constexpr int kMaxCornerSeeds = 400;
+// At most this many frequent values per channel are offered for snaps.
+constexpr size_t kFrequentValues = 64;
 // Vertex relocation (vertex_relocation.h) of every fit but the samples'
 // plain one: cycles of relocation and refit (the adaptive mesh's flips
 // again each time), passes per cycle, one-pixel moves per vertex and pass,
@@ -176,13 +179,21 @@ struct CodedImage {
     std::vector<float> coded;
     std::vector<const float*> planes;
     std::unique_ptr<PlaneMoments> moments;
-    explicit CodedImage(const EncodeInput& in) {
+    // Per coded channel, its most frequent exact values (value_snaps.h).
+    std::vector<std::vector<FrequentValue>> frequent;
+    explicit CodedImage(const EncodeInput& in, bool snaps) {
         const Image& img = *in.image;
         layout = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
         coded = to_coded_planes(img, layout);
         const size_t gn = size_t(layout.grid_w) * size_t(layout.grid_h);
         for (int c = 0; c < layout.channels; ++c) planes.push_back(coded.data() + size_t(c) * gn);
         moments = std::make_unique<PlaneMoments>(planes, layout.grid_w, layout.grid_h);
+        // A flat colour worth a snap covers a few hundred pixels of a
+        // 512² image at least; more than kFrequentValues of them are noise.
+        if (snaps)
+            for (const float* plane : planes)
+                frequent.push_back(frequent_values(plane, layout.grid_w, layout.grid_h, std::max<size_t>(16, gn / 4096),
+                                                   kFrequentValues));
     }
 };
 
@@ -195,7 +206,7 @@ public:
     Encoder(const EncodeInput& in, const EncodeParams& p, SeedCache* seeds = nullptr, int seed_divisor = 16,
             int inner_threads = 1, bool corner_seeds = false, bool relocate_geodesic = false,
             std::shared_ptr<const CodedImage> image = nullptr)
-        : in_(in), params_(p), image_(image ? std::move(image) : std::make_shared<const CodedImage>(in)),
+        : in_(in), params_(p), image_(image ? std::move(image) : std::make_shared<const CodedImage>(in, p.snaps)),
           L_(image_->layout), planes_(image_->planes), moments_(image_->moments.get()), seed_cache_(seeds),
           seed_divisor_(seed_divisor),
           inner_threads_(std::max(1, inner_threads)), corner_seeds_(corner_seeds),
@@ -509,6 +520,7 @@ public:
         }
         price.bit_price = kLinePriceScale[lines_level_ - 1] * kRdoqSlope * price.step[0] * price.step[0] * mean_weight *
                           channel_weight(0);
+        price.snaps = p.snaps;
         price.flag_bits = kLineFlagBits;
         price.value_bits = kLineValueBits;
         const std::vector<Edge> edges = interior_edges(f.mesh);
@@ -563,8 +575,9 @@ public:
     // memoised: the searches come back to the same (count, step) often, and
     // a measurement usually follows the size trial it picks.
     bool run(int m, uint8_t qy, bool measure, Trial& t, Kind kind) {
-        // (Trials with line edges are memoised apart: kind + 4.)
-        const auto key = std::make_tuple(m, int(kind) + 4 * lines_level_, int(qy));
+        // (Trials with line edges are memoised apart: kind + 4 per level;
+        // those with free snaps: + 16.)
+        const auto key = std::make_tuple(m, int(kind) + 4 * lines_level_ + (free_snaps_ ? 16 : 0), int(qy));
         auto it = runs_.find(key);
         if (it == runs_.end()) {
             RunMemo r;
@@ -611,11 +624,26 @@ public:
         }
         p.values.resize(size_t(L_.channels));
         const double mean_weight = gram->rows() > 0 ? gram->diagonal().mean() : 0.0;
+        p.snaps.clear();
+        std::vector<double> diagonal;
+        if (!image_->frequent.empty()) {
+            p.snaps.resize(size_t(L_.channels));
+            const Eigen::VectorXd d = gram->diagonal();
+            diagonal.assign(d.data(), d.data() + d.size());
+        }
         for (int c = 0; c < L_.channels; ++c) {
             const double step = step_from_index(p.step_index[size_t(c)]);
             const double lambda = kRdoqSlope * step * step * mean_weight / channel_weight(c);
-            p.values[size_t(c)] = quantize_coefficients(*gram, *graph, (*coefficients)[size_t(c)], step, lambda);
+            const Snaps* snaps = nullptr;
+            if (!p.snaps.empty()) {
+                // (Phi's diagonal weighs each value by its pixels, as lambda's bits.)
+                p.snaps[size_t(c)] = choose_snaps(image_->frequent[size_t(c)], step, (*coefficients)[size_t(c)],
+                                                  diagonal, free_snaps_ ? 0.0 : lambda);
+                snaps = &p.snaps[size_t(c)];
+            }
+            p.values[size_t(c)] = quantize_coefficients(*gram, *graph, (*coefficients)[size_t(c)], step, lambda, snaps);
         }
+        if (std::all_of(p.snaps.begin(), p.snaps.end(), [](const Snaps& s) { return s.empty(); })) p.snaps.clear();
         std::vector<uint8_t> payload;
         const int version = kVersion;
         if (!f->head) {
@@ -794,12 +822,18 @@ public:
     // Filling the budget is right while vertices buy accuracy. When the
     // reconstruction is already near exact (constant or planar images, PSNR
     // 50 dB and up), the smallest count that is as good is the better file.
+    // The small meshes take every snap that lowers their error: a flat
+    // colour the full budget's many values reached through snaps, a few
+    // values reach only through theirs, which the bit price would refuse.
     void shrink_if_exact(Trial& best) {
         const double n = double(L_.width) * L_.height * L_.channels;
         if (best.sse > 1e-5 * n) return;
         for (int m = 4; m < best.samples; m *= 4) {
             Trial t;
-            if (!run(m, best.q, true, t, Kind::SamplesDelaunay)) return;
+            free_snaps_ = !image_->frequent.empty();
+            const bool ok = run(m, best.q, true, t, Kind::SamplesDelaunay);
+            free_snaps_ = false;
+            if (!ok) return;
             if (t.sse <= best.sse * 1.001 + kExactMse * n && t.file.size() < best.file.size()) {
                 best = std::move(t);
                 return;
@@ -1133,6 +1167,8 @@ private:
     // > 0: trials choose line edges (line_edges.h), their bits priced at
     // kLinePriceScale[lines_level_ - 1] times the quantiser's price.
     int lines_level_ = 0;
+    // Snaps chosen without their bit price (shrink_if_exact).
+    bool free_snaps_ = false;
     Trial best_;                        // encode()'s file, for refill_lines()
     size_t budget_ = 0;                 // its byte budget, under a rate
     bool line_refill_pending_ = false;  // encode() deferred its line stage
@@ -1275,7 +1311,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         int densest = 16;
         for (const Candidate& c : candidates) densest = std::min(densest, c.seed_divisor);
         SeedCache adaptive_seeds(densest);
-        const auto image = std::make_shared<const CodedImage>(in);
+        const auto image = std::make_shared<const CodedImage>(in, params.snaps);
         // Jobs 0 .. count - 1 on up to `workers` threads (one of them the
         // caller's), each taking the next; none starts once stop() holds.
         auto run_jobs = [](size_t count, size_t workers, const std::function<void(size_t)>& job,

@@ -110,14 +110,13 @@ VertexGraph line_graph(const std::vector<Edge>& edges, const std::vector<uint8_t
 }
 
 void paint_lines(const TriMesh& mesh, const std::vector<Edge>& edges, const std::vector<uint8_t>& line,
-                 const std::vector<std::vector<int32_t>>& values, const std::vector<double>& step, int w,
-                 int h, float* planes) {
+                 const std::vector<std::vector<float>>& values, int w, int h, float* planes) {
     const size_t gn = size_t(w) * size_t(h);
     size_t k = 0;
     for (size_t i = 0; i < edges.size() && i < line.size(); ++i) {
         if (!line[i]) continue;
         for (size_t c = 0; c < values.size(); ++c) {
-            const float v = float(double(values[c][k]) * step[c]);
+            const float v = values[c][k];
             float* plane = planes + c * gn;
             for_each_line_pixel(mesh.vertices[size_t(edges[i][0])], mesh.vertices[size_t(edges[i][1])],
                                 [&](int x, int y) { plane[size_t(y) * size_t(w) + size_t(x)] = v; });
@@ -147,8 +146,10 @@ LineChoice choose_line_edges(const TriMesh& mesh, const std::vector<Edge>& edges
             const float* r = rendered + c * gn;
             double sum = 0;
             for (size_t p : pixels) sum += f[p];
-            q[c] = int32_t(std::lround(sum / double(pixels.size()) / price.step[c]));
-            const double v = double(q[c]) * price.step[c];
+            static const Snaps kNone;
+            const Snaps& snaps = c < price.snaps.size() ? price.snaps[c] : kNone;
+            q[c] = nearest_level(snaps, price.step[c], sum / double(pixels.size()));
+            const double v = snapped_value(snaps, price.step[c], q[c]);
             double g = 0;
             for (size_t p : pixels) {
                 const double before = double(f[p]) - double(r[p]), after = double(f[p]) - v;

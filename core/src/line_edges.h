@@ -19,6 +19,7 @@
 #include "mesh.h"
 #include "range_coder.h"
 #include "raster.h"
+#include "value_snaps.h"
 #include "wedges.h"
 
 namespace gtri {
@@ -56,11 +57,10 @@ bool decode_line_flags(RangeDecoder& rc, const std::vector<Edge>& edges, const s
 VertexGraph line_graph(const std::vector<Edge>& edges, const std::vector<uint8_t>& line, size_t vertices);
 
 // Paints the lines into planar w x h planes (one per entry of `values`,
-// values[c][i] the quantised value of the i-th line in flag order, `step[c]`
-// its channel's step). Later lines paint over earlier ones.
+// values[c][i] the decoded value of the i-th line in flag order). Later
+// lines paint over earlier ones.
 void paint_lines(const TriMesh& mesh, const std::vector<Edge>& edges, const std::vector<uint8_t>& line,
-                 const std::vector<std::vector<int32_t>>& values, const std::vector<double>& step, int w,
-                 int h, float* planes);
+                 const std::vector<std::vector<float>>& values, int w, int h, float* planes);
 
 // Encoder: the edges whose line pays. For every interior edge with line
 // pixels, the value per channel is the image's mean there, quantised; the
@@ -69,6 +69,7 @@ void paint_lines(const TriMesh& mesh, const std::vector<Edge>& edges, const std:
 // gain exceeds bit_price * (flag_bits + value_bits per channel).
 struct LinePrice {
     std::vector<double> step, weight;  // per coded channel
+    std::vector<Snaps> snaps;          // per coded channel, or empty (value_snaps.h)
     double bit_price = 0;              // weighted squared error a bit is worth
     double flag_bits = 0, value_bits = 0;
 };

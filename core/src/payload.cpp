@@ -29,11 +29,33 @@ bool write_payload_head(const Payload& p, int version, TriMesh& dt, PayloadHead&
 bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, const PayloadHead& head,
                         std::vector<uint8_t>& out, PayloadBits* bits, const VertexGraph* graph) {
     if (version < 2 && !p.sharp.empty()) return false;
+    const bool any_snap = std::any_of(p.snaps.begin(), p.snaps.end(), [](const Snaps& s) { return !s.empty(); });
+    if (version < 6 && any_snap) return false;
+    if (!p.snaps.empty() && p.snaps.size() != p.step_index.size()) return false;
     ByteWriter w(out);
     w.varint(head.vertices);
     w.varint(p.flip_count);
     w.varint(p.boundary_vertices);
     for (uint8_t q : p.step_index) w.u8(q);
+    if (version >= 6) {
+        for (size_t c = 0; c < p.step_index.size(); ++c) {
+            static const Snaps kNone;
+            const Snaps& s = c < p.snaps.size() ? p.snaps[c] : kNone;
+            if (s.size() > kMaxSnaps) return false;
+            w.varint(s.size());
+            for (size_t k = 0; k < s.size(); ++k) {
+                if (k == 0) {
+                    // zigzag: 0, -1, 1, -2, ... -> 0, 1, 2, 3, ...
+                    const int64_t q = s[0].q;
+                    w.varint(q >= 0 ? uint64_t(q) * 2 : uint64_t(-q) * 2 - 1);
+                } else {
+                    if (s[k].q <= s[k - 1].q) return false;
+                    w.varint(uint64_t(int64_t(s[k].q) - s[k - 1].q - 1));
+                }
+                w.u8(uint8_t(s[k].offset));
+            }
+        }
+    }
     const size_t stream_start = out.size();
     RangeEncoder rc(out, head.coder);
     std::vector<uint8_t> sharp;
@@ -127,6 +149,28 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     r.varint();
     p.step_index.resize(size_t(channels));
     for (int c = 0; c < channels; ++c) p.step_index[size_t(c)] = uint8_t(r.u8());
+    p.snaps.clear();
+    if (version >= 6) {
+        p.snaps.resize(size_t(channels));
+        for (int c = 0; c < channels; ++c) {
+            const uint64_t n = r.varint();
+            // (Each snap takes at least two bytes.)
+            if (!r.ok || n > kMaxSnaps || n > r.remaining() / 2) return Status::failure("corrupt gtri payload: snapped levels");
+            Snaps& s = p.snaps[size_t(c)];
+            s.resize(size_t(n));
+            int64_t q = 0;
+            for (size_t k = 0; k < s.size(); ++k) {
+                const uint64_t v = r.varint();
+                if (k == 0) q = (v & 1) ? -int64_t(v >> 1) - 1 : int64_t(v >> 1);
+                else q += int64_t(std::min<uint64_t>(v, uint64_t(1) << 32)) + 1;
+                if (!r.ok || q < -kMaxCodedValue || q > kMaxCodedValue)
+                    return Status::failure("corrupt gtri payload: snapped levels");
+                s[k].q = int32_t(q);
+                s[k].offset = int8_t(uint8_t(r.u8()));
+            }
+            if (!r.ok) return Status::failure("truncated gtri payload");
+        }
+    }
     p.boundary_vertices = uint32_t(prefix.boundary);
     p.grid_w = grid_w;
     p.grid_h = grid_h;
@@ -192,14 +236,14 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
     const Wedges& wedges = known ? *known : built;
     std::vector<float> vals(size_t(wedges.unknowns));
     for (size_t c = 0; c < p.values.size(); ++c) {
-        const double step = step_from_index(p.step_index[c]);
-        for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(p.values[c][i] * step);
+        for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(payload_value(p, c, p.values[c][i]));
         render_plane(mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes + c * gn, threads);
     }
     if (!p.line.empty()) {
-        std::vector<double> steps;
-        for (uint8_t q : p.step_index) steps.push_back(step_from_index(q));
-        paint_lines(mesh, interior_edges(mesh), p.line, p.line_values, steps, p.grid_w, p.grid_h, planes);
+        std::vector<std::vector<float>> line_values(p.line_values.size());
+        for (size_t c = 0; c < p.line_values.size(); ++c)
+            for (int32_t q : p.line_values[c]) line_values[c].push_back(float(payload_value(p, c, q)));
+        paint_lines(mesh, interior_edges(mesh), p.line, line_values, p.grid_w, p.grid_h, planes);
     }
 }
 

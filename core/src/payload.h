@@ -1,5 +1,6 @@
 // The 'P' chunk: what the decoder needs to rebuild mesh and coefficients.
 //   varint V, varint K, varint B, u8 step index per coded channel,
+//   (version 6) each channel's snapped levels (value_snaps.h),
 //   then one range-coded stream: positions, flips, coefficients.
 #pragma once
 #include <array>
@@ -11,6 +12,7 @@
 #include "flip_coder.h"
 #include "mesh.h"
 #include "range_coder.h"
+#include "value_snaps.h"
 #include "wedges.h"
 
 namespace gtri {
@@ -23,6 +25,9 @@ struct Payload {
     uint64_t flip_count = 0;                      // flips in those rounds
     uint32_t boundary_vertices = 0;
     std::vector<uint8_t> step_index;              // per coded channel
+    // Version 6: per coded channel its snapped levels (value_snaps.h);
+    // empty: none anywhere (the plain lattice).
+    std::vector<Snaps> snaps;
     std::vector<std::vector<int32_t>> values;     // [channel][unknown] (wedges.h)
     // Version 2: one flag per interior edge of the coded mesh (wedges.h);
     // empty in version 1, where every unknown is a vertex.
@@ -38,6 +43,12 @@ struct PayloadPrefix {
 };
 
 inline double step_from_index(uint8_t q) { return std::exp2(double(q) / 16.0 - 16.0); }
+
+// The decoded value of channel c's coded integer q in payload p.
+inline double payload_value(const Payload& p, size_t c, int32_t q) {
+    const double step = step_from_index(p.step_index[c]);
+    return c < p.snaps.size() ? snapped_value(p.snaps[c], step, q) : double(q) * step;
+}
 
 // Coded sizes in bits of the three sections (estimates from the coder state).
 struct PayloadBits {

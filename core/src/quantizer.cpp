@@ -57,13 +57,18 @@ private:
 }  // namespace
 
 std::vector<int32_t> quantize_coefficients(const Eigen::SparseMatrix<double>& gram, const VertexGraph& graph,
-                                           const std::vector<double>& fit, double step, double lambda) {
+                                           const std::vector<double>& fit, double step, double lambda,
+                                           const Snaps* snaps) {
     const size_t n = fit.size();
     std::vector<int32_t> q(n);
-    Eigen::VectorXd err(static_cast<Eigen::Index>(n));  // q * step - fit
+    const bool snapped = snaps && !snaps->empty();
+    // The decoded value of level v (q * step off the snapped levels).
+    auto value = [&](double v) { return snapped ? snapped_value(*snaps, step, int32_t(v)) : v * step; };
+    Eigen::VectorXd err(static_cast<Eigen::Index>(n));  // value(q) - fit
     for (size_t i = 0; i < n; ++i) {
         q[i] = int32_t(std::clamp(std::round(fit[i] / step), -kMaxValue, kMaxValue));
-        err[Eigen::Index(i)] = double(q[i]) * step - fit[i];
+        if (snapped) q[i] = int32_t(std::clamp(double(nearest_level(*snaps, step, fit[i])), -kMaxValue, kMaxValue));
+        err[Eigen::Index(i)] = value(double(q[i])) - fit[i];
     }
     if (n == 0 || size_t(gram.rows()) != n || size_t(gram.cols()) != n || graph.start.size() != n + 1) return q;
 
@@ -91,11 +96,15 @@ std::vector<int32_t> quantize_coefficients(const Eigen::SparseMatrix<double>& gr
             double best = 0.0;
             int best_d = 0;
             for (int d : {-1, 1}) {
-                // Each value stays next to its fit: rounded down or up.
+                // Each value stays next to its fit: rounded down or up (the
+                // level on the fit's other side).
                 const double next = double(q[i]) + d;
-                if (std::fabs(next) > kMaxValue || std::fabs(next * step - fit[i]) >= step) continue;
-                // Change of e^T Phi e when e_i moves by d * step.
-                double cost = step * step * diag[k] + 2.0 * step * d * grad[k];
+                if (std::fabs(next) > kMaxValue) continue;
+                const double here = value(double(q[i])), there = value(next);
+                if (std::fabs(there - fit[i]) >= (snapped ? std::fabs(there - here) : step)) continue;
+                // Change of e^T Phi e when e_i moves by delta = there - here.
+                const double delta = snapped ? there - here : step * d;
+                double cost = delta * delta * diag[k] + 2.0 * delta * grad[k];
                 if (lambda > 0) {
                     q[i] += d;
                     cost += lambda * (descent.local_bits(i) - base);
@@ -107,9 +116,10 @@ std::vector<int32_t> quantize_coefficients(const Eigen::SparseMatrix<double>& gr
                 }
             }
             if (best_d == 0) continue;
+            const double delta = snapped ? value(double(q[i]) + best_d) - value(double(q[i])) : step * best_d;
             q[i] += best_d;
             for (Eigen::SparseMatrix<double>::InnerIterator it(gram, k); it; ++it)
-                grad[it.row()] += step * best_d * it.value();
+                grad[it.row()] += delta * it.value();
             ++moved;
         }
         if (moved == 0) break;

@@ -15,13 +15,17 @@
 #include <Eigen/SparseCore>
 
 #include "coefficient_coder.h"
+#include "value_snaps.h"
 
 namespace gtri {
 
 // `gram` is Phi (symmetric, unknowns x unknowns), `fit` the L2 coefficients
 // of one channel, `graph` the coder's neighbour graph; lambda in squared
 // error (coded units, summed over pixels) per bit, 0 for distortion only.
+// `snaps` (value_snaps.h): the channel's snapped levels, nullptr or empty
+// for the plain lattice q x step.
 std::vector<int32_t> quantize_coefficients(const Eigen::SparseMatrix<double>& gram, const VertexGraph& graph,
-                                           const std::vector<double>& fit, double step, double lambda);
+                                           const std::vector<double>& fit, double step, double lambda,
+                                           const Snaps* snaps = nullptr);
 
 }  // namespace gtri

@@ -86,10 +86,10 @@ done
 check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
 
 # Quality and vertex count options.
-check "gtri:edges off and on both write version 5, and both decode" bash -c "
+check "gtri:edges off and on both write version 6, and both decode" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges off -o e_off.gtri &&
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
-    iinfo -v e_off.gtri | grep -q 'gtri:version: 5' && iinfo -v e_on.gtri | grep -q 'gtri:version: 5' &&
+    iinfo -v e_off.gtri | grep -q 'gtri:version: 6' && iinfo -v e_on.gtri | grep -q 'gtri:version: 6' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
 # (No metadata, so that the files differ only where the option acts.)
@@ -98,6 +98,16 @@ check "gtri:lines off (also as the integer 0) and on both decode, and differ" ba
     \$bare --attrib gtri:lines off -o l_off.gtri && \$bare --attrib gtri:lines 0 -o l_zero.gtri && \$bare -o l_on.gtri &&
     cmp -s l_off.gtri l_zero.gtri && ! cmp -s l_off.gtri l_on.gtri && oiiotool l_off.gtri -o l_off.png && oiiotool l_on.gtri -o l_on.png"
 check "gtri:lines with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:lines maybe -o l_bad.gtri > l.txt 2>&1; grep -q 'gtri:lines' l.txt; test ! -e l_bad.gtri"
+# Snapped levels: pic5's flat colours at the coarse step of 0.2 bpp (effort 1
+# for time; measured 28.96 dB off, 29.47 on).
+set -f
+bare="oiiotool --nosoftwareattrib $IMAGES/pic5.png --eraseattrib .* --attrib gtri:bpp 0.2 --attrib gtri:effort 1"
+set +f
+check "gtri:snaps off and on both write pic5, and the files differ" bash -c "set -f
+    $bare --attrib gtri:snaps off -o s_off.gtri && $bare -o s_on.gtri && ! cmp -s s_off.gtri s_on.gtri"
+check "gtri:snaps on beats off on pic5 at 0.2 bpp" awk -v a="$(psnr_of "$IMAGES/pic5.png" s_on.gtri)" \
+    -v b="$(psnr_of "$IMAGES/pic5.png" s_off.gtri)" 'BEGIN { exit !(a > b) }'
+check "gtri:snaps with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:snaps maybe -o s_bad.gtri > s.txt 2>&1; grep -q 'gtri:snaps' s.txt; test ! -e s_bad.gtri"
 check "gtri:effort 1 writes a file that decodes, no larger than the rate" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.1 --attrib gtri:effort 1 -o eff1.gtri &&
     test \$(stat -c %s eff1.gtri) -le \$((400 * 400 / 80)) && oiiotool eff1.gtri -o eff1.png"

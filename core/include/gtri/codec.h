@@ -112,6 +112,10 @@ struct EncodeParams {
     // (the budget filled again with lines, kept if better; not at effort 1);
     // with a vertex count; not under a quality alone. Off: no line edges.
     bool lines = true;
+    // Snapped quantiser levels (format version 6): the lattice levels
+    // nearest the image's most frequent exact values (flat colours) moved
+    // onto them where that pays, so flat regions decode to their colour.
+    bool snaps = true;
     // Worker threads: for the mesh candidates of MeshMode::Auto, or for the
     // per-triangle work of a candidate that runs alone (one mesh mode, one
     // effort-1 candidate, large images); 0: one per core. The file is the
