@@ -272,7 +272,7 @@ void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int
     ASSERT_TRUE(s) << s.message;
     EXPECT_EQ(info.version, version);
     EXPECT_FALSE(mesh.sharp_edges.empty());
-    if (version >= 5) {
+    if (version == 5) {
         EXPECT_FALSE(mesh.line_edges.empty());
     }
     ASSERT_EQ(out.width, 64);
@@ -313,4 +313,33 @@ TEST(SharpEdges, VersionFiveFilesDecodeAsRecorded) {
     // of pic5, adaptive mesh, 70 vertices; 30 sharp edges, 73 line edges):
     // guards the line edges' flags, values and painting.
     expect_decodes_as_recorded("v5_pic5crop64.gtri", "v5_pic5crop64_decoded.pgm", 5);
+}
+
+TEST(SharpEdges, VersionSixFilesDecodeAsRecorded) {
+    // Written by the first version 6 encoder (session 18: the same crop of
+    // pic5 at 0.5 bpp, adaptive mesh, 150 vertices, one sharp edge, step 8
+    // levels with level 7 snapped to 6.53 steps): guards the snapped levels.
+    expect_decodes_as_recorded("v6_pic5crop64.gtri", "v6_pic5crop64_decoded.pgm", 6);
+    FILE* f = std::fopen(GTRI_TESTIMAGES "/v6_pic5crop64.gtri", "rb");
+    ASSERT_NE(f, nullptr);
+    std::vector<uint8_t> file(1 << 12);
+    file.resize(std::fread(file.data(), 1, file.size(), f));
+    std::fclose(f);
+    // Without its snap the same file decodes to other pixels.
+    Image with, without;
+    FileInfo info;
+    ASSERT_TRUE(decode(file.data(), file.size(), with, info));
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    Payload p;
+    TriMesh mesh;
+    ASSERT_TRUE(read_payload(c.payload, c.payload_size, 6, 64, 64, 1, p, mesh));
+    ASSERT_EQ(p.snaps.size(), 1u);
+    ASSERT_EQ(p.snaps[0].size(), 1u);
+    EXPECT_EQ(p.snaps[0][0], (Snap{7, -121}));
+    const std::vector<float> snapped = render_payload(mesh, p);
+    p.snaps.clear();
+    const std::vector<float> plain = render_payload(mesh, p);
+    EXPECT_NE(snapped, plain);
+    for (size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(snapped[i], with.data[i]) << i;
 }
