@@ -66,8 +66,8 @@ std::vector<int32_t> quantize_coefficients(const Eigen::SparseMatrix<double>& gr
     auto value = [&](double v) { return snapped ? snapped_value(*snaps, step, int32_t(v)) : v * step; };
     Eigen::VectorXd err(static_cast<Eigen::Index>(n));  // value(q) - fit
     for (size_t i = 0; i < n; ++i) {
-        q[i] = int32_t(std::clamp(std::round(fit[i] / step), -kMaxValue, kMaxValue));
-        if (snapped) q[i] = int32_t(std::clamp(double(nearest_level(*snaps, step, fit[i])), -kMaxValue, kMaxValue));
+        const double nearest = snapped ? double(nearest_level(*snaps, step, fit[i])) : std::round(fit[i] / step);
+        q[i] = int32_t(std::clamp(nearest, -kMaxValue, kMaxValue));
         err[Eigen::Index(i)] = value(double(q[i])) - fit[i];
     }
     if (n == 0 || size_t(gram.rows()) != n || size_t(gram.cols()) != n || graph.start.size() != n + 1) return q;

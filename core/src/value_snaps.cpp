@@ -23,7 +23,7 @@ double snapped_value(const Snaps& snaps, double step, int32_t q) {
 int32_t nearest_level(const Snaps& snaps, double step, double x) {
     // Level q decodes within [q - 1/2, q + 1/2) steps, so the nearest is
     // the rounded one or a neighbour.
-    const double t = std::clamp(std::floor(x / step + 0.5), -1073741823.0, 1073741823.0);
+    const double t = std::clamp(std::floor(x / step + 0.5), -double(kMaxCodedValue), double(kMaxCodedValue));
     const int32_t q0 = int32_t(t);
     int32_t best = q0;
     double best_d = std::fabs(snapped_value(snaps, step, q0) - x);
@@ -80,7 +80,7 @@ Snaps choose_snaps(const std::vector<FrequentValue>& frequent, double step, cons
     for (const FrequentValue& f : frequent) {
         if (snaps.size() >= kMaxSnaps) break;
         const double t = f.value / step;
-        if (!(std::fabs(t) < 1073741823.0)) continue;
+        if (!(std::fabs(t) < double(kMaxCodedValue))) continue;
         const int32_t q = int32_t(std::floor(t + 0.5));
         if (std::any_of(snaps.begin(), snaps.end(), [&](const Snap& s) { return s.q == q; })) continue;
         const int offset = int(std::clamp(std::lround((t - double(q)) * 256.0), -128L, 127L));
