@@ -2,7 +2,8 @@
 // (positions, connectivity, values, sharp edges), PSNR and time. For
 // studying the coder, not a benchmark of record (see rd_bench.py).
 //   usage: gtri_encode_probe image bpp [mesh auto|adaptive|geodesic|delaunay] [edges 0|1] [threads]
-//          [vertices N quality Q alpha A effort E]   (bpp 0 with vertices N: an exact vertex count)
+//          [vertices N quality Q alpha A effort E shift S]   (bpp 0 with vertices N: an exact vertex count;
+//          shift: the vertex lattice, -1 the encoder's choice)
 #include <OpenImageIO/imagebuf.h>
 
 #include <chrono>
@@ -47,6 +48,7 @@ int main(int argc, char** argv) {
     if (argc > 7) p.quality = std::atoi(argv[7]);
     if (argc > 8) p.anisotropy = std::atof(argv[8]);
     if (argc > 9) p.effort = std::atoi(argv[9]);
+    if (argc > 10) p.position_shift = std::atoi(argv[10]);
     std::vector<uint8_t> file;
     gtri::EncodeStats st;
     auto t0 = std::chrono::steady_clock::now();
@@ -60,7 +62,7 @@ int main(int argc, char** argv) {
     std::printf("%s bpp %.4f psnr %.2f vertices %u unknowns %u sharp %zu time %.2fs flips %u fallback %d repairs %u\n",
                 argv[1], 8.0 * double(st.bytes) / (double(spec.width) * spec.height), st.psnr, st.vertices,
                 st.unknowns, st.mesh.sharp_edges.size(), sec, st.flips, int(st.mesh_fallback), st.repairs);
-    std::printf("  lines %zu (%zu bits)\n", st.mesh.line_edges.size(), st.line_bits);
+    std::printf("  lines %zu (%zu bits) lattice shift %d\n", st.mesh.line_edges.size(), st.line_bits, st.position_shift);
     std::printf("  bits/vertex: positions %.2f connectivity %.2f values %.2f sharp %.2f (total payload %.1f)\n",
                 double(st.position_bits) / V, double(st.connectivity_bits) / V, double(st.coefficient_bits) / V,
                 double(st.sharp_edge_bits) / V,

@@ -138,6 +138,17 @@ bool GtriOutput::encode_and_write() {
         errorfmt("gtri: gtri:edges, gtri:lines and gtri:snaps must be \"on\" or \"off\" (or 1 / 0)");
         return false;
     }
+    // The vertex lattice's spacing in pixels (format version 7).
+    // (oiiotool --attrib gtri:lattice 2 makes an int: its text form.)
+    const ParamValue* lattice_attr = m_spec.find_attribute("gtri:lattice");
+    const std::string lattice = lattice_attr ? lattice_attr->get_string() : std::string("auto");
+    if (Strutil::iequals(lattice, "auto")) params.position_shift = -1;
+    else if (lattice == "1") params.position_shift = 0;
+    else if (lattice == "2") params.position_shift = 1;
+    else {
+        errorfmt("gtri: gtri:lattice must be \"auto\", 1 or 2 (pixels between vertex positions), not \"{}\"", lattice);
+        return false;
+    }
     const double effort = spec_float(m_spec, "gtri:effort", double(params.effort));
     if (!(effort == 0 || effort == 1 || effort == 2 || effort == 3)) {
         errorfmt("gtri: gtri:effort must be 1, 2 or 3 (3 is the best compression, 1 the fastest; unset or 0: 3 "

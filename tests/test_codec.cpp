@@ -39,6 +39,39 @@ TEST(Codec, DecoderRebuildsTheEncodersTriangulation) {
     EXPECT_EQ(info.triangles, mesh.triangles.size());
 }
 
+TEST(Codec, LatticeMeshesKeepEveryVertexOnTheLatticeAndDecodeTheSame) {
+    // 97 x 80: the last column (96) is an even one, the last row (79) is on
+    // the lattice by the clamp rule only.
+    Image img = gtri_test::disc_image(97, 80);
+    for (int vertices : {0, 150}) {
+        EncodeParams p;
+        p.mesh = MeshMode::Adaptive;
+        p.position_shift = 1;
+        if (vertices > 0) p.vertices = vertices;
+        else p.target_bpp = 0.3;
+        EncodeStats st;
+        auto file = encode_ok(img, p, &st);
+        EXPECT_EQ(st.position_shift, 1);
+        if (vertices > 0) {
+            EXPECT_EQ(st.vertices, uint32_t(vertices));
+        }
+        size_t last_row = 0;
+        for (const auto& v : st.mesh.vertices) {
+            const int x = v[0], y = v[1];
+            EXPECT_TRUE((x % 2 == 0 || x == 96) && (y % 2 == 0 || y == 79)) << x << "," << y;
+            last_row += y == 79;
+        }
+        EXPECT_GE(last_row, 2u);  // the corners at least
+        Image out;
+        FileInfo info;
+        Mesh mesh;
+        ASSERT_TRUE(decode(file.data(), file.size(), out, info, &mesh));
+        EXPECT_EQ(info.version, kVersion);
+        EXPECT_EQ(mesh.vertices, st.mesh.vertices);
+        EXPECT_EQ(mesh.triangles, st.mesh.triangles);
+    }
+}
+
 TEST(Codec, CocircularGridImageDecodesToTheSameMesh) {
     // A constant-metric image makes FPS pick a near-lattice of points.
     Image img = gtri_test::make_image(65, 65, 1, [](int x, int y, int) { return float(((x / 8 + y / 8) % 2) * 0.5 + 0.25); });

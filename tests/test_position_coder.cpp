@@ -1,9 +1,11 @@
 // Vertex positions: the quadtree occupancy code of versions 1/2 and 3.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
 
 #include "position_coder.h"
+#include "position_grid.h"
 #include "range_coder.h"
 
 using namespace gtri;
@@ -94,4 +96,93 @@ TEST(PositionCoder, TruncatedOrWrongCountFails) {
     RangeDecoder rd(bytes.data(), bytes.size());
     std::vector<Point> back;
     EXPECT_FALSE(decode_positions(rd, pts.size() + 1, 300, 200, true, back));  // one more than coded
+}
+
+// Version 7: the vertex lattice (position_grid.h).
+TEST(PositionGrid, LatticeHoldsEveryStepAndTheLastRowAndColumn) {
+    for (int w : {2, 3, 9, 10, 257}) {
+        for (int shift = 0; shift <= kMaxPositionShift; ++shift) {
+            const PositionGrid grid(w, 7, shift);
+            // Brute force: the lattice columns, and each pixel's nearest.
+            std::vector<int> cols;
+            for (int x = 0; x < w; ++x)
+                if (x % (1 << shift) == 0 || x == w - 1) cols.push_back(x);
+            ASSERT_EQ(grid.coarse_w(), int(cols.size())) << w << " shift " << shift;
+            for (int c = 0; c < grid.coarse_w(); ++c) {
+                const Point fine = grid.to_fine({c, 0});
+                EXPECT_EQ(fine[0], cols[size_t(c)]);
+                EXPECT_TRUE(grid.holds(fine[0], fine[1]));
+                EXPECT_EQ(grid.to_coarse(fine), (Point{c, 0}));
+            }
+            for (int x = 0; x < w; ++x) {
+                const int got = grid.nearest(x) % w;  // (row 0: the pixel index is x)
+                int best = cols[0];
+                for (int c : cols)
+                    if (std::abs(c - x) < std::abs(best - x) || (std::abs(c - x) == std::abs(best - x) && c > best))
+                        best = c;
+                EXPECT_EQ(got, best) << "w " << w << " shift " << shift << " x " << x;
+                EXPECT_EQ(grid.holds(x, 0), std::find(cols.begin(), cols.end(), x) != cols.end());
+            }
+        }
+    }
+}
+
+namespace {
+std::vector<Point> on_lattice(const std::vector<Point>& pts, int w, int h, int shift) {
+    const PositionGrid grid(w, h, shift);
+    std::vector<Point> out;
+    for (const Point& p : pts) {
+        const int32_t q = grid.nearest(p[1] * w + p[0]);
+        out.push_back({q % w, q / w});
+    }
+    sort_canonical(out);
+    return out;
+}
+}  // namespace
+
+TEST(PositionCoder, LatticeRoundTripsAtOddAndEvenSizes) {
+    // Odd and even sizes: the clamped last column and row break the coarse
+    // tree's Morton order, which the decoder must restore.
+    const int sizes[][2] = {{2, 2}, {3, 700}, {700, 3}, {257, 129}, {256, 130}, {513, 512}};
+    unsigned seed = 50;
+    for (const auto& s : sizes) {
+        const int w = s[0], h = s[1];
+        for (int shift = 0; shift <= kMaxPositionShift; ++shift) {
+            for (bool clustered : {false, true}) {
+                const std::vector<Point> pts = on_lattice(random_points(w, h, 300, clustered, seed++), w, h, shift);
+                std::vector<uint8_t> bytes;
+                RangeEncoder rc(bytes);
+                ASSERT_TRUE(encode_positions(rc, pts, w, h, true, -1, shift));
+                rc.finish();
+                RangeDecoder rd(bytes.data(), bytes.size());
+                std::vector<Point> back;
+                int read_shift = -1;
+                ASSERT_TRUE(decode_positions(rd, pts.size(), w, h, true, back, &read_shift)) << w << "x" << h;
+                EXPECT_EQ(read_shift, shift);
+                EXPECT_EQ(back, pts) << w << "x" << h << " shift " << shift;
+                EXPECT_FALSE(rd.overrun());
+            }
+        }
+    }
+}
+
+TEST(PositionCoder, LatticeRefusesPointsOffItAndSkipsTheFinestLevel) {
+    std::vector<Point> pts = on_lattice(random_points(301, 200, 800, false, 77), 301, 200, 1);
+    std::vector<uint8_t> sink;
+    RangeEncoder rc(sink);
+    std::vector<Point> off = pts;
+    off.push_back({3, 5});
+    sort_canonical(off);
+    EXPECT_FALSE(encode_positions(rc, off, 301, 200, true, -1, 1));
+    // The same points coded on the lattice skip the finest level, whose
+    // empty cells the adaptive models would otherwise learn at a price
+    // (here 577 against 586 bytes).
+    std::vector<uint8_t> coarse, fine;
+    RangeEncoder a(coarse), b(fine);
+    ASSERT_TRUE(encode_positions(a, pts, 301, 200, true, -1, 1));
+    ASSERT_TRUE(encode_positions(b, pts, 301, 200, true, -1, 0));
+    a.finish();
+    b.finish();
+    EXPECT_LT(coarse.size(), fine.size())
+        << coarse.size() << " against " << fine.size() << " bytes for " << pts.size() << " points";
 }

@@ -343,3 +343,32 @@ TEST(SharpEdges, VersionSixFilesDecodeAsRecorded) {
     EXPECT_NE(snapped, plain);
     for (size_t i = 0; i < plain.size(); ++i) ASSERT_EQ(snapped[i], with.data[i]) << i;
 }
+
+TEST(SharpEdges, VersionSevenFilesDecodeAsRecorded) {
+    // Written by the first version 7 encoder (session 19: a 64 x 64 grey
+    // crop of pic5 at (240, 180), adaptive mesh, 150 vertices, gtri:lattice
+    // 2): guards the lattice's coarse tree and the decoder's sort along the
+    // clamped last column and row (63 is odd).
+    expect_decodes_as_recorded("v7_pic5crop64.gtri", "v7_pic5crop64_decoded.pgm", 7);
+    FILE* f = std::fopen(GTRI_TESTIMAGES "/v7_pic5crop64.gtri", "rb");
+    ASSERT_NE(f, nullptr);
+    std::vector<uint8_t> file(1 << 12);
+    file.resize(std::fread(file.data(), 1, file.size(), f));
+    std::fclose(f);
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    Payload p;
+    TriMesh mesh;
+    ASSERT_TRUE(read_payload(c.payload, c.payload_size, 7, 64, 64, 1, p, mesh));
+    EXPECT_EQ(p.position_shift, 1);
+    ASSERT_EQ(p.vertices.size(), 150u);
+    size_t clamped = 0;
+    for (const Point& v : p.vertices) {
+        EXPECT_TRUE((v[0] % 2 == 0 || v[0] == 63) && (v[1] % 2 == 0 || v[1] == 63)) << v[0] << "," << v[1];
+        clamped += v[0] == 63 || v[1] == 63;
+    }
+    EXPECT_GE(clamped, 3u);  // three corners at least
+    std::vector<Point> sorted = p.vertices;
+    sort_canonical(sorted);
+    EXPECT_EQ(sorted, p.vertices);  // canonical order
+}

@@ -172,7 +172,7 @@ TEST(ValueSnaps, FlatColoursDecodeToTheirValueAtALowRate) {
     gtri::Image dec_on, dec_off;
     gtri::FileInfo info;
     ASSERT_TRUE(gtri::decode(file_on.data(), file_on.size(), dec_on, info));
-    EXPECT_EQ(info.version, 6);
+    EXPECT_GE(info.version, 6);  // (snaps from version 6 on)
     ASSERT_TRUE(gtri::decode(file_off.data(), file_off.size(), dec_off, info));
     // Pixels deep inside each region (5 px from every boundary and the
     // border) read back as their colour in 8 bits with snaps (measured: all

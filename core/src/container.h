@@ -16,9 +16,11 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // edge is sharp. Version 4 codes flip flags after the first round only for
 // edges whose quadrilateral the previous round changed (flip_coder.h).
 // Version 5 adds line edges after the coefficients (line_edges.h). Version 6
-// adds snapped quantiser levels to the payload prefix (value_snaps.h); it is
-// what the encoder writes. Readers read all six.
-constexpr uint8_t kVersion = 6;
+// adds snapped quantiser levels to the payload prefix (value_snaps.h).
+// Version 7 puts the vertices on a lattice of its choosing (position_grid.h,
+// 2 bits before the positions); it is what the encoder writes. Readers read
+// all seven.
+constexpr uint8_t kVersion = 7;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.

@@ -29,6 +29,7 @@
 #include "plane_moments.h"
 #include "planes.h"
 #include "position_coder.h"
+#include "position_grid.h"
 #include "quantizer.h"
 #include "raster.h"
 #include "sampling.h"
@@ -50,6 +51,9 @@ constexpr double kDefaultBpp = 0.16;
 // Below this rate `auto` also tries the geodesic mesh at alpha 1.5.
 constexpr double kLowRateBpp = 0.075;
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
+// Below this rate `auto` also tries the adaptive meshes on the lattice of
+// every other pixel (position_grid.h).
+constexpr double kLatticeBpp = 0.15;
 // Above this many pixels (2048 x 2048) memory rules: `auto` runs its
 // candidates one at a time and the rate search keeps few fits.
 constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
@@ -210,6 +214,7 @@ public:
           L_(image_->layout), planes_(image_->planes), moments_(image_->moments.get()), seed_cache_(seeds),
           seed_divisor_(seed_divisor),
           inner_threads_(std::max(1, inner_threads)), corner_seeds_(corner_seeds),
+          position_shift_(p.mesh == MeshMode::Adaptive ? std::clamp(p.position_shift, 0, kMaxPositionShift) : 0),
           relocation_gain_(p.mesh == MeshMode::Adaptive ? kAdaptiveRelocationGain
                            : relocate_geodesic         ? kGeodesicRelocationGain
                                                        : -1.0) {
@@ -259,8 +264,8 @@ public:
             const std::vector<int32_t> seeds =
                 seed_cache_ ? seed_cache_->get(seed_count, seeds_for(seed_cache_->densest_divisor()), draw)
                             : draw(seed_count);
-            samples_ = error_driven_sampling(*moments_, seeds, count,
-                                             params_.edges ? params_.edge_threshold : 0.0, inner_threads_);
+            samples_ = error_driven_sampling(*moments_, seeds, count, params_.edges ? params_.edge_threshold : 0.0,
+                                             inner_threads_, position_shift_);
             if (params_.vertices > 0 && int(samples_.size()) < count) {
                 // The fit became exact before `count`; an exact vertex count
                 // was asked for, so farthest points make up the rest.
@@ -268,8 +273,9 @@ public:
                 fill->sample(count);
                 std::vector<char> used(size_t(L_.grid_w) * L_.grid_h, 0);
                 for (int32_t p : samples_) used[size_t(p)] = 1;
-                for (int32_t p : fill->samples())
-                    if (int(samples_.size()) < count && !used[size_t(p)]) {
+                const PositionGrid grid(L_.grid_w, L_.grid_h, position_shift_);
+                for (int32_t sample : fill->samples())
+                    if (const int32_t p = grid.nearest(sample); int(samples_.size()) < count && !used[size_t(p)]) {
                         used[size_t(p)] = 1;
                         samples_.push_back(p);
                     }
@@ -354,8 +360,8 @@ public:
         // the Delaunay triangulation of the new positions and m is put on
         // their canonical order (its coefficients are stale then).
         auto relocate = [&](TriMesh& m) {
-            if (relocation_gain_ < 0 || relocate_vertices(m, *moments_, f->coefficients,
-                                                          kRelocationPasses, kRelocationSteps, relocation_gain_) == 0)
+            if (relocation_gain_ < 0 || relocate_vertices(m, *moments_, f->coefficients, kRelocationPasses,
+                                                          kRelocationSteps, relocation_gain_, position_shift_) == 0)
                 return 0;
             m = to_canonical_order(m);
             std::vector<Point> pts = m.vertices;
@@ -421,7 +427,7 @@ public:
             }
         }
         f->graph = unknown_graph(build_wedges(f->mesh, f->sharp));
-        f->position_prior = choose_position_prior(f->dt.vertices, L_.grid_w, L_.grid_h);
+        f->position_prior = choose_position_prior(f->dt.vertices, L_.grid_w, L_.grid_h, position_shift_);
         fits_[key] = f;
         fit_used_[key] = ++use_clock_;
         if (samples_kind(kind)) evict_samples_fits(key);
@@ -604,6 +610,7 @@ public:
         p.grid_h = L_.grid_h;
         p.vertices = f->dt.vertices;
         p.position_prior = f->position_prior;
+        p.position_shift = position_shift_;
         p.flip_rounds = f->flip_rounds;
         p.flip_count = f->flips;
         p.boundary_vertices = uint32_t(f->mesh.boundary_vertex_count());
@@ -1133,6 +1140,7 @@ private:
             stats->line_bits = best.bits.lines;
             stats->mesh_fallback = fit->fallback;
             stats->repairs = uint32_t(fit->repairs);
+            stats->position_shift = position_shift_;
         }
         return Status::success();
     }
@@ -1150,6 +1158,7 @@ private:
     int seed_divisor_ = 16;
     int inner_threads_ = 1;  // threads for the per-triangle work of one candidate
     bool corner_seeds_ = false;  // geodesic sampling starts from corner_points()
+    int position_shift_ = 0;     // the vertex lattice (position_grid.h); the adaptive mesh's only
     double relocation_gain_;     // relocate_vertices' least gain; < 0: no relocation
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
@@ -1230,6 +1239,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             double anisotropy = -1.0;  // < 0: the rule of params_for
             int seed_divisor = 16;     // adaptive: count / seed_divisor geodesic seeds
             bool corners = false;      // geodesic: sampling starts from corner points
+            int position_shift = 0;    // adaptive: the vertex lattice (position_grid.h)
         };
         // The efforts: dropping any one candidate costs 1-4 dB summed over
         // the corpus at four rates; of single candidates the adaptive mesh
@@ -1262,6 +1272,17 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         if (params.edges && params.anisotropy < 0 && target_bpp > 0 && target_bpp < kLowRateBpp) {
             all.push_back({MeshMode::Geodesic, true, 3, 1.5});
             all.push_back({MeshMode::Geodesic, true, 3, 1.5, 16, true});
+        }
+        // At low rates a vertex's position is a third to a half of its bits:
+        // the adaptive meshes again on the lattice of every other pixel,
+        // which saves about two of them (bench/notes.md, session 19).
+        if (params.position_shift < 0 && target_bpp > 0 && target_bpp < kLatticeBpp) {
+            const size_t n = all.size();
+            for (size_t k = 0; k < n; ++k)
+                if (all[k].mode == MeshMode::Adaptive) {
+                    all.push_back(all[k]);
+                    all.back().position_shift = 1;
+                }
         }
         std::vector<Candidate> candidates;
         for (const Candidate& c : all)
@@ -1296,6 +1317,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             EncodeParams p = params;
             p.mesh = candidates[k].mode;
             p.edges = candidates[k].edges;
+            if (params.position_shift < 0) p.position_shift = candidates[k].position_shift;
             // Under rate control with sharp edges beside it, the geodesic
             // mesh does better with alpha 1.0 than with its standalone
             // default 1.5 (bench/notes.md, "alpha under rate control").

@@ -4,6 +4,7 @@
 
 #include "delaunay.h"
 #include "position_coder.h"
+#include "position_grid.h"
 #include "raster.h"
 #include "sharp_edges.h"
 #include "spline_fit.h"
@@ -22,18 +23,35 @@ constexpr double kNegligibleError = 1.0 / (double(1 << 17) * double(1 << 17));
 }  // namespace
 
 std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const std::vector<int32_t>& initial,
-                                           int count, double edge_threshold, int threads) {
+                                           int count, double edge_threshold, int threads, int shift) {
     const std::vector<const float*>& planes = moments.planes();
     const int w = moments.width(), h = moments.height();
     const size_t n = size_t(w) * size_t(h);
-    count = int(std::min<int64_t>(count, int64_t(n)));
+    const PositionGrid grid(w, h, shift);
+    count = int(std::min<int64_t>(count, int64_t(grid.coarse_w()) * grid.coarse_h()));
     std::vector<int32_t> order;
     std::vector<char> is_vertex(n, 0);
-    for (int32_t p : initial)
+    for (int32_t p : initial) {
+        p = grid.nearest(p);
         if (!is_vertex[size_t(p)] && int(order.size()) < count) {
             is_vertex[size_t(p)] = 1;
             order.push_back(p);
         }
+    }
+    // The free lattice point for a new vertex at `pixel` (or pulled to
+    // `pulled`): the nearest to either, else one of the lattice points
+    // around (-1: all taken).
+    auto free_lattice_point = [&](int32_t pixel, int32_t pulled) {
+        for (int32_t q : {grid.nearest(pulled), grid.nearest(pixel)})
+            if (!is_vertex[size_t(q)]) return q;
+        const int px = pixel % w, py = pixel / w, s = grid.step();
+        for (int dy = -s; dy <= s; dy += s)
+            for (int dx = -s; dx <= s; dx += s) {
+                const int32_t q = grid.nearest(std::clamp(py + dy, 0, h - 1) * w + std::clamp(px + dx, 0, w - 1));
+                if (!is_vertex[size_t(q)]) return q;
+            }
+        return int32_t(-1);
+    };
     const size_t nc = planes.size();
     // Squared gradient (central differences, summed over channels), for snapping.
     std::vector<float> grad;
@@ -124,8 +142,9 @@ std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const st
             double max = 0;
             const int32_t pixel = worst_pixel(t, max);
             if (pixel < 0 || max <= kNegligibleError * double(nc) || is_vertex[size_t(pixel)]) continue;
-            int32_t at = snap(pixel);
-            if (is_vertex[size_t(at)]) at = pixel;  // the step is taken there already
+            // (If the step is taken there already, the pixel itself.)
+            const int32_t at = free_lattice_point(pixel, snap(pixel));
+            if (at < 0) continue;
             is_vertex[size_t(at)] = 2;
             order.push_back(at);
             ++added;

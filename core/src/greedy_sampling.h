@@ -20,7 +20,9 @@ namespace gtri {
 // them follow the step instead of zig-zagging across it.
 // `threads` > 1: each round's per-triangle work on that many threads (the
 // same samples).
+// `shift` > 0: every vertex on that position lattice (position_grid.h): the
+// initial points and each new vertex go to the nearest free lattice point.
 std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const std::vector<int32_t>& initial,
-                                           int count, double edge_threshold = 0.0, int threads = 1);
+                                           int count, double edge_threshold = 0.0, int threads = 1, int shift = 0);
 
 }  // namespace gtri

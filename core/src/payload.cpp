@@ -17,7 +17,10 @@ namespace gtri {
 bool write_payload_head(const Payload& p, int version, TriMesh& dt, PayloadHead& head) {
     std::vector<uint8_t> stream;
     RangeEncoder rc(stream);
-    encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3, p.position_prior);
+    if (version < 7 && p.position_shift != 0) return false;
+    if (!encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3, p.position_prior,
+                          version >= 7 ? p.position_shift : -1))
+        return false;
     head.vertices = p.vertices.size();
     head.position_bytes = rc.bytes_so_far();
     if (!encode_flip_rounds(rc, dt, p.flip_rounds, flip_visit_for_version(version))) return false;
@@ -175,7 +178,9 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     p.grid_w = grid_w;
     p.grid_h = grid_h;
     RangeDecoder rc(data + r.pos, r.remaining());
-    if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, version >= 3, p.vertices))
+    p.position_shift = 0;
+    if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, version >= 3, p.vertices,
+                          version >= 7 ? &p.position_shift : nullptr))
         return Status::failure("corrupt gtri payload: vertex positions");
     // The four corners must be there or the mesh cannot cover the image.
     bool corners[4] = {false, false, false, false};

@@ -21,6 +21,7 @@ struct Payload {
     int grid_w = 0, grid_h = 0;                   // the coded domain (>= 2 x 2)
     std::vector<Point> vertices;                  // canonical (Morton) order
     int position_prior = -1;                      // version 3: choose_position_prior(vertices), -1 to find it
+    int position_shift = 0;                       // version 7: the vertices' lattice (position_grid.h)
     FlipRounds flip_rounds;                       // connectivity (flip_coder.h)
     uint64_t flip_count = 0;                      // flips in those rounds
     uint32_t boundary_vertices = 0;

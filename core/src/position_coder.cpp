@@ -169,7 +169,29 @@ void encode_tree(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, 
 }
 }  // namespace
 
-int choose_position_prior(const std::vector<Point>& pts, int w, int h) {
+namespace {
+// The points' coarse coordinates on the lattice, in the coarse Morton order
+// the tree needs (false: a point off the lattice).
+bool to_lattice(const std::vector<Point>& pts, const PositionGrid& grid, std::vector<Point>& coarse) {
+    coarse.clear();
+    coarse.reserve(pts.size());
+    for (const Point& p : pts) {
+        if (!grid.holds(p[0], p[1])) return false;
+        coarse.push_back(grid.to_coarse(p));
+    }
+    std::sort(coarse.begin(), coarse.end(), [](const Point& a, const Point& b) { return morton_key(a) < morton_key(b); });
+    return true;
+}
+}  // namespace
+
+int choose_position_prior(const std::vector<Point>& sorted, int w, int h, int shift) {
+    if (shift > 0) {
+        const PositionGrid grid(w, h, shift);
+        std::vector<Point> coarse;
+        if (!to_lattice(sorted, grid, coarse)) return 0;
+        return choose_position_prior(coarse, grid.coarse_w(), grid.coarse_h(), 0);
+    }
+    const std::vector<Point>& pts = sorted;
     // Try each prior weight, keep the shortest code.
     int best = 0;
     size_t best_size = SIZE_MAX;
@@ -186,14 +208,41 @@ int choose_position_prior(const std::vector<Point>& pts, int w, int h) {
     return best;
 }
 
-void encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, bool v3, int prior) {
-    if (!v3) return encode_tree(rc, pts, w, h, false, 0.0);
+bool encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, bool v3, int prior,
+                      int shift) {
+    if (!v3) {
+        if (shift >= 0) return false;
+        encode_tree(rc, pts, w, h, false, 0.0);
+        return true;
+    }
+    if (shift > kMaxPositionShift) return false;
+    if (shift >= 0) {
+        // Version 7: the lattice first, then the tree over its coarse points.
+        rc.encode_direct(uint32_t(shift), 2);
+        const PositionGrid grid(w, h, shift);
+        std::vector<Point> coarse;
+        if (!to_lattice(pts, grid, coarse)) return false;
+        return encode_positions(rc, coarse, grid.coarse_w(), grid.coarse_h(), true, prior, -1);
+    }
     if (prior < 0 || prior > 3) prior = choose_position_prior(pts, w, h);
     rc.encode_direct(uint32_t(prior), 2);
     encode_tree(rc, pts, w, h, true, kPriorWeights[prior]);
+    return true;
 }
 
-bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out) {
+bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out, int* shift) {
+    if (shift) {
+        if (!v3) return false;
+        *shift = int(rc.decode_direct(2) & 3u);
+        const PositionGrid grid(w, h, *shift);
+        if (uint64_t(count) > uint64_t(grid.coarse_w()) * uint64_t(grid.coarse_h())) return false;
+        if (!decode_positions(rc, count, grid.coarse_w(), grid.coarse_h(), true, out, nullptr)) return false;
+        // The coarse tree's order is not the canonical one along a clamped
+        // last column or row: sort by the pixel positions.
+        for (Point& p : out) p = grid.to_fine(p);
+        sort_canonical(out);
+        return out.size() == count;
+    }
     out.clear();
     out.reserve(count);
     const double weight = v3 ? kPriorWeights[rc.decode_direct(2) & 3u] : 0.0;

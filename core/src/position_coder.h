@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "geometry.h"
+#include "position_grid.h"
 #include "range_coder.h"
 
 namespace gtri {
@@ -22,9 +23,17 @@ void sort_canonical(std::vector<Point>& pts);
 // from a density prior whose weight the encoder chooses (2 raw bits first).
 // `prior` 0..3 is the weight's index, as choose_position_prior() finds it
 // (the encoder keeps it per vertex set); -1: find it here.
-void encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h, bool v3, int prior = -1);
-int choose_position_prior(const std::vector<Point>& sorted, int w, int h);
-// Decodes exactly `count` positions; false if the stream disagrees.
-bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out);
+// Version 7: `shift` >= 0 is the position lattice (position_grid.h), coded
+// as 2 raw bits before the prior's; the tree then runs over the lattice's
+// coarse coordinates. -1: an earlier version (no lattice, every pixel). The
+// points must lie on the lattice (false otherwise).
+bool encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h, bool v3, int prior = -1,
+                      int shift = -1);
+int choose_position_prior(const std::vector<Point>& sorted, int w, int h, int shift = 0);
+// Decodes exactly `count` positions, in canonical order; false if the
+// stream disagrees. `shift` non-null: version 7, the lattice's shift is read
+// first (into *shift).
+bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out,
+                      int* shift = nullptr);
 
 }  // namespace gtri

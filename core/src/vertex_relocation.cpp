@@ -5,6 +5,7 @@
 #include <cstdint>
 
 #include "plane_moments.h"
+#include "position_grid.h"
 #include "raster.h"
 
 
@@ -58,8 +59,10 @@ double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const
 }  // namespace
 
 size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector<std::vector<double>>& values,
-                         int passes, int steps, double min_gain) {
+                         int passes, int steps, double min_gain, int shift) {
     const int w = moments.width(), h = moments.height();
+    const PositionGrid grid(w, h, shift);
+    const int stride = grid.step();
     if (moments.channels() > 4) return 0;
     const size_t nv = mesh.vertices.size();
     // Each vertex's star: the triangles around it (CSR), fixed while only
@@ -144,7 +147,13 @@ size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector
                 double best_sse = current;
                 std::vector<double> moved_values;
                 for (const auto& d : kOffsets) {
-                    const Point p{home[0] + d[0], home[1] + d[1]};
+                    Point p{home[0] + stride * d[0], home[1] + stride * d[1]};
+                    if (stride > 1) {
+                        // (Onto the lattice: the last column and row are on it too.)
+                        const int32_t q = grid.nearest(std::clamp(p[1], 0, h - 1) * w + std::clamp(p[0], 0, w - 1));
+                        p = {q % w, q / w};
+                        if (p == home) continue;
+                    }
                     if (p[0] < 0 || p[1] < 0 || p[0] >= w || p[1] >= h) continue;
                     if (occupied[size_t(p[1]) * size_t(w) + size_t(p[0])]) continue;
                     mesh.vertices[v] = p;

@@ -22,7 +22,9 @@ namespace gtri {
 // for its new position, as the moves are judged). Up to four channels (more:
 // no move). Returns the number of moves made; the mesh stays a valid
 // triangulation with distinct vertices, its connectivity unchanged.
+// `shift` > 0: the vertices lie on that position lattice (position_grid.h)
+// and move by one lattice step to lattice points.
 size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector<std::vector<double>>& values,
-                         int passes, int steps, double min_gain);
+                         int passes, int steps, double min_gain, int shift = 0);
 
 }  // namespace gtri

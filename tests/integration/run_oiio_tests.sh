@@ -86,10 +86,10 @@ done
 check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
 
 # Quality and vertex count options.
-check "gtri:edges off and on both write version 6, and both decode" bash -c "
+check "gtri:edges off and on both write version 7, and both decode" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges off -o e_off.gtri &&
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
-    iinfo -v e_off.gtri | grep -q 'gtri:version: 6' && iinfo -v e_on.gtri | grep -q 'gtri:version: 6' &&
+    iinfo -v e_off.gtri | grep -q 'gtri:version: 7' && iinfo -v e_on.gtri | grep -q 'gtri:version: 7' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
 # (No metadata, so that the files differ only where the option acts.)
@@ -108,6 +108,17 @@ check "gtri:snaps off and on both write pic5, and the files differ" bash -c "set
 check "gtri:snaps on beats off on pic5 at 0.2 bpp" awk -v a="$(psnr_of "$IMAGES/pic5.png" s_on.gtri)" \
     -v b="$(psnr_of "$IMAGES/pic5.png" s_off.gtri)" 'BEGIN { exit !(a > b) }'
 check "gtri:snaps with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:snaps maybe -o s_bad.gtri > s.txt 2>&1; grep -q 'gtri:snaps' s.txt; test ! -e s_bad.gtri"
+# The vertex lattice: smarties at 0.05 bpp, effort 1 (measured 23.19 dB on
+# every pixel, 25.25 on every other one, which auto picks).
+set -f
+bare="oiiotool --nosoftwareattrib $IMAGES/smarties.png --eraseattrib .* --attrib gtri:bpp 0.05 --attrib gtri:effort 1"
+set +f
+check "gtri:lattice 1, 2 and auto write smarties; 2 differs from 1 and decodes" bash -c "set -f
+    $bare --attrib gtri:lattice 1 -o g1.gtri && $bare --attrib gtri:lattice 2 -o g2.gtri && $bare -o g_auto.gtri &&
+    ! cmp -s g1.gtri g2.gtri && oiiotool g2.gtri -o g2.png"
+check "gtri:lattice auto beats 1 on smarties at 0.05 bpp" awk -v a="$(psnr_of "$IMAGES/smarties.png" g_auto.gtri)" \
+    -v b="$(psnr_of "$IMAGES/smarties.png" g1.gtri)" 'BEGIN { exit !(a > b) }'
+check "gtri:lattice with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:lattice 3 -o g_bad.gtri > g.txt 2>&1; grep -q 'gtri:lattice' g.txt; test ! -e g_bad.gtri"
 check "gtri:effort 1 writes a file that decodes, no larger than the rate" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.1 --attrib gtri:effort 1 -o eff1.gtri &&
     test \$(stat -c %s eff1.gtri) -le \$((400 * 400 / 80)) && oiiotool eff1.gtri -o eff1.png"
