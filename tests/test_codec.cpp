@@ -43,32 +43,35 @@ TEST(Codec, LatticeMeshesKeepEveryVertexOnTheLatticeAndDecodeTheSame) {
     // 97 x 80: the last column (96) is an even one, the last row (79) is on
     // the lattice by the clamp rule only.
     Image img = gtri_test::disc_image(97, 80);
-    for (int vertices : {0, 150}) {
-        EncodeParams p;
-        p.mesh = MeshMode::Adaptive;
-        p.position_shift = 1;
-        if (vertices > 0) p.vertices = vertices;
-        else p.target_bpp = 0.3;
-        EncodeStats st;
-        auto file = encode_ok(img, p, &st);
-        EXPECT_EQ(st.position_shift, 1);
-        if (vertices > 0) {
-            EXPECT_EQ(st.vertices, uint32_t(vertices));
+    for (MeshMode mode : {MeshMode::Adaptive, MeshMode::Geodesic}) {
+        SCOPED_TRACE(mode == MeshMode::Adaptive ? "adaptive" : "geodesic");
+        for (int vertices : {0, 150}) {
+            EncodeParams p;
+            p.mesh = mode;
+            p.position_shift = 1;
+            if (vertices > 0) p.vertices = vertices;
+            else p.target_bpp = 0.3;
+            EncodeStats st;
+            auto file = encode_ok(img, p, &st);
+            EXPECT_EQ(st.position_shift, 1);
+            if (vertices > 0) {
+                EXPECT_EQ(st.vertices, uint32_t(vertices));
+            }
+            size_t last_row = 0;
+            for (const auto& v : st.mesh.vertices) {
+                const int x = v[0], y = v[1];
+                EXPECT_TRUE((x % 2 == 0 || x == 96) && (y % 2 == 0 || y == 79)) << x << "," << y;
+                last_row += y == 79;
+            }
+            EXPECT_GE(last_row, 2u);  // the corners at least
+            Image out;
+            FileInfo info;
+            Mesh mesh;
+            ASSERT_TRUE(decode(file.data(), file.size(), out, info, &mesh));
+            EXPECT_EQ(info.version, kVersion);
+            EXPECT_EQ(mesh.vertices, st.mesh.vertices);
+            EXPECT_EQ(mesh.triangles, st.mesh.triangles);
         }
-        size_t last_row = 0;
-        for (const auto& v : st.mesh.vertices) {
-            const int x = v[0], y = v[1];
-            EXPECT_TRUE((x % 2 == 0 || x == 96) && (y % 2 == 0 || y == 79)) << x << "," << y;
-            last_row += y == 79;
-        }
-        EXPECT_GE(last_row, 2u);  // the corners at least
-        Image out;
-        FileInfo info;
-        Mesh mesh;
-        ASSERT_TRUE(decode(file.data(), file.size(), out, info, &mesh));
-        EXPECT_EQ(info.version, kVersion);
-        EXPECT_EQ(mesh.vertices, st.mesh.vertices);
-        EXPECT_EQ(mesh.triangles, st.mesh.triangles);
     }
 }
 
@@ -235,14 +238,16 @@ TEST(Codec, OutputIsTheSameWithOneAndTwoThreads) {
     // Modes 2 and 3: one mesh, one encoder, whose per-triangle work goes on
     // the threads instead (on an image large enough for that: raster.h).
     // Modes 4 and 5: the lower efforts (one candidate; three, edges off:
-    // two, the geodesic one not first).
-    for (int mode = 0; mode < 6; ++mode) {
-        const Image img = mode < 2 || mode == 5 ? image(120, 90) : image(200, 180);
+    // two, the geodesic one not first). Mode 6: a low rate, where the
+    // candidates on the vertex lattice join (sharing the pixel candidates'
+    // seeds).
+    for (int mode = 0; mode < 7; ++mode) {
+        const Image img = mode < 2 || mode >= 5 ? image(120, 90) : image(200, 180);
         std::vector<uint8_t> files[3];
         for (int threads : {1, 2, 0}) {
             EncodeParams p;
             if (mode == 1) p.vertices = 150;
-            else p.target_bpp = 0.3;
+            else p.target_bpp = mode == 6 ? 0.1 : 0.3;
             if (mode == 2) p.mesh = MeshMode::Adaptive;
             if (mode == 3) p.mesh = MeshMode::Geodesic;
             if (mode == 4) p.effort = 1;

@@ -214,7 +214,7 @@ public:
           L_(image_->layout), planes_(image_->planes), moments_(image_->moments.get()), seed_cache_(seeds),
           seed_divisor_(seed_divisor),
           inner_threads_(std::max(1, inner_threads)), corner_seeds_(corner_seeds),
-          position_shift_(p.mesh == MeshMode::Adaptive ? std::clamp(p.position_shift, 0, kMaxPositionShift) : 0),
+          position_shift_(std::clamp(p.position_shift, 0, kMaxPositionShift)),
           relocation_gain_(p.mesh == MeshMode::Adaptive ? kAdaptiveRelocationGain
                            : relocate_geodesic         ? kGeodesicRelocationGain
                                                        : -1.0) {
@@ -240,9 +240,14 @@ public:
                              : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.5;
         // The mesher keeps what it needs of the metric (its stencils); the
         // metric itself goes as soon as the mesher is built.
-        auto make_mesher = [&] {
-            return std::make_unique<FarthestPointMesher>(
+        // (The adaptive mesh's seeds are shared by candidates on either
+        // lattice, so they are drawn on every pixel and moved onto the
+        // lattice by the sampling: the same seeds whichever candidate asks.)
+        auto make_mesher = [&](int lattice_shift) {
+            auto mesher = std::make_unique<FarthestPointMesher>(
                 make_metric(planes_, L_.grid_w, L_.grid_h, codec_metric_params(alpha)));
+            mesher->set_lattice(lattice_shift);
+            return mesher;
         };
         if (params_.mesh == MeshMode::Adaptive) {
             // A few geodesic farthest points to start, then error-driven.
@@ -255,7 +260,7 @@ public:
                         coarse_farthest_points(planes_, L_.grid_w, L_.grid_h, alpha, n, seed_grid_factor());
                     if (!coarse.empty()) return coarse;
                 }
-                std::unique_ptr<FarthestPointMesher> mesher = make_mesher();
+                std::unique_ptr<FarthestPointMesher> mesher = make_mesher(0);
                 mesher->sample(n);
                 // The adaptive mesh needs no geodesics past its seeds: the
                 // engine (about 60 bytes a pixel) goes before the error-driven part.
@@ -269,7 +274,7 @@ public:
             if (params_.vertices > 0 && int(samples_.size()) < count) {
                 // The fit became exact before `count`; an exact vertex count
                 // was asked for, so farthest points make up the rest.
-                std::unique_ptr<FarthestPointMesher> fill = make_mesher();
+                std::unique_ptr<FarthestPointMesher> fill = make_mesher(position_shift_);
                 fill->sample(count);
                 std::vector<char> used(size_t(L_.grid_w) * L_.grid_h, 0);
                 for (int32_t p : samples_) used[size_t(p)] = 1;
@@ -287,7 +292,7 @@ public:
             // gone before its engine's.)
             std::vector<int32_t> initial;
             if (corner_seeds_) initial = corner_points(planes_, L_.grid_w, L_.grid_h, std::min(count / 4, kMaxCornerSeeds));
-            mesher_ = make_mesher();
+            mesher_ = make_mesher(position_shift_);
             mesher_->sample(count, initial);
             samples_ = mesher_->samples();
         }
@@ -1158,7 +1163,7 @@ private:
     int seed_divisor_ = 16;
     int inner_threads_ = 1;  // threads for the per-triangle work of one candidate
     bool corner_seeds_ = false;  // geodesic sampling starts from corner_points()
-    int position_shift_ = 0;     // the vertex lattice (position_grid.h); the adaptive mesh's only
+    int position_shift_ = 0;     // the vertex lattice (position_grid.h)
     double relocation_gain_;     // relocate_vertices' least gain; < 0: no relocation
     std::unique_ptr<FarthestPointMesher> mesher_;
     std::vector<int32_t> samples_;  // vertex candidates in insertion order
@@ -1275,7 +1280,8 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         }
         // At low rates a vertex's position is a third to a half of its bits:
         // the adaptive meshes again on the lattice of every other pixel,
-        // which saves about two of them (bench/notes.md, session 19).
+        // which saves about two of them (bench/notes.md, session 19); each
+        // of the four won somewhere (aloe_depth, smarties).
         if (params.position_shift < 0 && target_bpp > 0 && target_bpp < kLatticeBpp) {
             const size_t n = all.size();
             for (size_t k = 0; k < n; ++k)
@@ -1283,6 +1289,10 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                     all.push_back(all[k]);
                     all.back().position_shift = 1;
                 }
+            // Of the geodesic ones, the plain mesh with sharp edges, which
+            // alone won on the lattice (0.05 bpp: camera +0.31, logo +0.48;
+            // the others lost 0.3-0.5 to their pixel meshes).
+            if (params.edges) all.push_back({MeshMode::Geodesic, true, 3, -1.0, 16, false, 1});
         }
         std::vector<Candidate> candidates;
         for (const Candidate& c : all)
@@ -1354,7 +1364,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         for (size_t k = 0; k < candidates.size(); ++k) {
             // (Only geodesic candidates of one metric share samples.)
             if (candidates[k].mode == MeshMode::Geodesic && params.vertices == 0 && candidates[k].anisotropy < 0 &&
-                !candidates[k].corners)
+                !candidates[k].corners && candidates[k].position_shift == 0)
                 geodesic.push_back(k);
             else tasks.push_back({k});
         }

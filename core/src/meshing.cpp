@@ -23,10 +23,10 @@ inline uint64_t pair_key(int32_t a, int32_t b) {
 }  // namespace
 
 FarthestPointMesher::FarthestPointMesher(const MetricField& metric)
-    : w_(metric.width), h_(metric.height), engine_(metric) {}
+    : w_(metric.width), h_(metric.height), lattice_(w_, h_, 0), engine_(metric) {}
 
 FarthestPointMesher::FarthestPointMesher(MetricField&& metric)
-    : w_(metric.width), h_(metric.height), engine_(std::move(metric)) {}
+    : w_(metric.width), h_(metric.height), lattice_(w_, h_, 0), engine_(std::move(metric)) {}
 
 int32_t FarthestPointMesher::insert_with_border_rule(int32_t p, int32_t label) {
     engine_.set_undo(true);
@@ -36,7 +36,7 @@ int32_t FarthestPointMesher::insert_with_border_rule(int32_t p, int32_t label) {
     int32_t best = -1;
     for (int32_t q : engine_.last_wave()) {
         const int x = q % w_, y = q / w_;
-        if ((x == 0 || y == 0 || x == w_ - 1 || y == h_ - 1) && L[size_t(q)] == label &&
+        if ((x == 0 || y == 0 || x == w_ - 1 || y == h_ - 1) && L[size_t(q)] == label && lattice_.holds(x, y) &&
             (best < 0 || U[size_t(q)] < U[size_t(best)] || (U[size_t(q)] == U[size_t(best)] && q < best)))
             best = q;
     }
@@ -57,10 +57,11 @@ void FarthestPointMesher::sample(int count, const std::vector<int32_t>& initial)
     engine_.clear();
     order_.assign(corners, corners + 4);
     engine_.add_seeds(order_, {0, 1, 2, 3});
-    GridMaxTracker tracker(w_, h_);
-    const int64_t limit = std::min<int64_t>(count, int64_t(w_) * h_);
+    GridMaxTracker tracker(w_, h_, lattice_.shift);
+    const int64_t limit = std::min<int64_t>(count, int64_t(lattice_.coarse_w()) * lattice_.coarse_h());
     for (int32_t p : initial) {
         if (int64_t(order_.size()) >= limit) break;
+        p = lattice_.nearest(p);
         if (!(engine_.distance()[size_t(p)] > 0)) continue;
         order_.push_back(insert_with_border_rule(p, int32_t(order_.size())));
     }
@@ -373,6 +374,7 @@ MeshingResult FarthestPointMesher::mesh(int m, bool repairs_allowed) {
         size_t added = 0;
         for (int32_t b : bad) {
             if (added >= per_round || r.repairs + int(added) >= max_repairs) break;
+            b = lattice_.nearest(b);
             if (!(engine_.distance()[size_t(b)] > 0)) continue;  // already a vertex
             touched_.clear();
             seeds.push_back(insert_with_border_rule(b, int32_t(seeds.size())));

@@ -18,6 +18,7 @@
 
 #include "fast_marching.h"
 #include "mesh.h"
+#include "position_grid.h"
 
 namespace gtri {
 
@@ -34,6 +35,11 @@ public:
     explicit FarthestPointMesher(const MetricField& metric);
     // Takes the metric and frees it once the engine is built.
     explicit FarthestPointMesher(MetricField&& metric);
+
+    // Every vertex from now on on the position lattice of `shift`
+    // (position_grid.h): the farthest points are sought among its points,
+    // and the initial, border and repair points go to the nearest of them.
+    void set_lattice(int shift) { lattice_ = PositionGrid(w_, h_, shift); }
 
     // Farthest point sampling with the border rule, up to `count` samples.
     // `initial`: points inserted (with the border rule) right after the
@@ -57,6 +63,7 @@ private:
     int32_t insert_with_border_rule(int32_t p, int32_t label);
 
     int w_, h_;
+    PositionGrid lattice_;
     GeodesicEngine engine_;
     std::vector<int32_t> order_;
     std::vector<int32_t> touched_;  // pixels whose distance changed (for the max tracker)

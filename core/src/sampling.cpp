@@ -7,7 +7,7 @@ namespace gtri {
 
 static constexpr int kBlock = 16;
 
-GridMaxTracker::GridMaxTracker(int w, int h) : w_(w), h_(h) {
+GridMaxTracker::GridMaxTracker(int w, int h, int lattice_shift) : w_(w), h_(h), lattice_(w, h, lattice_shift) {
     bw_ = (w + kBlock - 1) / kBlock;
     bh_ = (h + kBlock - 1) / kBlock;
     leaves_ = 1;
@@ -27,6 +27,7 @@ void GridMaxTracker::refresh_block(const PixelVector<double>& values, int b) {
     int32_t bi = std::numeric_limits<int32_t>::max();
     for (int y = by * kBlock; y < std::min(h_, (by + 1) * kBlock); ++y)
         for (int x = bx * kBlock; x < std::min(w_, (bx + 1) * kBlock); ++x) {
+            if (lattice_.shift > 0 && !lattice_.holds(x, y)) continue;
             int32_t i = y * w_ + x;
             if (better(values[size_t(i)], i, best, bi)) {
                 best = values[size_t(i)];

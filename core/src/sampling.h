@@ -6,6 +6,7 @@
 #include <vector>
 
 #include "fast_marching.h"
+#include "position_grid.h"
 
 namespace gtri {
 
@@ -13,7 +14,9 @@ namespace gtri {
 // changes: blocks of 16x16 pixels under a tournament tree.
 class GridMaxTracker {
 public:
-    GridMaxTracker(int w, int h);
+    // `lattice_shift` > 0: only the pixels of that position lattice
+    // (position_grid.h) count.
+    GridMaxTracker(int w, int h, int lattice_shift = 0);
     void rebuild(const PixelVector<double>& values);
     // Re-reads the blocks holding these pixels.
     void update(const PixelVector<double>& values, const std::vector<int32_t>& pixels);
@@ -23,6 +26,7 @@ private:
     void refresh_block(const PixelVector<double>& values, int b);
     void lift(int leaf);
     int w_, h_, bw_, bh_, leaves_;
+    PositionGrid lattice_;
     std::vector<double> tree_val_;
     std::vector<int32_t> tree_idx_;
     std::vector<uint32_t> stamp_;

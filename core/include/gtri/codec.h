@@ -116,11 +116,12 @@ struct EncodeParams {
     // nearest the image's most frequent exact values (flat colours) moved
     // onto them where that pays, so flat regions decode to their colour.
     bool snaps = true;
-    // Vertex lattice (format version 7): the adaptive mesh's vertices on
-    // every 2^position_shift-th pixel column and row (and the last), which
-    // saves about two bits a vertex where single-pixel placement is not
-    // needed. 0: every pixel (the other meshes always); 1: every other;
-    // -1: MeshMode::Auto tries both below 0.15 bpp, a single mode takes 0.
+    // Vertex lattice (format version 7): the vertices on every
+    // 2^position_shift-th pixel column and row (and the last), which saves
+    // about two bits a vertex where single-pixel placement is not needed.
+    // 0: every pixel; 1: every other; -1: MeshMode::Auto tries its adaptive
+    // candidates and one geodesic one on both below 0.15 bpp (under a rate),
+    // a single mesh mode takes 0.
     int position_shift = -1;
     // Worker threads: for the mesh candidates of MeshMode::Auto, or for the
     // per-triangle work of a candidate that runs alone (one mesh mode, one
