@@ -145,8 +145,11 @@ bool GtriOutput::encode_and_write() {
     if (Strutil::iequals(lattice, "auto")) params.position_shift = -1;
     else if (lattice == "1") params.position_shift = 0;
     else if (lattice == "2") params.position_shift = 1;
+    else if (lattice == "4") params.position_shift = 2;
+    else if (lattice == "8") params.position_shift = 3;
     else {
-        errorfmt("gtri: gtri:lattice must be \"auto\", 1 or 2 (pixels between vertex positions), not \"{}\"", lattice);
+        errorfmt("gtri: gtri:lattice must be \"auto\", 1, 2, 4 or 8 (pixels between vertex positions), not \"{}\"",
+                 lattice);
         return false;
     }
     const double effort = spec_float(m_spec, "gtri:effort", double(params.effort));

@@ -1282,7 +1282,9 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         // the adaptive meshes again on the lattice of every other pixel,
         // which saves about two of them (bench/notes.md, session 19); each
         // of the four won somewhere (aloe_depth, smarties).
-        if (params.position_shift < 0 && target_bpp > 0 && target_bpp < kLatticeBpp) {
+        const bool lattice_search = params.position_shift < 0 && target_bpp > 0 && target_bpp < kLatticeBpp &&
+                                    params.target_bpp > 0;
+        if (lattice_search) {
             const size_t n = all.size();
             for (size_t k = 0; k < n; ++k)
                 if (all[k].mode == MeshMode::Adaptive) {
@@ -1479,6 +1481,28 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             if (pick < 0 || beats(k, size_t(pick))) pick = int(k);
         }
         if (pick < 0) return first_error;
+        if (lattice_search && candidates[size_t(pick)].position_shift > 0 && !is_exact(size_t(pick))) {
+            // The winner won on the lattice: its coarser lattices next, one
+            // at a time while they win (aloe_depth at 0.05 bpp: +0.22 dB on
+            // the lattice of every 4th pixel, smarties +1.2; bench/notes.md,
+            // session 19). One candidate, all the threads.
+            candidates.reserve(candidates.size() + kMaxPositionShift);
+            results.reserve(results.size() + kMaxPositionShift);
+            while (candidates[size_t(pick)].position_shift < kMaxPositionShift) {
+                Candidate next = candidates[size_t(pick)];
+                ++next.position_shift;
+                candidates.push_back(next);
+                results.emplace_back();
+                const size_t k = candidates.size() - 1;
+                guarded(k, [&] {
+                    Encoder enc(in, params_for(k), &adaptive_seeds, next.seed_divisor, threads, next.corners, true,
+                                image);
+                    results[k].status = enc.encode(results[k].file, &results[k].stats);
+                });
+                if (!results[k].status || !beats(k, size_t(pick))) break;
+                pick = int(k);
+            }
+        }
         out = std::move(results[size_t(pick)].file);
         if (stats) *stats = std::move(results[size_t(pick)].stats);
         return Status::success();
