@@ -51,8 +51,9 @@ constexpr double kDefaultBpp = 0.16;
 // Below this rate `auto` also tries the geodesic mesh at alpha 1.5.
 constexpr double kLowRateBpp = 0.075;
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
-// Below this rate `auto` also tries the adaptive meshes on the lattice of
-// every other pixel (position_grid.h).
+// Below this rate (under a rate) `auto` also tries its adaptive meshes and
+// one geodesic mesh on the vertex lattice of every other pixel
+// (position_grid.h).
 constexpr double kLatticeBpp = 0.15;
 // Above this many pixels (2048 x 2048) memory rules: `auto` runs its
 // candidates one at a time and the rate search keeps few fits.
@@ -1244,7 +1245,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
             double anisotropy = -1.0;  // < 0: the rule of params_for
             int seed_divisor = 16;     // adaptive: count / seed_divisor geodesic seeds
             bool corners = false;      // geodesic: sampling starts from corner points
-            int position_shift = 0;    // adaptive: the vertex lattice (position_grid.h)
+            int position_shift = 0;    // the vertex lattice (position_grid.h)
         };
         // The efforts: dropping any one candidate costs 1-4 dB summed over
         // the corpus at four rates; of single candidates the adaptive mesh
@@ -1286,10 +1287,13 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
                                     params.target_bpp > 0;
         if (lattice_search) {
             const size_t n = all.size();
+            // (Not at the fastest effort: one candidate there, 0.8 s at 512²;
+            // with its copy on the lattice 2.6 s.)
             for (size_t k = 0; k < n; ++k)
                 if (all[k].mode == MeshMode::Adaptive) {
                     all.push_back(all[k]);
                     all.back().position_shift = 1;
+                    all.back().effort = std::max(all[k].effort, 2);
                 }
             // Of the geodesic ones, the plain mesh with sharp edges, which
             // alone won on the lattice (0.05 bpp: camera +0.31, logo +0.48;

@@ -108,15 +108,16 @@ check "gtri:snaps off and on both write pic5, and the files differ" bash -c "set
 check "gtri:snaps on beats off on pic5 at 0.2 bpp" awk -v a="$(psnr_of "$IMAGES/pic5.png" s_on.gtri)" \
     -v b="$(psnr_of "$IMAGES/pic5.png" s_off.gtri)" 'BEGIN { exit !(a > b) }'
 check "gtri:snaps with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:snaps maybe -o s_bad.gtri > s.txt 2>&1; grep -q 'gtri:snaps' s.txt; test ! -e s_bad.gtri"
-# The vertex lattice: smarties at 0.05 bpp, effort 1 (measured 23.19 dB on
-# every pixel, 25.25 on every other one, which auto picks).
+# The vertex lattice: smarties at 0.05 bpp, effort 1 (one candidate, which
+# stays on every pixel under auto; measured 23.19 dB on every pixel, 25.25
+# on every other one).
 set -f
 bare="oiiotool --nosoftwareattrib $IMAGES/smarties.png --eraseattrib .* --attrib gtri:bpp 0.05 --attrib gtri:effort 1"
 set +f
-check "gtri:lattice 1, 2 and auto write smarties; 2 differs from 1 and decodes" bash -c "set -f
+check "gtri:lattice 1, 2 and auto write smarties; 2 differs from 1 and decodes; auto at effort 1 is 1" bash -c "set -f
     $bare --attrib gtri:lattice 1 -o g1.gtri && $bare --attrib gtri:lattice 2 -o g2.gtri && $bare -o g_auto.gtri &&
-    ! cmp -s g1.gtri g2.gtri && oiiotool g2.gtri -o g2.png"
-check "gtri:lattice auto beats 1 on smarties at 0.05 bpp" awk -v a="$(psnr_of "$IMAGES/smarties.png" g_auto.gtri)" \
+    ! cmp -s g1.gtri g2.gtri && cmp -s g1.gtri g_auto.gtri && oiiotool g2.gtri -o g2.png"
+check "gtri:lattice 2 beats 1 on smarties at 0.05 bpp" awk -v a="$(psnr_of "$IMAGES/smarties.png" g2.gtri)" \
     -v b="$(psnr_of "$IMAGES/smarties.png" g1.gtri)" 'BEGIN { exit !(a > b) }'
 check "gtri:lattice with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:lattice 3 -o g_bad.gtri > g.txt 2>&1; grep -q 'gtri:lattice' g.txt; test ! -e g_bad.gtri"
 check "gtri:effort 1 writes a file that decodes, no larger than the rate" bash -c "

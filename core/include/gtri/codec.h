@@ -120,9 +120,10 @@ struct EncodeParams {
     // 2^position_shift-th pixel column and row (and the last), which saves
     // about two bits a vertex where single-pixel placement is not needed.
     // 0: every pixel; 1: every other; 2, 3: every 4th, 8th. -1:
-    // MeshMode::Auto tries its adaptive candidates and one geodesic one on 0
-    // and 1 below 0.15 bpp (under a rate), and a winner on 1 on the coarser
-    // lattices while they win; a single mesh mode takes 0.
+    // MeshMode::Auto at efforts 2 and 3 tries its adaptive candidates and
+    // one geodesic one on 0 and 1 below 0.15 bpp (under a rate), and a
+    // winner on 1 on the coarser lattices while they win; effort 1 and a
+    // single mesh mode take 0.
     int position_shift = -1;
     // Worker threads: for the mesh candidates of MeshMode::Auto, or for the
     // per-triangle work of a candidate that runs alone (one mesh mode, one
