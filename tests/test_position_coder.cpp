@@ -186,3 +186,20 @@ TEST(PositionCoder, LatticeRefusesPointsOffItAndSkipsTheFinestLevel) {
     EXPECT_LT(coarse.size(), fine.size())
         << coarse.size() << " against " << fine.size() << " bytes for " << pts.size() << " points";
 }
+
+TEST(PositionCoder, MortonKeyInterleavesTheCoordinateBits) {
+    // Against the definition (docs/FORMAT.md): bit b of x at 2b, of y at 2b + 1.
+    std::mt19937 rng(5);
+    for (int i = 0; i < 2000; ++i) {
+        const Point p{int(rng() % 65536u), int(i < 1000 ? rng() % 65536u : rng() & 0x7FFFFFFFu)};
+        uint64_t want = 0;
+        for (int b = 0; b < 31; ++b) {
+            want |= uint64_t((uint32_t(p[0]) >> b) & 1u) << (2 * b);
+            want |= uint64_t((uint32_t(p[1]) >> b) & 1u) << (2 * b + 1);
+        }
+        ASSERT_EQ(morton_key(p), want) << p[0] << "," << p[1];
+    }
+    std::vector<Point> pts = {{3, 0}, {0, 2}, {1, 1}, {0, 2}};
+    sort_canonical(pts);
+    EXPECT_EQ(pts, (std::vector<Point>{{1, 1}, {3, 0}, {0, 2}}));  // keys 3, 5, 8; the repeat dropped
+}

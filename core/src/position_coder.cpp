@@ -7,17 +7,31 @@
 
 namespace gtri {
 
+namespace {
+// The bits of v spread to the even positions of a 64-bit word.
+uint64_t spread_bits(uint32_t v) {
+    uint64_t x = v;
+    x = (x | (x << 16)) & 0x0000FFFF0000FFFFull;
+    x = (x | (x << 8)) & 0x00FF00FF00FF00FFull;
+    x = (x | (x << 4)) & 0x0F0F0F0F0F0F0F0Full;
+    x = (x | (x << 2)) & 0x3333333333333333ull;
+    x = (x | (x << 1)) & 0x5555555555555555ull;
+    return x;
+}
+}  // namespace
+
 uint64_t morton_key(const Point& p) {
-    uint64_t k = 0;
-    for (int b = 0; b < 31; ++b) {
-        k |= uint64_t((uint32_t(p[0]) >> b) & 1u) << (2 * b);
-        k |= uint64_t((uint32_t(p[1]) >> b) & 1u) << (2 * b + 1);
-    }
-    return k;
+    // (Coordinates are below 2^31: 31 bits each.)
+    return spread_bits(uint32_t(p[0]) & 0x7FFFFFFFu) | (spread_bits(uint32_t(p[1]) & 0x7FFFFFFFu) << 1);
 }
 
 void sort_canonical(std::vector<Point>& pts) {
-    std::sort(pts.begin(), pts.end(), [](const Point& a, const Point& b) { return morton_key(a) < morton_key(b); });
+    // Keys computed once: the comparisons of a sort would each compute two.
+    std::vector<std::pair<uint64_t, Point>> keyed(pts.size());
+    for (size_t i = 0; i < pts.size(); ++i) keyed[i] = {morton_key(pts[i]), pts[i]};
+    std::sort(keyed.begin(), keyed.end(),
+              [](const std::pair<uint64_t, Point>& a, const std::pair<uint64_t, Point>& b) { return a.first < b.first; });
+    for (size_t i = 0; i < pts.size(); ++i) pts[i] = keyed[i].second;
     pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
 }
 
@@ -237,10 +251,12 @@ bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std
         const PositionGrid grid(w, h, *shift);
         if (uint64_t(count) > uint64_t(grid.coarse_w()) * uint64_t(grid.coarse_h())) return false;
         if (!decode_positions(rc, count, grid.coarse_w(), grid.coarse_h(), true, out, nullptr)) return false;
-        // The coarse tree's order is not the canonical one along a clamped
-        // last column or row: sort by the pixel positions.
         for (Point& p : out) p = grid.to_fine(p);
-        sort_canonical(out);
+        // The coarse tree's order is the canonical one unless a clamp moved
+        // the last column or row (off the multiples of the lattice step):
+        // then sort by the pixel positions.
+        const int step = grid.step();
+        if ((w - 1) % step != 0 || (h - 1) % step != 0) sort_canonical(out);
         return out.size() == count;
     }
     out.clear();
