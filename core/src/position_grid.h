@@ -30,7 +30,6 @@ struct PositionGrid {
     int coarse_w() const { return coarse_extent(w); }
     int coarse_h() const { return coarse_extent(h); }
     bool holds(int x, int y) const { return on_axis(x, w) && on_axis(y, h); }
-    bool holds(int32_t pixel) const { return holds(pixel % w, pixel / w); }
     // The lattice point nearest (x, y) on each axis (ties upward).
     int32_t nearest(int32_t pixel) const {
         return int32_t(nearest_on_axis(pixel / w, h)) * w + nearest_on_axis(pixel % w, w);
