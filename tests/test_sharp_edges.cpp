@@ -247,20 +247,22 @@ TEST(SharpEdges, VersionOneFilesStillDecode) {
 }
 
 namespace {
+// A file of testimages/ (up to 64 KiB; empty if missing).
+std::vector<uint8_t> read_testimage(const char* name) {
+    std::vector<uint8_t> bytes;
+    FILE* f = std::fopen((std::string(GTRI_TESTIMAGES "/") + name).c_str(), "rb");
+    if (!f) return bytes;
+    bytes.resize(1 << 16);
+    bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f));
+    std::fclose(f);
+    return bytes;
+}
+
 // A file kept from an earlier encoder and that decoder's 8-bit output: the
 // decoder of today must give the same pixels.
 void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version) {
-    auto slurp = [](const char* name) {
-        std::vector<uint8_t> bytes;
-        FILE* f = std::fopen((std::string(GTRI_TESTIMAGES "/") + name).c_str(), "rb");
-        if (!f) return bytes;
-        bytes.resize(1 << 16);
-        bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f));
-        std::fclose(f);
-        return bytes;
-    };
-    const std::vector<uint8_t> file = slurp(gtri_name);
-    const std::vector<uint8_t> pgm = slurp(pgm_name);
+    const std::vector<uint8_t> file = read_testimage(gtri_name);
+    const std::vector<uint8_t> pgm = read_testimage(pgm_name);
     ASSERT_FALSE(file.empty());
     const std::string header = "P5\n64 64\n255\n";
     ASSERT_EQ(pgm.size(), header.size() + 64 * 64);
@@ -320,11 +322,8 @@ TEST(SharpEdges, VersionSixFilesDecodeAsRecorded) {
     // pic5 at 0.5 bpp, adaptive mesh, 150 vertices, one sharp edge, step 8
     // levels with level 7 snapped to 6.53 steps): guards the snapped levels.
     expect_decodes_as_recorded("v6_pic5crop64.gtri", "v6_pic5crop64_decoded.pgm", 6);
-    FILE* f = std::fopen(GTRI_TESTIMAGES "/v6_pic5crop64.gtri", "rb");
-    ASSERT_NE(f, nullptr);
-    std::vector<uint8_t> file(1 << 12);
-    file.resize(std::fread(file.data(), 1, file.size(), f));
-    std::fclose(f);
+    const std::vector<uint8_t> file = read_testimage("v6_pic5crop64.gtri");
+    ASSERT_FALSE(file.empty());
     // Without its snap the same file decodes to other pixels.
     Image with, without;
     FileInfo info;
@@ -350,11 +349,8 @@ TEST(SharpEdges, VersionSevenFilesDecodeAsRecorded) {
     // 2): guards the lattice's coarse tree and the decoder's sort along the
     // clamped last column and row (63 is odd).
     expect_decodes_as_recorded("v7_pic5crop64.gtri", "v7_pic5crop64_decoded.pgm", 7);
-    FILE* f = std::fopen(GTRI_TESTIMAGES "/v7_pic5crop64.gtri", "rb");
-    ASSERT_NE(f, nullptr);
-    std::vector<uint8_t> file(1 << 12);
-    file.resize(std::fread(file.data(), 1, file.size(), f));
-    std::fclose(f);
+    const std::vector<uint8_t> file = read_testimage("v7_pic5crop64.gtri");
+    ASSERT_FALSE(file.empty());
     Container c;
     ASSERT_TRUE(parse_container(file.data(), file.size(), c));
     Payload p;

@@ -184,8 +184,8 @@ void encode_tree(RangeEncoder& rc, const std::vector<Point>& pts, int w, int h, 
 }  // namespace
 
 namespace {
-// The points' coarse coordinates on the lattice, in the coarse Morton order
-// the tree needs (false: a point off the lattice).
+// The points' (in canonical order) coarse coordinates on the lattice, in
+// the coarse Morton order the tree needs (false: a point off the lattice).
 bool to_lattice(const std::vector<Point>& pts, const PositionGrid& grid, std::vector<Point>& coarse) {
     coarse.clear();
     coarse.reserve(pts.size());
@@ -193,7 +193,7 @@ bool to_lattice(const std::vector<Point>& pts, const PositionGrid& grid, std::ve
         if (!grid.holds(p[0], p[1])) return false;
         coarse.push_back(grid.to_coarse(p));
     }
-    std::sort(coarse.begin(), coarse.end(), [](const Point& a, const Point& b) { return morton_key(a) < morton_key(b); });
+    if (!grid.keeps_morton_order()) sort_canonical(coarse);
     return true;
 }
 }  // namespace
@@ -253,10 +253,8 @@ bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std
         if (!decode_positions(rc, count, grid.coarse_w(), grid.coarse_h(), true, out, nullptr)) return false;
         for (Point& p : out) p = grid.to_fine(p);
         // The coarse tree's order is the canonical one unless a clamp moved
-        // the last column or row (off the multiples of the lattice step):
-        // then sort by the pixel positions.
-        const int step = grid.step();
-        if ((w - 1) % step != 0 || (h - 1) % step != 0) sort_canonical(out);
+        // the last column or row: then sort by the pixel positions.
+        if (!grid.keeps_morton_order()) sort_canonical(out);
         return out.size() == count;
     }
     out.clear();

@@ -34,6 +34,10 @@ struct PositionGrid {
     int32_t nearest(int32_t pixel) const {
         return int32_t(nearest_on_axis(pixel / w, h)) * w + nearest_on_axis(pixel % w, w);
     }
+    // Whether the Morton order of lattice points is that of their coarse
+    // coordinates: unless the last column or row is off the multiples of
+    // the step (its clamp then moves it out of place).
+    bool keeps_morton_order() const { return (w - 1) % step() == 0 && (h - 1) % step() == 0; }
     // Lattice point <-> its coarse coordinates (0 .. coarse_w() - 1, ...).
     Point to_coarse(const Point& p) const { return {to_coarse_axis(p[0], w), to_coarse_axis(p[1], h)}; }
     Point to_fine(const Point& c) const { return {to_fine_axis(c[0], w), to_fine_axis(c[1], h)}; }
