@@ -71,10 +71,14 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     gtri_plugin::metadata_to_spec(m_info.metadata, m_spec);
     m_spec.attribute("compression", "gtri");
     m_spec.attribute("oiio:BitsPerSample", int(native.size() * 8));
-    m_spec.attribute("gtri:vertices", int(m_info.vertices));
-    m_spec.attribute("gtri:triangles", int(m_info.triangles));
-    m_spec.attribute("gtri:flips", int(m_info.flips));
-    m_spec.attribute("gtri:bpp", float(double(m_file.size()) * 8.0 / (double(m_info.width) * m_info.height)));
+    // What the file holds, under names the writer does not read: oiiotool
+    // carries a reader's attributes into the writer, and gtri:vertices or
+    // gtri:bpp there would make a re-encode copy this file's vertex count or
+    // rate instead of choosing its own.
+    m_spec.attribute("gtri:vertex_count", int(m_info.vertices));
+    m_spec.attribute("gtri:triangle_count", int(m_info.triangles));
+    m_spec.attribute("gtri:flip_count", int(m_info.flips));
+    m_spec.attribute("gtri:file_bpp", float(double(m_file.size()) * 8.0 / (double(m_info.width) * m_info.height)));
     m_spec.attribute("gtri:version", m_info.version);
     m_wireframe = gtri_plugin::wireframe_requested(config.get_int_attribute("gtri:wireframe", -1));
     if (m_wireframe) m_spec.attribute("gtri:wireframe", 1);

@@ -59,7 +59,7 @@ for type in uint8 uint16 half float; do
             iinfo -v rt_${type}_$n.gtri > meta.txt &&
             grep -q 'Artist: \"gtri tester\"' meta.txt && grep -q 'Orientation: 1' meta.txt &&
             grep -q 'test:float: 2.5' meta.txt && grep -qi 'worldtocamera: 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1, 0, 0, 0, 0, 1' meta.txt &&
-            grep -q 'gtri:vertices' meta.txt && grep -q 'gtri:triangles' meta.txt && grep -q 'gtri:bpp' meta.txt"
+            grep -q 'gtri:vertex_count' meta.txt && grep -q 'gtri:triangle_count' meta.txt && grep -q 'gtri:file_bpp' meta.txt"
         check "decode $type ${n}ch close to source" bash -c "
             p=\$(idiff src_$n.exr rt_${type}_$n.gtri 2>&1 | awk '/Peak SNR/ {print \$4}');
             echo \"psnr=\$p\"; awk -v p=\"\$p\" 'BEGIN { exit !(p == \"inf\" || p > 30) }'"
@@ -126,7 +126,16 @@ check "gtri:effort 1 writes a file that decodes, no larger than the rate" bash -
 check "gtri:effort outside 1-3 is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:effort 4 -o eff_bad.gtri > eff.txt 2>&1; grep -q 'gtri:effort' eff.txt; test ! -e eff_bad.gtri"
 check "compression gtri:90 is accepted" oiiotool "$IMAGES/phantom.png" --compression gtri:90 -o q90.gtri
 check "gtri:vertices gives exactly that many" bash -c "
-    oiiotool $IMAGES/phantom.png --attrib gtri:vertices 777 -o v.gtri && iinfo -v v.gtri | grep -q 'gtri:vertices: 777'"
+    oiiotool $IMAGES/phantom.png --attrib gtri:vertices 777 -o v.gtri && iinfo -v v.gtri | grep -q 'gtri:vertex_count: 777'"
+# Re-encoding a .gtri file: the reader's figures (150 vertices in the recorded
+# file) must not act as the writer's options, so the re-encode is the same
+# file as a fresh encode of the decoded pixels; options given still act.
+check "re-encoding a .gtri file chooses its own vertex count" bash -c "
+    oiiotool --nosoftwareattrib $IMAGES/v7_pic5crop64.gtri -o re.gtri &&
+    oiiotool --nosoftwareattrib $IMAGES/v7_pic5crop64.gtri -o re_src.png &&
+    oiiotool --nosoftwareattrib re_src.png --eraseattrib .* -o fresh.gtri && cmp re.gtri fresh.gtri &&
+    ! iinfo -v re.gtri | grep -q 'gtri:vertex_count: 150' &&
+    oiiotool $IMAGES/v7_pic5crop64.gtri --attrib gtri:vertices 40 -o re40.gtri && iinfo -v re40.gtri | grep -q 'gtri:vertex_count: 40'"
 
 # Errors are reported, not crashed on.
 head -c 60 cam_0.1.gtri > trunc.gtri

@@ -30,7 +30,7 @@ OIIO_LIBRARY_PATH="$BUILD/plugin" oiiotool "$IMAGES/phantom.png" --attrib gtri:v
 chmod -R a+rX "$WORK"
 clean_login() { env -i HOME="$HOME" USER="${USER:-root}" TERM=dumb PATH=/usr/bin:/bin bash -l -c "$1"; }
 clean_login "iinfo -v '$WORK/p.gtri'" >"$WORK/info.txt" 2>&1 || { cat "$WORK/info.txt"; exit 1; }
-grep -q 'gtri:vertices: 400' "$WORK/info.txt" || { echo "iinfo did not read the codec figures:"; cat "$WORK/info.txt"; exit 1; }
+grep -q 'gtri:vertex_count: 400' "$WORK/info.txt" || { echo "iinfo did not read the codec figures:"; cat "$WORK/info.txt"; exit 1; }
 clean_login "oiiotool '$WORK/p.gtri' -o '$WORK/p.png' && oiiotool --help | grep -q '^Input formats.*gtri'" \
     || { echo "oiiotool in a login shell did not find the plugin"; exit 1; }
 # Without the profile script the same shell must not find it: the package's
