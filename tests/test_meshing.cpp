@@ -11,8 +11,10 @@
 #include "meshing.h"
 #include "metric.h"
 #include "raster.h"
+#include "spline_fit.h"
 #include "test_util.h"
 #include "vertex_relocation.h"
+#include "wedges.h"
 
 using namespace gtri;
 
@@ -362,4 +364,65 @@ TEST(VertexRelocation, AStarThatFitsToRoundingStays) {
     // The same with a visible bump near a vertex: it moves.
     plane[size_t(9) * w + 13] += 0.25f;
     EXPECT_GT(relocate_vertices(mesh, PlaneMoments({plane.data()}, w, h), values, 2, 3, 0.0), 0u);
+}
+
+TEST(VertexRelocation, WithSharpEdgesAVertexMovesOntoTheStepTheyFollow) {
+    // A step at x = 10 (0 left, 1 right, 0.5 on the line) and a chain of
+    // sharp edges from the border vertex (10, 0) through an interior vertex
+    // to (10, 20). The interior vertex starts three pixels right of the step:
+    // judged on the spline with its jumps, it must move onto the step, and
+    // its two wedges keep their own values, one each side.
+    const int w = 21, h = 21;
+    std::vector<float> plane(size_t(w) * h);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) plane[size_t(y) * w + size_t(x)] = x < 10 ? 0.0f : x > 10 ? 1.0f : 0.5f;
+    TriMesh mesh;
+    ASSERT_TRUE(delaunay_triangulate({{0, 0}, {20, 0}, {0, 20}, {20, 20}, {10, 0}, {10, 20}, {13, 10}}, mesh));
+    auto index_of = [&](const Point& p) {
+        for (size_t v = 0; v < mesh.vertices.size(); ++v)
+            if (mesh.vertices[v] == p) return int32_t(v);
+        return int32_t(-1);
+    };
+    const int32_t top = index_of({10, 0}), bottom = index_of({10, 20}), inner = index_of({13, 10});
+    const std::vector<Edge> edges = interior_edges(mesh);
+    std::vector<uint8_t> sharp(edges.size(), 0);
+    int chain = 0;
+    for (size_t e = 0; e < edges.size(); ++e)
+        for (int32_t end : {top, bottom})
+            if (edges[e] == Edge{std::min(end, inner), std::max(end, inner)}) sharp[e] = 1, ++chain;
+    ASSERT_EQ(chain, 2);
+    const Wedges wedges = build_wedges(mesh, sharp);
+    std::vector<std::vector<double>> values;
+    ASSERT_TRUE(fit_spline(mesh, wedges, w, h, {plane.data()}, values));
+    const PlaneMoments moments({plane.data()}, w, h);
+    EXPECT_GT(relocate_vertices(mesh, moments, values, 4, 3, 0.0, 0, &wedges), 0u);
+    // (Within a pixel: the line's pixels, 0.5, fit neither side, and the
+    // star's error counts the pixels on its edges in both triangles.)
+    const Point moved = mesh.vertices[size_t(inner)];
+    EXPECT_LE(std::abs(moved[0] - 10), 1) << moved[0] << ", " << moved[1];
+    EXPECT_TRUE(moved[1] > 0 && moved[1] < 20);
+    double lo = 1e9, hi = -1e9;
+    for (size_t t = 0; t < mesh.tris.size(); ++t)
+        for (int k = 0; k < 3; ++k)
+            if (mesh.tris[t][size_t(k)] == inner) {
+                const double v = values[0][size_t(wedges.corner[t][size_t(k)])];
+                lo = std::min(lo, v);
+                hi = std::max(hi, v);
+            }
+    EXPECT_LT(lo, 0.35);
+    EXPECT_GT(hi, 0.95);
+    EXPECT_TRUE(mesh.is_valid_rectangle_triangulation(w, h));
+
+    // Wedges without a sharp edge are the smooth spline: the same moves
+    // and values as without wedges, to the last bit.
+    TriMesh a, b;
+    ASSERT_TRUE(delaunay_triangulate({{0, 0}, {20, 0}, {0, 20}, {20, 20}, {13, 7}, {6, 12}}, a));
+    b = a;
+    std::vector<std::vector<double>> va(1, std::vector<double>(a.vertices.size(), 0.3)), vb = va;
+    const Wedges none = build_wedges(b, {});
+    const size_t moves = relocate_vertices(a, moments, va, 2, 3, 0.0);
+    EXPECT_GT(moves, 0u);
+    EXPECT_EQ(relocate_vertices(b, moments, vb, 2, 3, 0.0, 0, &none), moves);
+    EXPECT_EQ(a.vertices, b.vertices);
+    EXPECT_EQ(va, vb);
 }

@@ -365,10 +365,28 @@ public:
         // Moves m's vertices (relocate_vertices); on a move, f->dt becomes
         // the Delaunay triangulation of the new positions and m is put on
         // their canonical order (its coefficients are stale then).
+        // With sharp edges the stars are judged on the spline with the
+        // jumps choose_sharp_edges proposes for m: a vertex then moves onto
+        // the step its sharp edges are to follow, where the smooth spline
+        // would have it straddle the step (0.05 bpp, effort 3: aloe_depth
+        // +0.95 dB, pic5 +3.85, phantom +2.45; bench/notes.md, session 20).
         auto relocate = [&](TriMesh& m) {
-            if (relocation_gain_ < 0 || relocate_vertices(m, *moments_, f->coefficients, kRelocationPasses,
-                                                          kRelocationSteps, relocation_gain_, position_shift_) == 0)
-                return 0;
+            if (relocation_gain_ < 0) return 0;
+            std::vector<uint8_t> sharp;
+            if (params_.edges) sharp = choose_sharp_edges(m, *moments_, params_.edge_threshold, inner_threads_);
+            size_t moved;
+            if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
+                const Wedges w = build_wedges(m, sharp);
+                std::vector<std::vector<double>> coef;
+                if (!fit_spline(m, w, spline_sums(m, *moments_, inner_threads_), L_.grid_w, L_.grid_h, planes_, coef))
+                    return -1;
+                moved = relocate_vertices(m, *moments_, coef, kRelocationPasses, kRelocationSteps, relocation_gain_,
+                                          position_shift_, &w);
+            } else {
+                moved = relocate_vertices(m, *moments_, f->coefficients, kRelocationPasses, kRelocationSteps,
+                                          relocation_gain_, position_shift_);
+            }
+            if (moved == 0) return 0;
             m = to_canonical_order(m);
             std::vector<Point> pts = m.vertices;
             return delaunay_triangulate(pts, f->dt) ? 1 : -1;

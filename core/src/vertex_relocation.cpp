@@ -20,9 +20,10 @@ constexpr double kNegligibleMse = 1e-9;
 // per channel, adds the squared residual r = f - s to sse and <phi, r> to
 // pr, where phi is v's hat function; returns <phi, phi>. Along a row s and
 // phi are affine, so a row costs closed forms in the row's moments.
-double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const PlaneMoments& moments,
-                        const std::vector<std::vector<double>>& values, std::vector<double>& sse,
-                        std::vector<double>& pr) {
+// `U`: the unknowns at T's corners (in T's order), which index `values`.
+double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const std::array<int32_t, 3>& U,
+                        const PlaneMoments& moments, const std::vector<std::vector<double>>& values,
+                        std::vector<double>& sse, double* pr) {
     const Point& A = m.vertices[size_t(T[0])];
     const Point& B = m.vertices[size_t(T[1])];
     const Point& C = m.vertices[size_t(T[2])];
@@ -37,7 +38,7 @@ double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const
     detail::AffineInterpolant g[4];
     for (size_t ch = 0; ch < channels; ++ch) {
         const auto& val = values[ch];
-        g[ch] = detail::affine_interpolant(E, val[size_t(T[0])], val[size_t(T[1])], val[size_t(T[2])], inv);
+        g[ch] = detail::affine_interpolant(E, val[size_t(U[0])], val[size_t(U[1])], val[size_t(U[2])], inv);
     }
     double pp = 0;
     const double dphi = double(E[0].a) * inv;
@@ -59,12 +60,15 @@ double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const
 }  // namespace
 
 size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector<std::vector<double>>& values,
-                         int passes, int steps, double min_gain, int shift) {
+                         int passes, int steps, double min_gain, int shift, const Wedges* wedges) {
     const int w = moments.width(), h = moments.height();
     const PositionGrid grid(w, h, shift);
     const int stride = grid.step();
     if (moments.channels() > 4) return 0;
     const size_t nv = mesh.vertices.size();
+    // The unknown at each corner: the vertex itself without sharp edges.
+    const std::vector<std::array<int32_t, 3>>& corner = wedges ? wedges->corner : mesh.tris;
+    if (corner.size() != mesh.tris.size()) return 0;
     // Each vertex's star: the triangles around it (CSR), fixed while only
     // positions change.
     std::vector<uint32_t> first(nv + 1, 0);
@@ -84,22 +88,45 @@ size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector
     // The star's squared error with v's values at their best for its
     // position: the error is quadratic in each value, so one pass gives the
     // sums that say where its minimum is (best_values, per channel).
+    // With sharp edges v has one unknown per wedge of its star ("slots"):
+    // each gets its own best value.
     const size_t channels = moments.channels();
-    std::vector<double> sse(channels), pr(channels), best_values(channels);
+    std::vector<double> sse(channels);
+    std::vector<int32_t> slot_unknown;          // per slot, v's unknown
+    std::vector<double> pp, pr, best_values;    // per slot; pr and best_values [slot * channels + c]
     auto star_error = [&](size_t v) {
         std::fill(sse.begin(), sse.end(), 0.0);
-        std::fill(pr.begin(), pr.end(), 0.0);
-        double pp = 0;
+        slot_unknown.clear();
+        pp.clear();
+        pr.clear();
         for (uint32_t k = first[v]; k < first[v + 1]; ++k) {
-            auto T = mesh.tris[size_t(star[k])];
-            while (T[0] != int32_t(v)) std::rotate(T.begin(), T.begin() + 1, T.end());
-            pp += triangle_moments(mesh, T, moments, values, sse, pr);
+            const size_t t = size_t(star[k]);
+            auto T = mesh.tris[t];
+            auto U = corner[t];
+            while (T[0] != int32_t(v)) {
+                std::rotate(T.begin(), T.begin() + 1, T.end());
+                std::rotate(U.begin(), U.begin() + 1, U.end());
+            }
+            size_t s = 0;
+            while (s < slot_unknown.size() && slot_unknown[s] != U[0]) ++s;
+            if (s == slot_unknown.size()) {
+                slot_unknown.push_back(U[0]);
+                pp.push_back(0.0);
+                pr.resize(pr.size() + channels, 0.0);
+            }
+            pp[s] += triangle_moments(mesh, T, U, moments, values, sse, &pr[s * channels]);
         }
+        best_values.resize(pr.size());
         double total = 0;
         for (size_t c = 0; c < channels; ++c) {
-            const double shift = pp > 0 ? pr[c] / pp : 0.0;
-            best_values[c] = values[c][v] + shift;
-            total += sse[c] - shift * pr[c];
+            double e = sse[c];
+            for (size_t s = 0; s < slot_unknown.size(); ++s) {
+                const double p = pr[s * channels + c];
+                const double shift = pp[s] > 0 ? p / pp[s] : 0.0;
+                best_values[s * channels + c] = values[c][size_t(slot_unknown[s])] + shift;
+                e -= shift * p;
+            }
+            total += e;
         }
         return total;
     };
@@ -146,6 +173,7 @@ size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector
                 Point best = home;
                 double best_sse = current;
                 std::vector<double> moved_values;
+                std::vector<int32_t> moved_unknowns;
                 for (const auto& d : kOffsets) {
                     Point p{home[0] + stride * d[0], home[1] + stride * d[1]};
                     if (stride > 1) {
@@ -163,6 +191,7 @@ size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector
                             best_sse = s;
                             best = p;
                             moved_values = best_values;
+                            moved_unknowns = slot_unknown;
                         }
                     }
                     mesh.vertices[v] = home;
@@ -171,7 +200,9 @@ size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector
                 occupied[size_t(home[1]) * size_t(w) + size_t(home[0])] = 0;
                 occupied[size_t(best[1]) * size_t(w) + size_t(best[0])] = 1;
                 mesh.vertices[v] = best;
-                for (size_t c = 0; c < channels; ++c) values[c][v] = moved_values[c];
+                for (size_t k = 0; k < moved_unknowns.size(); ++k)
+                    for (size_t c = 0; c < channels; ++c)
+                        values[c][size_t(moved_unknowns[k])] = moved_values[k * channels + c];
                 current = best_sse;  // (star_error at the new home, its values set)
                 last_move[v] = ++clock;
                 ++made;

@@ -10,6 +10,7 @@
 
 #include "mesh.h"
 #include "plane_moments.h"
+#include "wedges.h"
 
 namespace gtri {
 
@@ -24,7 +25,11 @@ namespace gtri {
 // triangulation with distinct vertices, its connectivity unchanged.
 // `shift` > 0: the vertices lie on that position lattice (position_grid.h)
 // and move by one lattice step to lattice points.
+// `wedges` non-null: the spline has sharp edges (wedges.h, built on `mesh`,
+// which relocation does not change topologically): `values[c]` are per
+// unknown, each star is judged with the spline's jumps, and each wedge of a
+// moved vertex takes its own best value.
 size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector<std::vector<double>>& values,
-                         int passes, int steps, double min_gain, int shift = 0);
+                         int passes, int steps, double min_gain, int shift = 0, const Wedges* wedges = nullptr);
 
 }  // namespace gtri
