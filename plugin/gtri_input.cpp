@@ -117,7 +117,7 @@ bool GtriInput::decode_once() {
         return false;
     }
     if (m_wireframe) gtri_plugin::draw_wireframe(mesh, img);
-    gtri_plugin::planar_to_native(img, m_spec.format, m_pixels);
+    gtri_plugin::planar_to_native(img, m_spec.format, m_pixels, nthreads);
     m_decoded = true;
     return true;
 }

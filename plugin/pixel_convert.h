@@ -16,6 +16,7 @@ gtri::PixelType pixel_type_of(OIIO::TypeDesc t);
 OIIO::TypeDesc typedesc_of(gtri::PixelType p);
 
 void native_to_planar(const uint8_t* native, OIIO::TypeDesc type, int w, int h, int nch, gtri::Image& out);
-void planar_to_native(const gtri::Image& in, OIIO::TypeDesc type, std::vector<uint8_t>& native);
+// threads: OIIO's setting (0: its pool's own choice, 1: this thread).
+void planar_to_native(const gtri::Image& in, OIIO::TypeDesc type, std::vector<uint8_t>& native, int threads);
 
 }  // namespace gtri_plugin

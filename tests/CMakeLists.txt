@@ -28,7 +28,7 @@ gtest_discover_tests(gtri_unit_tests DISCOVERY_TIMEOUT 60)
 
 if(GTRI_BUILD_PLUGIN)
   add_executable(gtri_plugin_tests test_plugin.cpp)
-  target_link_libraries(gtri_plugin_tests PRIVATE OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
+  target_link_libraries(gtri_plugin_tests PRIVATE gtri OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util
                         GTest::gtest GTest::gtest_main Threads::Threads)
   target_compile_definitions(gtri_plugin_tests PRIVATE GTRI_PLUGIN_DIR="$<TARGET_FILE_DIR:gtri_imageio>")
   add_dependencies(gtri_plugin_tests gtri_imageio)

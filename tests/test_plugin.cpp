@@ -6,8 +6,11 @@
 #include <OpenImageIO/imagecache.h>
 #include <OpenImageIO/imageio.h>
 
+#include <algorithm>
 #include <cmath>
 #include <thread>
+
+#include "gtri/codec.h"
 
 #ifndef GTRI_PLUGIN_DIR
 #error "GTRI_PLUGIN_DIR must name the directory holding gtri.imageio.so"
@@ -28,7 +31,8 @@ std::vector<uint8_t> gradient(int w, int h, int nc, int seed) {
     return px;
 }
 
-std::vector<uint8_t> write_to_memory(const std::vector<uint8_t>& px, int w, int h, int nc) {
+std::vector<uint8_t> write_to_memory(const std::vector<uint8_t>& px, int w, int h, int nc,
+                                     const std::vector<std::pair<const char*, int>>& options = {}) {
     std::vector<uint8_t> bytes;
     Filesystem::IOVecOutput proxy(bytes);
     auto out = ImageOutput::create("mem.gtri");
@@ -37,6 +41,7 @@ std::vector<uint8_t> write_to_memory(const std::vector<uint8_t>& px, int w, int 
     EXPECT_TRUE(out->supports("ioproxy"));
     ImageSpec spec(w, h, nc, TypeDesc::UINT8);
     spec.attribute("gtri:bpp", 3.0f);
+    for (const auto& [name, value] : options) spec.attribute(name, value);
     void* p = &proxy;
     spec.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
     EXPECT_TRUE(out->open("mem.gtri", spec)) << out->geterror();
@@ -67,6 +72,36 @@ TEST(Plugin, InMemoryIOProxyRoundTrip) {
     double se = 0;
     for (size_t i = 0; i < px.size(); ++i) se += (double(px[i]) - back[i]) * (double(px[i]) - back[i]);
     EXPECT_GT(10 * std::log10(255.0 * 255.0 / (se / px.size() + 1e-12)), 25.0);
+}
+
+// The reader's conversion to 8 bits (row-parallel from a megapixel on) gives
+// lround(255 v) of the decoder's float pixels, as the encoder rounds when
+// it measures a file's PSNR, on one thread and on several.
+TEST(Plugin, EightBitPixelsAreTheDecodersRoundedOnAnyThreadCount) {
+    use_plugin();
+    const int w = 1024, h = 1030, nc = 3;
+    std::vector<uint8_t> bytes =
+        write_to_memory(gradient(w, h, nc, 2), w, h, nc, {{"gtri:vertices", 300}, {"gtri:effort", 1}});
+    ASSERT_GT(bytes.size(), 20u);
+    gtri::Image decoded;
+    gtri::FileInfo info;
+    ASSERT_TRUE(gtri::decode(bytes.data(), bytes.size(), decoded, info));
+    std::vector<uint8_t> expected(size_t(w) * h * nc);
+    for (int c = 0; c < nc; ++c)
+        for (size_t i = 0; i < size_t(w) * h; ++i)
+            expected[i * nc + size_t(c)] = uint8_t(std::lround(std::clamp(decoded.plane(c)[i], 0.0f, 1.0f) * 255.0f));
+    for (int threads : {1, 0, 3}) {
+        Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+        ImageSpec config;
+        void* p = &reader;
+        config.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+        auto in = ImageInput::open("mem.gtri", &config);
+        ASSERT_TRUE(in) << OIIO::geterror();
+        in->threads(threads);
+        std::vector<uint8_t> back(expected.size());
+        ASSERT_TRUE(in->read_image(0, 0, 0, nc, TypeDesc::UINT8, back.data())) << in->geterror();
+        EXPECT_TRUE(back == expected) << "threads " << threads;
+    }
 }
 
 TEST(Plugin, CorruptMemoryFileIsAnErrorNotACrash) {
