@@ -294,7 +294,7 @@ TEST(Codec, EffortsKeepTheBudgetAndEffortThreeBeatsTwo) {
         last = st.psnr;
     }
     EXPECT_NE(files[1], files[3]);  // else the test shows nothing
-    // Unset (0), the effort is chosen by size: 3 below 2^23 pixels.
+    // Unset (0), the effort is chosen by size: 3 up to 2^19 pixels.
     {
         EncodeParams p;
         p.target_bpp = 0.3;
@@ -312,6 +312,27 @@ TEST(Codec, EffortsKeepTheBudgetAndEffortThreeBeatsTwo) {
         EXPECT_FALSE(s) << "effort " << effort;
         EXPECT_NE(s.message.find("effort"), std::string::npos) << s.message;
     }
+}
+
+// Above 2^19 pixels the effort chosen by size is 2 (as good as 3 there at
+// half the time, bench/notes.md, session 22); at a fixed vertex count so
+// that the three encodes stay quick.
+TEST(Codec, EffortChosenBySizeIsTwoAboveHalfAMegapixel) {
+    const int w = 1026, h = 512;  // 525312 pixels, just above 2^19
+    Image img = gtri_test::make_image(w, h, 1, [](int x, int y, int) {
+        const double dx = x - 380.0, dy = y - 210.0;
+        const double base = x + 0.6 * y > 600 ? 0.75 : 0.25;
+        return float((dx * dx + dy * dy < 11000.0 ? 0.9 : base) + 0.05 * std::sin(x * 0.03 + y * 0.02));
+    });
+    std::vector<uint8_t> files[4];
+    for (int effort : {0, 2, 3}) {
+        EncodeParams p;
+        p.vertices = 150;
+        p.effort = effort;
+        files[effort] = encode_ok(img, p);
+    }
+    EXPECT_NE(files[2], files[3]);  // else the test shows nothing
+    EXPECT_EQ(files[0], files[2]);
 }
 
 // The decoder renders images above 2^18 pixels on several threads; the

@@ -58,6 +58,12 @@ constexpr double kLatticeBpp = 0.15;
 // Above this many pixels (2048 x 2048) memory rules: `auto` runs its
 // candidates one at a time and the rate search keeps few fits.
 constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
+// Above this many pixels (724 x 724) the effort chosen by size is 2: at
+// 1024² (camera, phantom, pic5 and aloe_depth upscaled, 0.05 and 0.1 bpp)
+// it reached effort 3's PSNR on 6 of 8 points, +0.27 and -0.07 dB on the
+// others, in 46 % of the time; at 2048² camera 38.98 dB both, 133 s against
+// about 250 (bench/notes.md, session 22). The whole corpus is below it.
+constexpr int64_t kFullSearchPixels = int64_t(1) << 19;
 // Above this many pixels (2896 x 2896) the fastest effort draws its seeds on
 // a quarter-resolution grid: at 4096² 57 s instead of 81 s and +0.33 dB on
 // camera upscaled; at 1600² it cost a geometric image (phantom upscaled)
@@ -1237,11 +1243,14 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
     if (requested.effort < 0 || requested.effort > 3)
         return Status::failure("gtri: the effort must be 1, 2 or 3 (0: chosen by size), not " +
                                std::to_string(requested.effort));
-    // The effort chosen by size: above 2^23 pixels the fastest one, which is
-    // also the better there (4096-pixel upscales of camera, phantom and pic5:
-    // +0.1 to +0.5 dB at a tenth of the time, bench/notes.md, session 14).
+    // The effort chosen by size: 3 up to 2^19 pixels, 2 above (as good
+    // there, kFullSearchPixels), and above 2^23 pixels the fastest one,
+    // which is also the better there (4096-pixel upscales of camera, phantom
+    // and pic5: +0.1 to +0.5 dB at a tenth of the time, bench/notes.md,
+    // session 14).
     EncodeParams params = requested;
-    if (params.effort == 0) params.effort = int64_t(img.width) * img.height > kHugeImagePixels ? 1 : 3;
+    const int64_t pixels = int64_t(img.width) * img.height;
+    if (params.effort == 0) params.effort = pixels > kHugeImagePixels ? 1 : pixels > kFullSearchPixels ? 2 : 3;
     try {
         const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
         const int threads = params.threads > 0 ? params.threads : int(hw);
