@@ -121,7 +121,7 @@ void planar_to_native(const gtri::Image& in, TypeDesc type, std::vector<uint8_t>
         rows(0, in.height);
         return;
     }
-    OIIO::parallel_for_chunked(0, in.height, 0, rows, OIIO::paropt(threads > 0 ? threads : 0));
+    OIIO::parallel_for_chunked(0, in.height, 0, rows, OIIO::paropt(std::max(threads, 0)));
 }
 
 }  // namespace gtri_plugin
