@@ -9,7 +9,11 @@ time in the pixel count and prints Markdown. Also times gtri::decode in memory
 the OpenJPEG file read through oiiotool (both decodes inside the same tool).
 
     GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/speed_bench.py [--sizes 512,1024,2048] [--timeout 900]
-        [--gtri-args '--attrib gtri:effort 1']
+        [--gtri-args '--attrib gtri:effort 1'] [--repeats 7]
+
+The decodes (and oiiotool's pgm→pgm floor) are sub-second whole processes,
+noisy on a VM: each runs --repeats times, interleaved with the others, and the
+median is reported (the peak memory is the largest).
 """
 import argparse
 import math
@@ -39,6 +43,16 @@ def timed(tfile, cmd, timeout):
     return float(sec), float(kb) / 1024.0
 
 
+def median_of(runs):
+    """(median seconds, largest peak MB) of timed() results, None if any timed out."""
+    if not runs or any(r is None for r in runs):
+        return None
+    secs = sorted(r[0] for r in runs)
+    mid = len(secs) // 2
+    med = secs[mid] if len(secs) % 2 else 0.5 * (secs[mid - 1] + secs[mid])
+    return med, max(r[1] for r in runs)
+
+
 def slope(points):
     """Least-squares slope of log(t) against log(N)."""
     pts = [(math.log(n), math.log(t)) for n, t in points if t]
@@ -55,6 +69,7 @@ def main():
     ap.add_argument("--sizes", default="512,1024,2048,4096")
     ap.add_argument("--bpp", type=float, default=0.1)
     ap.add_argument("--timeout", type=float, default=900.0, help="seconds per gtri encode before giving up")
+    ap.add_argument("--repeats", type=int, default=7, help="runs of each decode; the median is reported")
     ap.add_argument("--gtri-args", default="", help="extra oiiotool arguments for gtri, e.g. '--attrib gtri:effort 1'")
     args = ap.parse_args()
     extra = args.gtri_args.split() if args.gtri_args else []
@@ -67,22 +82,27 @@ def main():
         gt, gd_out = os.path.join(work, "o.gtri"), os.path.join(work, "g.pgm")
         tag = lambda name: os.path.join(work, name + ".time")
         enc = timed(tag("ge"), ["oiiotool", img, "--attrib", "gtri:bpp", str(args.bpp)] + extra + ["-o", gt], args.timeout)
-        dec = timed(tag("gd"), ["oiiotool", gt, "-o", gd_out], 600) if enc else None
         # The codec's own decode (gtri::decode in memory, best of 3), without
         # oiiotool's start-up and image writing.
         core = None
         if enc and os.path.exists(DECODE_PROBE):
             out = subprocess.run([DECODE_PROBE, gt, "3"], stdout=subprocess.PIPE, text=True, check=True).stdout
             core = float(out.split()[-2])
-        # oiiotool's own cost (start-up, reading and writing the image), to
-        # tell it from gtri's decode.
-        base = timed(tag("b"), ["oiiotool", img, "-o", os.path.join(work, "b.pgm")], 600)
         j2k, jd_out = os.path.join(work, "o.j2k"), os.path.join(work, "j.pgm")
         oenc = timed(tag("oe"), ["opj_compress", "-i", img, "-o", j2k, "-r", "%g" % (8.0 / args.bpp)], 600)
-        odec = timed(tag("od"), ["opj_decompress", "-i", j2k, "-o", jd_out], 600)
-        # The same file through oiiotool (OIIO's reader on OpenJPEG): the
-        # decode beside gtri's with the same tool around both.
-        oodec = timed(tag("ood"), ["oiiotool", j2k, "-o", os.path.join(work, "jo.pgm")], 600)
+        # The decodes, interleaved run by run: gtri through oiiotool,
+        # oiiotool's own cost (start-up, reading and writing the image, to
+        # tell it from gtri's decode), opj_decompress, and the same j2k file
+        # through oiiotool (OIIO's reader on OpenJPEG: the decode beside
+        # gtri's with the same tool around both).
+        runs = {"gd": [], "b": [], "od": [], "ood": []}
+        for _ in range(max(1, args.repeats)):
+            if enc:
+                runs["gd"].append(timed(tag("gd"), ["oiiotool", gt, "-o", gd_out], 600))
+            runs["b"].append(timed(tag("b"), ["oiiotool", img, "-o", os.path.join(work, "b.pgm")], 600))
+            runs["od"].append(timed(tag("od"), ["opj_decompress", "-i", j2k, "-o", jd_out], 600))
+            runs["ood"].append(timed(tag("ood"), ["oiiotool", j2k, "-o", os.path.join(work, "jo.pgm")], 600))
+        dec, base, odec, oodec = (median_of(runs[k]) for k in ("gd", "b", "od", "ood"))
         ref = read_u8(img)
         gq = psnr(ref, read_u8(gd_out)) if dec else None
         oq = psnr(ref, read_u8(jd_out))
