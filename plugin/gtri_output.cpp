@@ -155,7 +155,7 @@ bool GtriOutput::encode_and_write() {
     const double effort = spec_float(m_spec, "gtri:effort", double(params.effort));
     if (!(effort == 0 || effort == 1 || effort == 2 || effort == 3)) {
         errorfmt("gtri: gtri:effort must be 1, 2 or 3 (3 is the best compression, 1 the fastest; unset or 0: 3 "
-                 "up to 2^23 pixels, 1 above)");
+                 "up to 2^19 pixels, 2 up to 2^23, 1 above)");
         return false;
     }
     params.effort = int(effort);

@@ -134,7 +134,8 @@ struct EncodeParams {
     // and keeps the best; 2 the three that win most often (about 0.6 of the
     // time); 1 one candidate (about 0.15 of the time), and the adaptive
     // mesh's geodesic seeds drawn at half resolution. 0: by size, 3 up to
-    // 2^23 pixels (2896 x 2896), 1 above (where it is also the better).
+    // 2^19 pixels (724 x 724), 2 up to 2^23 (2896 x 2896; as good as 3
+    // there), 1 above (where it is also the better).
     // bench/RESULTS.md gives each level's rate-distortion and speed.
     int effort = 0;
 };
