@@ -31,6 +31,14 @@ std::vector<uint8_t> gradient(int w, int h, int nc, int seed) {
     return px;
 }
 
+// A reader configuration that reads from `proxy` (which must outlive the input).
+ImageSpec proxy_config(Filesystem::IOProxy& proxy) {
+    ImageSpec config;
+    void* p = &proxy;
+    config.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+    return config;
+}
+
 std::vector<uint8_t> write_to_memory(const std::vector<uint8_t>& px, int w, int h, int nc,
                                      const std::vector<std::pair<const char*, int>>& options = {}) {
     std::vector<uint8_t> bytes;
@@ -59,9 +67,7 @@ TEST(Plugin, InMemoryIOProxyRoundTrip) {
     ASSERT_GT(bytes.size(), 20u);
     EXPECT_EQ(std::string(bytes.begin(), bytes.begin() + 4), "GTRI");
     Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-    ImageSpec config;
-    void* p = &reader;
-    config.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+    const ImageSpec config = proxy_config(reader);
     auto in = ImageInput::open("mem.gtri", &config);
     ASSERT_TRUE(in) << OIIO::geterror();
     EXPECT_STREQ(in->format_name(), "gtri");
@@ -92,9 +98,7 @@ TEST(Plugin, EightBitPixelsAreTheDecodersRoundedOnAnyThreadCount) {
             expected[i * nc + size_t(c)] = uint8_t(std::lround(std::clamp(decoded.plane(c)[i], 0.0f, 1.0f) * 255.0f));
     for (int threads : {1, 0, 3}) {
         Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-        ImageSpec config;
-        void* p = &reader;
-        config.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+        const ImageSpec config = proxy_config(reader);
         auto in = ImageInput::open("mem.gtri", &config);
         ASSERT_TRUE(in) << OIIO::geterror();
         in->threads(threads);
@@ -111,9 +115,7 @@ TEST(Plugin, CorruptMemoryFileIsAnErrorNotACrash) {
     ASSERT_FALSE(bytes.empty());
     for (size_t cut : {size_t(5), bytes.size() / 2, bytes.size() - 2}) {
         Filesystem::IOMemReader reader(bytes.data(), cut);
-        ImageSpec config;
-        void* p = &reader;
-        config.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+        const ImageSpec config = proxy_config(reader);
         auto in = ImageInput::create("gtri");
         ASSERT_TRUE(in);
         ImageSpec spec;
