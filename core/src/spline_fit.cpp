@@ -143,7 +143,11 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sum
     const int nc = int(planes.size());
     if (sums.channels != nc || sums.M.size() != mesh.tris.size()) return false;
     std::vector<Eigen::Triplet<double>> trip;
-    trip.reserve(mesh.tris.size() * 9);
+    // (All of them: the reallocation for the last few copied the whole list
+    // into freshly faulted pages each fit; camera 4096² at effort 1 took
+    // 45.2 s in process with the reallocation, 36.7 s without.)
+    const size_t extra_wedges = size_t(nv) - std::min(size_t(nv), mesh.vertices.size());
+    trip.reserve(mesh.tris.size() * 9 + mesh.vertices.size() + size_t(nv) + 4 * extra_wedges);
     Eigen::MatrixXd F = Eigen::MatrixXd::Zero(nv, nc);
     for (size_t t = 0; t < mesh.tris.size(); ++t) {
         const auto& M = sums.M[t];
