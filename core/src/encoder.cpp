@@ -97,6 +97,12 @@ constexpr double kGeodesicRelocationGain = 0.0;
 
 // The rate search's first luma step index: where most searches end.
 constexpr int kFirstStepIndex = 176;
+// The fastest effort's fill of the budget (Encoder::fill_budget,
+// final_fill_guess): the secant's aim below the budget, as a fraction of
+// the payload, and the fill with full fits' first count, as a fraction of
+// the samples found on the samples' meshes.
+constexpr double kSecantMargin = 0.002;
+constexpr double kFastFinalFillGuess = 0.89;
 // Quality -> luma step index when the vertex count is fixed by the caller.
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 
@@ -753,6 +759,8 @@ public:
         int lo = 0, hi = top + 1;  // largest known to fit, smallest known not to
         Trial t;
         int m = snap(guess);
+        int prev_m = -1;  // the trial before m, for the secant
+        double prev_size = 0;
         for (int iter = 0; iter < 16; ++iter) {
             if (!run(m, qy, false, t, kind)) return false;
             const double size = double(t.file.size());
@@ -769,6 +777,19 @@ public:
             // the samples ran out, so top itself is the one to try).
             if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi <= top && hi - lo <= std::max(1, lo / 128)) break;
             int next = int(std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995));
+            // The fastest effort steps along the line through its last two
+            // trials instead, aimed at 99.8 % of the budget: the size is not
+            // proportional to the count (camera 4096², 0.1 bpp: +23 % count,
+            // +19 % bytes), so the proportional step creeps up from below.
+            // Probe set at effort 1: 24 % less time, +1.23 dB summed over 48
+            // points (bench/notes.md, session 23).
+            if (const double slope = prev_m > 0 && prev_m != m ? (size - prev_size) / double(m - prev_m) : 0.0;
+                params_.effort <= 1 && slope > 0) {
+                const double target = double(budget) - kSecantMargin * (double(budget) - overhead);
+                next = int(std::floor(double(m) + (target - size) / slope));
+            }
+            prev_m = m;
+            prev_size = size;
             if (next <= lo || next >= hi) next = lo > 0 ? lo + (hi - lo) / 2 : std::max(4, hi / 2);
             next = snap(next);
             if (on_grid && next <= lo && lo > 0) next = grid_next(lo);
@@ -832,13 +853,21 @@ public:
             Trial g;
             if (geodesic_meshing() && fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) {
                 best = std::move(g);
-            } else if (fill_budget(budget, best.q, g, Kind::SamplesDelaunay, best.samples) &&
+            } else if (fill_budget(budget, best.q, g, Kind::SamplesDelaunay, final_fill_guess(best.samples)) &&
                        (g.sse <= best.sse || climb_kind == Kind::SamplesPlain)) {
                 best = std::move(g);
             }
         }
         shrink_if_exact(best);
         return Status::success();
+    }
+
+    // Where the fill with the full fits starts from the count the search on
+    // the samples' meshes found: their flips and moved vertices cost bits,
+    // so the fastest effort starts 11 % lower (camera 512², 0.1 bpp: 2233
+    // samples, 1966 vertices), saving one full fit of three.
+    int final_fill_guess(int samples) const {
+        return params_.effort <= 1 ? int(double(samples) * kFastFinalFillGuess) : samples;
     }
 
     // Drops the cached fits and trials of one kind, but those of count
