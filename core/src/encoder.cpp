@@ -97,12 +97,12 @@ constexpr double kGeodesicRelocationGain = 0.0;
 
 // The rate search's first luma step index: where most searches end.
 constexpr int kFirstStepIndex = 176;
-// The fastest effort's fill of the budget (Encoder::fill_budget,
-// final_fill_guess): the secant's aim below the budget, as a fraction of
-// the payload, and the fill with full fits' first count, as a fraction of
-// the samples found on the samples' meshes.
+// The fill of the budget (Encoder::fill_budget, final_fill_guess): the
+// secant's aim below the budget, as a fraction of the payload, and the
+// adaptive mesh's first count with full fits, as a fraction of the count
+// found on the samples' meshes.
 constexpr double kSecantMargin = 0.002;
-constexpr double kFastFinalFillGuess = 0.89;
+constexpr double kFinalFillGuess = 0.89;
 // Quality -> luma step index when the vertex count is fixed by the caller.
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 
@@ -777,14 +777,15 @@ public:
             // the samples ran out, so top itself is the one to try).
             if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi <= top && hi - lo <= std::max(1, lo / 128)) break;
             int next = int(std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995));
-            // The fastest effort steps along the line through its last two
-            // trials instead, aimed at 99.8 % of the budget: the size is not
-            // proportional to the count (camera 4096², 0.1 bpp: +23 % count,
-            // +19 % bytes), so the proportional step creeps up from below.
-            // Probe set at effort 1: 24 % less time, +1.23 dB summed over 48
-            // points (bench/notes.md, session 23).
+            // From the second trial on, the line through the last two,
+            // aimed at 99.8 % of the budget: the size is not proportional to
+            // the count (camera 4096², 0.1 bpp: +23 % count, +19 % bytes), so
+            // the proportional step crept up from below. Effort 1's probe
+            // set: 24 % less time, +1.23 dB summed over 48 points; the
+            // default's rate-distortion bench +1.90 dB summed, none below
+            // -0.06 (bench/notes.md, session 23).
             if (const double slope = prev_m > 0 && prev_m != m ? (size - prev_size) / double(m - prev_m) : 0.0;
-                params_.effort <= 1 && slope > 0) {
+                slope > 0) {
                 const double target = double(budget) - kSecantMargin * (double(budget) - overhead);
                 next = int(std::floor(double(m) + (target - size) / slope));
             }
@@ -862,13 +863,11 @@ public:
         return Status::success();
     }
 
-    // Where the fill with the full fits starts from the count the search on
-    // the samples' meshes found: their flips and moved vertices cost bits,
-    // so the fastest effort starts 11 % lower (camera 512², 0.1 bpp: 2233
-    // samples, 1966 vertices), saving one full fit of three.
-    int final_fill_guess(int samples) const {
-        return params_.effort <= 1 ? int(double(samples) * kFastFinalFillGuess) : samples;
-    }
+    // Where the adaptive mesh's fill with full fits starts from the count
+    // the search on the samples' meshes found: the flips and the moved
+    // vertices cost bits, so 11 % lower (camera 512², 0.1 bpp, effort 1:
+    // 2233 samples, 1966 vertices), which saves one full fit of three.
+    static int final_fill_guess(int samples) { return int(double(samples) * kFinalFillGuess); }
 
     // Drops the cached fits and trials of one kind, but those of count
     // `keep` (they are rebuilt, the same, if asked for again).
