@@ -97,12 +97,12 @@ constexpr double kGeodesicRelocationGain = 0.0;
 
 // The rate search's first luma step index: where most searches end.
 constexpr int kFirstStepIndex = 176;
-// The fill of the budget (Encoder::fill_budget, final_fill_guess): the
-// secant's aim below the budget, as a fraction of the payload, and the
-// adaptive mesh's first count with full fits, as a fraction of the count
-// found on the samples' meshes.
+// The fastest effort's fill of the budget (Encoder::fill_budget,
+// final_fill_guess): the secant's aim below the budget, as a fraction of
+// the payload, and the first count with full fits, as a fraction of the
+// count found on the samples' meshes.
 constexpr double kSecantMargin = 0.002;
-constexpr double kFinalFillGuess = 0.89;
+constexpr double kFastFinalFillGuess = 0.89;
 // Quality -> luma step index when the vertex count is fixed by the caller.
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 
@@ -776,21 +776,23 @@ public:
             // Close enough to a count known not to fit (top + 1 is not known:
             // the samples ran out, so top itself is the one to try).
             if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi <= top && hi - lo <= std::max(1, lo / 128)) break;
-            int next = int(std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995));
-            // From the second trial on, the line through the last two,
-            // aimed at 99.8 % of the budget: the size is not proportional to
-            // the count (camera 4096², 0.1 bpp: +23 % count, +19 % bytes), so
-            // the proportional step crept up from below. Effort 1's probe
-            // set: 24 % less time, +1.23 dB summed over 48 points; the
-            // default's rate-distortion bench +1.90 dB summed, none below
-            // -0.06 (bench/notes.md, session 23).
+            double next_count = std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995);
+            // The fastest effort, from its second trial on: the line through
+            // the last two, aimed at 99.8 % of the budget. The size is not
+            // proportional to the count (camera 4096², 0.1 bpp: +23 % count,
+            // +19 % bytes), so the proportional step crept up from below.
+            // Effort 1's probe set: 24 % less time, +1.23 dB summed over 48
+            // points. (At effort 2 camera 2048² took 27 % longer with it:
+            // bench/notes.md, session 23.)
             if (const double slope = prev_m > 0 && prev_m != m ? (size - prev_size) / double(m - prev_m) : 0.0;
-                slope > 0) {
+                params_.effort <= 1 && slope > 0) {
                 const double target = double(budget) - kSecantMargin * (double(budget) - overhead);
-                next = int(std::floor(double(m) + (target - size) / slope));
+                next_count = std::floor(double(m) + (target - size) / slope);
             }
             prev_m = m;
             prev_size = size;
+            // (Clamped before the conversion: a nearly flat line aims far.)
+            int next = int(std::clamp(next_count, 0.0, double(top) + 1.0));
             if (next <= lo || next >= hi) next = lo > 0 ? lo + (hi - lo) / 2 : std::max(4, hi / 2);
             next = snap(next);
             if (on_grid && next <= lo && lo > 0) next = grid_next(lo);
@@ -865,9 +867,11 @@ public:
 
     // Where the adaptive mesh's fill with full fits starts from the count
     // the search on the samples' meshes found: the flips and the moved
-    // vertices cost bits, so 11 % lower (camera 512², 0.1 bpp, effort 1:
-    // 2233 samples, 1966 vertices), which saves one full fit of three.
-    static int final_fill_guess(int samples) { return int(double(samples) * kFinalFillGuess); }
+    // vertices cost bits, so the fastest effort starts 11 % lower (camera
+    // 512², 0.1 bpp: 2233 samples, 1966 vertices), saving one full fit of three.
+    int final_fill_guess(int samples) const {
+        return params_.effort <= 1 ? int(double(samples) * kFastFinalFillGuess) : samples;
+    }
 
     // Drops the cached fits and trials of one kind, but those of count
     // `keep` (they are rebuilt, the same, if asked for again).
