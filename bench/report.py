@@ -197,6 +197,11 @@ def main(command):
             plt.savefig(os.path.join(HERE, "plots", image.replace(".png", "_fig4.png")), dpi=90)
             plt.close()
         out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (n, n) for n in sorted(os.listdir(os.path.join(HERE, "plots"))) if "fig" in n), ""]
+    # The latest speed figures (bench/speed_bench.py's tables and what they
+    # say of the targets), then every session's notes.
+    speed = os.path.join(HERE, "speed_results.md")
+    if os.path.exists(speed):
+        out += [open(speed).read()]
     extra = os.path.join(HERE, "notes.md")
     if os.path.exists(extra):
         out += [open(extra).read()]
