@@ -856,7 +856,7 @@ public:
             Trial g;
             if (geodesic_meshing() && fill_budget(budget, best.q, g, Kind::Geodesic, best.samples)) {
                 best = std::move(g);
-            } else if (fill_budget(budget, best.q, g, Kind::SamplesDelaunay, final_fill_guess(best.samples)) &&
+            } else if (fill_budget(budget, best.q, g, Kind::SamplesDelaunay, final_fill_guess(best.samples, climb_kind)) &&
                        (g.sse <= best.sse || climb_kind == Kind::SamplesPlain)) {
                 best = std::move(g);
             }
@@ -865,12 +865,14 @@ public:
         return Status::success();
     }
 
-    // Where the adaptive mesh's fill with full fits starts from the count
-    // the search on the samples' meshes found: the flips and the moved
-    // vertices cost bits, so the fastest effort starts 11 % lower (camera
-    // 512², 0.1 bpp: 2233 samples, 1966 vertices), saving one full fit of three.
-    int final_fill_guess(int samples) const {
-        return params_.effort <= 1 ? int(double(samples) * kFastFinalFillGuess) : samples;
+    // Where the fill with the samples' full fits starts from the count the
+    // step search found. After a search on the plain fits (the adaptive
+    // mesh at the fastest effort) the flips and the moved vertices cost
+    // bits, so 11 % lower (camera 512², 0.1 bpp: 2233 samples, 1966
+    // vertices), saving one full fit of three; otherwise the search's own
+    // trial, already made.
+    static int final_fill_guess(int samples, Kind climb_kind) {
+        return climb_kind == Kind::SamplesPlain ? int(double(samples) * kFastFinalFillGuess) : samples;
     }
 
     // Drops the cached fits and trials of one kind, but those of count
