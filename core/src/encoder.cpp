@@ -784,10 +784,10 @@ public:
             // Effort 1's probe set: 24 % less time, +1.23 dB summed over 48
             // points. (At effort 2 camera 2048² took 27 % longer with it:
             // bench/notes.md, session 23.)
-            if (const double slope = prev_m > 0 && prev_m != m ? (size - prev_size) / double(m - prev_m) : 0.0;
-                params_.effort <= 1 && slope > 0) {
+            if (params_.effort <= 1 && prev_m > 0 && prev_m != m) {
+                const double slope = (size - prev_size) / double(m - prev_m);
                 const double target = double(budget) - kSecantMargin * (double(budget) - overhead);
-                next_count = std::floor(double(m) + (target - size) / slope);
+                if (slope > 0) next_count = std::floor(double(m) + (target - size) / slope);
             }
             prev_m = m;
             prev_size = size;
