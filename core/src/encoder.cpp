@@ -777,14 +777,15 @@ public:
             // the samples ran out, so top itself is the one to try).
             if (on_grid ? lo > 0 && grid_next(lo) >= hi : hi <= top && hi - lo <= std::max(1, lo / 128)) break;
             double next_count = std::floor(double(m) * (double(budget) - overhead) / std::max(1.0, size - overhead) * 0.995);
-            // The fastest effort, from its second trial on: the line through
+            // Efforts 1 and 3, from the second trial on: the line through
             // the last two, aimed at 99.8 % of the budget. The size is not
             // proportional to the count (camera 4096², 0.1 bpp: +23 % count,
             // +19 % bytes), so the proportional step crept up from below.
             // Effort 1's probe set: 24 % less time, +1.23 dB summed over 48
-            // points. (At effort 2 camera 2048² took 27 % longer with it:
-            // bench/notes.md, session 23.)
-            if (params_.effort <= 1 && prev_m > 0 && prev_m != m) {
+            // points; effort 3 on the same 48: 9 % less time, +0.64 dB
+            // summed. Not at effort 2: camera 2048² took 27 % longer with it
+            // (bench/notes.md, sessions 23 and 24).
+            if (params_.effort != 2 && prev_m > 0 && prev_m != m) {
                 const double slope = (size - prev_size) / double(m - prev_m);
                 const double target = double(budget) - kSecantMargin * (double(budget) - overhead);
                 if (slope > 0) next_count = std::floor(double(m) + (target - size) / slope);
