@@ -97,10 +97,10 @@ constexpr double kGeodesicRelocationGain = 0.0;
 
 // The rate search's first luma step index: where most searches end.
 constexpr int kFirstStepIndex = 176;
-// The fastest effort's fill of the budget (Encoder::fill_budget,
-// final_fill_guess): the secant's aim below the budget, as a fraction of
-// the payload, and the first count with full fits, as a fraction of the
-// count found on the samples' meshes.
+// The fill of the budget (Encoder::fill_budget, final_fill_guess): the
+// secant's aim below the budget at efforts 1 and 3, as a fraction of the
+// payload, and the fastest effort's first count with full fits, as a
+// fraction of the count found on the samples' meshes.
 constexpr double kSecantMargin = 0.002;
 constexpr double kFastFinalFillGuess = 0.89;
 // Quality -> luma step index when the vertex count is fixed by the caller.
