@@ -70,6 +70,43 @@ TEST(Raster, RenderingOnThreadsPaintsTheSamePixels) {
     }
 }
 
+// The renderer has its own pixel loop (weights from w + k a, not stepped):
+// it must give bit for bit the spline raster_triangle's weights give, and a
+// vertex's pixel its own value. Thin triangles (long rows through vertices)
+// and a lattice (rows along edges) both.
+TEST(Raster, RenderingEqualsTheBarycentricSplineExactly) {
+    std::vector<TriMesh> meshes = {some_mesh(301, 67, 400, 21)};
+    {
+        std::vector<Point> pts;
+        for (int y = 0; y <= 40; y += 8)
+            for (int x = 0; x <= 48; x += 6) pts.push_back({x, y});
+        meshes.emplace_back();
+        ASSERT_TRUE(delaunay_triangulate(pts, meshes.back()));
+    }
+    for (const TriMesh& m : meshes) {
+        int w = 0, h = 0;
+        for (const Point& p : m.vertices) w = std::max(w, p[0] + 1), h = std::max(h, p[1] + 1);
+        std::mt19937 rng(9);
+        std::vector<float> vals(m.vertices.size());
+        for (float& v : vals) v = float(rng() % 100000) / 99999.0f;
+        std::vector<float> want(size_t(w) * h, std::numeric_limits<float>::quiet_NaN());
+        for (size_t t = 0; t < m.tris.size(); ++t) {
+            const auto& T = m.tris[t];
+            raster_triangle(m, int(t), w, [&](size_t p, double b0, double b1, double b2) {
+                want[p] = float(b0 * vals[size_t(T[0])] + b1 * vals[size_t(T[1])] + b2 * vals[size_t(T[2])]);
+            });
+        }
+        for (size_t v = 0; v < m.vertices.size(); ++v)
+            want[size_t(m.vertices[v][1]) * w + size_t(m.vertices[v][0])] = vals[v];
+        std::vector<float> got(want.size(), -1.0f);
+        render_plane(m, m.tris, vals.data(), w, h, got.data(), 1);
+        for (size_t i = 0; i < got.size(); ++i) {
+            ASSERT_FALSE(std::isnan(want[i])) << "pixel " << i;
+            ASSERT_EQ(got[i], want[i]) << "pixel " << i % size_t(w) << "," << i / size_t(w);
+        }
+    }
+}
+
 // The encoder's per-triangle work runs on threads when one candidate has the
 // machine: every triangle once, the same sums and sharp edges as on one.
 TEST(Raster, TriangleRunsCoverEachTriangleOnceAndGiveTheSameSums) {

@@ -71,8 +71,15 @@ void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& c
         for (size_t t = first; t < last; ++t) {
             const auto& T = corner[t];
             const double v0 = values[T[0]], v1 = values[T[1]], v2 = values[T[2]];
-            raster_triangle(m, int(t), w, [&](size_t p, double b0, double b1, double b2) {
-                plane[p] = float(b0 * v0 + b1 * v1 + b2 * v2);
+            // The edge functions as w + k a rather than stepped: the same
+            // exact integers, so the same weights as raster_triangle's, in a
+            // loop whose pixels do not depend on each other (it vectorises).
+            raster_triangle_runs(m, int(t), w, [&](size_t p, int n, double w0, double w1, double a0, double a1, double inv) {
+                float* out = plane + p;
+                for (int k = 0; k < n; ++k) {
+                    const double b0 = (w0 + double(k) * a0) * inv, b1 = (w1 + double(k) * a1) * inv;
+                    out[k] = float(b0 * v0 + b1 * v1 + (1.0 - b0 - b1) * v2);
+                }
             });
         }
     };

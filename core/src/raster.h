@@ -167,20 +167,18 @@ void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run) {
     const double inv = 1.0 / double(area2);
     const double a0 = double(E0.a), a1 = double(E1.a);
     triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
-        // The triangle's own vertices on this row, in order: skipped.
-        int skip[3], nskip = 0;
-        for (const Point* V : {&A, &B, &C})
-            if ((*V)[1] == y && (*V)[0] >= lo && (*V)[0] <= hi) skip[nskip++] = (*V)[0];
-        for (int a = 1; a < nskip; ++a)  // at most three: insertion
-            for (int b = a; b > 0 && skip[b - 1] > skip[b]; --b) std::swap(skip[b - 1], skip[b]);
-        const size_t row = size_t(y) * size_t(width);
-        int x = lo;
-        for (int k = 0; k <= nskip; ++k) {
-            const int end = k < nskip ? skip[k] : hi + 1;
-            // (Edge functions below 2^53: exact in double.)
-            if (end > x) run(row + size_t(x), end - x, double(E0(x, y)), double(E1(x, y)), a0, a1, inv);
-            x = end + 1;  // past the vertex
+        // The triangle's own vertices on this row are skipped. A vertex is
+        // an extreme point of the triangle, so on its row it can only be an
+        // end of the span: trimming the ends leaves one run a row.
+        if (y == A[1] || y == B[1] || y == C[1]) {
+            for (const Point* V : {&A, &B, &C}) {
+                if ((*V)[1] != y) continue;
+                if ((*V)[0] == lo) ++lo;
+                else if ((*V)[0] == hi) --hi;
+            }
         }
+        // (Edge functions below 2^53: exact in double.)
+        if (lo <= hi) run(size_t(y) * size_t(width) + size_t(lo), hi - lo + 1, double(E0(lo, y)), double(E1(lo, y)), a0, a1, inv);
     });
 }
 
