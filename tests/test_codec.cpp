@@ -4,8 +4,10 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 
 #include "container.h"
+#include "payload.h"
 #include "encoder_testing.h"
 #include "test_util.h"
 
@@ -346,16 +348,73 @@ TEST(Codec, DecodeIsTheSameOnOneAndManyThreads) {
     p.mesh = MeshMode::Adaptive;
     p.target_bpp = 0.05;
     p.threads = 1;
+    std::vector<std::vector<uint8_t>> files = {encode_ok(img, p)};
+    // With many vertices the triangulation runs beside the positions' decoding.
+    p.target_bpp = 0;
+    p.vertices = 9000;
+    p.effort = 1;
+    files.push_back(encode_ok(img, p));
+    for (const std::vector<uint8_t>& file : files) {
+        ASSERT_FALSE(file.empty());
+        FileInfo info;
+        Image one;
+        gtri::Mesh mesh_one;
+        ASSERT_TRUE(decode(file.data(), file.size(), one, info, &mesh_one, 1));
+        if (&file != &files[0]) {
+            ASSERT_GE(info.vertices, 8192u);  // the streaming's threshold
+        }
+        for (int threads : {2, 3, 0}) {
+            Image many;
+            gtri::Mesh mesh_many;
+            ASSERT_TRUE(decode(file.data(), file.size(), many, info, &mesh_many, threads));
+            ASSERT_EQ(many.data.size(), one.data.size());
+            EXPECT_TRUE(many.data == one.data) << threads << " threads";
+            EXPECT_EQ(mesh_many.triangles, mesh_one.triangles) << threads << " threads";
+        }
+    }
+}
+
+// A payload of many vertices is triangulated while its positions are
+// decoded (on two threads). Damaged anywhere, truncated anywhere, it must
+// read exactly as the serial decoder reads it: the same verdict, the same
+// triangulation.
+TEST(Codec, DamagedLargePayloadsReadAlikeOnOneAndTwoThreads) {
+    Image img = gtri_test::make_image(200, 150, 1, [](int x, int y, int) {
+        return float(0.5 + 0.4 * std::sin(0.11 * x) * std::cos(0.07 * y + 0.002 * x * y));
+    });
+    EncodeParams p;
+    p.mesh = MeshMode::Adaptive;
+    p.vertices = 9000;  // above the streaming's threshold
+    p.effort = 1;
     const std::vector<uint8_t> file = encode_ok(img, p);
-    ASSERT_FALSE(file.empty());
-    FileInfo info;
-    Image one;
-    ASSERT_TRUE(decode(file.data(), file.size(), one, info, nullptr, 1));
-    for (int threads : {2, 3, 0}) {
-        Image many;
-        ASSERT_TRUE(decode(file.data(), file.size(), many, info, nullptr, threads));
-        ASSERT_EQ(many.data.size(), one.data.size());
-        EXPECT_TRUE(many.data == one.data) << threads << " threads";
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    const std::vector<uint8_t> payload(c.payload, c.payload + c.payload_size);
+    const int version = c.header.version;
+    auto read_both = [&](const std::vector<uint8_t>& bytes, const std::string& what) -> bool {
+        Payload p1, p2;
+        TriMesh m1, m2;
+        const Status s1 = read_payload(bytes.data(), bytes.size(), version, 200, 150, 1, p1, m1, nullptr, 1);
+        const Status s2 = read_payload(bytes.data(), bytes.size(), version, 200, 150, 1, p2, m2, nullptr, 2);
+        EXPECT_EQ(bool(s1), bool(s2)) << what << ": " << s1.message << " / " << s2.message;
+        EXPECT_EQ(s1.message, s2.message) << what;
+        if (s1) {
+            EXPECT_EQ(m1.tris, m2.tris) << what;
+        }
+        return bool(s1);
+    };
+    ASSERT_TRUE(read_both(payload, "intact"));
+    std::mt19937 rng(31);
+    // The positions come first: most damage lands in them or just after.
+    for (int k = 0; k < 40; ++k) {
+        std::vector<uint8_t> bad = payload;
+        const size_t at = 4 + rng() % std::min<size_t>(bad.size() - 4, 4000);
+        bad[at] ^= uint8_t(1u << (rng() % 8));
+        read_both(bad, "bit flipped at " + std::to_string(at));
+    }
+    for (size_t n : {size_t(20), size_t(500), size_t(2000), payload.size() / 2}) {
+        std::vector<uint8_t> cut(payload.begin(), payload.begin() + std::ptrdiff_t(std::min(n, payload.size())));
+        read_both(cut, "truncated to " + std::to_string(n));
     }
 }
 

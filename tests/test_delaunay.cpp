@@ -303,3 +303,47 @@ TEST(Delaunay, MortonOrderInsertMatchesCgalsSortedInsertOnALargeSet) {
     ASSERT_TRUE(ref.is_valid_rectangle_triangulation(1500, 1000));
     EXPECT_EQ(shuffled_triangles(pts, rng), ref.canonical_triangles());
 }
+
+// The decoder triangulates the positions while it decodes them: fed in
+// batches of any size, the streaming triangulation is exactly
+// delaunay_triangulate's (the same triangles in the same storage order, the
+// same adjacency), in order or not; and it can be left unfinished.
+TEST(Delaunay, StreamingTriangulationIsDelaunayTriangulatesExactly) {
+    std::mt19937 rng(23);
+    std::vector<Point> pts = {{0, 0}, {999, 0}, {0, 799}, {999, 799}};
+    for (int i = 0; i < 20000; ++i) pts.push_back({int(rng() % 1000), int(rng() % 800)});
+    sort_canonical(pts);
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    std::vector<Point> shuffled = pts;
+    std::shuffle(shuffled.begin(), shuffled.end(), rng);
+    for (const std::vector<Point>* input : {&pts, &shuffled}) {
+        TriMesh ref;
+        ASSERT_TRUE(delaunay_triangulate(*input, ref));
+        for (size_t batch : {size_t(0), size_t(1), size_t(1000), size_t(4099)}) {
+            StreamingDelaunay s(input->size());
+            if (batch > 0)
+                for (size_t n = batch; n < input->size(); n += batch) s.publish(input->data(), n);
+            TriMesh m;
+            ASSERT_TRUE(s.finish(*input, m)) << batch;
+            EXPECT_EQ(m.vertices, ref.vertices) << batch;
+            EXPECT_EQ(m.tris, ref.tris) << batch;
+            EXPECT_EQ(m.nbr, ref.nbr) << batch;
+            EXPECT_EQ(m.vtri, ref.vtri) << batch;
+        }
+    }
+    {
+        StreamingDelaunay unfinished(pts.size());  // a decoder that met a corrupt stream
+        unfinished.publish(pts.data(), pts.size() / 2);
+    }
+    {
+        StreamingDelaunay wrong_count(pts.size() + 1);
+        TriMesh m;
+        EXPECT_FALSE(wrong_count.finish(pts, m));
+    }
+    std::vector<Point> line;
+    for (int x = 0; x < 100; ++x) line.push_back({x, 0});
+    StreamingDelaunay collinear(line.size());
+    collinear.publish(line.data(), 50);
+    TriMesh m;
+    EXPECT_FALSE(collinear.finish(line, m));
+}

@@ -1,7 +1,9 @@
 // The decoder: container, payload, Delaunay + flips, rasterisation.
 #include <algorithm>
 #include <cstdint>
+#include <functional>
 #include <new>
+#include <system_error>
 #include <thread>
 
 #include "container.h"
@@ -70,36 +72,42 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         if (threads <= 0) threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
         // A large output image is allocated (its pages faulted in and zeroed,
         // a tenth of a 2048² decode) on a second thread while the payload is
-        // parsed, which is serial.
+        // parsed, which is serial: from the triangulation on (before it, the
+        // second core builds the triangulation).
         const bool in_place = renders_in_place(L);
         const bool allocate_aside =
             in_place && threads > 1 && uint64_t(L.width) * uint64_t(L.height) * uint64_t(L.channels) >= (1u << 20);
         bool allocated = false;
         std::thread allocator;
-        if (allocate_aside)
-            allocator = std::thread([&] {
-                try {
-                    allocate_image(out, L.width, L.height, L.channels);
-                    allocated = true;
-                } catch (...) {  // reported below as out of memory
-                }
-            });
+        auto allocate = [&] {
+            try {
+                allocator = std::thread([&] {
+                    try {
+                        allocate_image(out, L.width, L.height, L.channels);
+                        allocated = true;
+                    } catch (...) {  // tried again below
+                    }
+                });
+            } catch (const std::system_error&) {  // no thread to be had: below
+            }
+        };
         Payload p;
         TriMesh mesh;
         Wedges wedges;
         try {
             s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh,
-                             &wedges);
+                             &wedges, threads, allocate_aside ? std::function<void()>(allocate) : nullptr);
         } catch (...) {
             if (allocator.joinable()) allocator.join();
             throw;
         }
         if (allocator.joinable()) allocator.join();
         if (!s) return s;
-        if (allocate_aside && !allocated) throw std::bad_alloc();
         // Rendering is the one stage of the decoder that splits between cores.
         if (in_place) {
-            if (!allocate_aside) allocate_image(out, L.width, L.height, L.channels);
+            // (Here when it was not allocated aside, or that failed: out of
+            // memory again is reported as such.)
+            if (!allocated) allocate_image(out, L.width, L.height, L.channels);
             render_payload(mesh, p, &wedges, threads, out.data.data());
             finish_in_place(L, out);
         } else {

@@ -1,6 +1,8 @@
 #include "payload.h"
 
 #include <algorithm>
+#include <memory>
+#include <system_error>
 
 #include "byte_io.h"
 #include "coefficient_coder.h"
@@ -13,6 +15,12 @@
 #include "wedges.h"
 
 namespace gtri {
+
+namespace {
+// The vertex count from which the decoder's triangulation runs beside the
+// positions' decoding (below it a thread costs about what it saves).
+constexpr uint64_t kStreamingVertices = uint64_t(1) << 13;
+}  // namespace
 
 bool write_payload_head(const Payload& p, int version, TriMesh& dt, PayloadHead& head) {
     std::vector<uint8_t> stream;
@@ -142,7 +150,8 @@ Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int gri
 }
 
 Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
-                    Payload& p, TriMesh& mesh, Wedges* wedges_out) {
+                    Payload& p, TriMesh& mesh, Wedges* wedges_out, int threads,
+                    const std::function<void()>& triangulated) {
     PayloadPrefix prefix;
     Status s = read_payload_prefix(data, size, grid_w, grid_h, channels, prefix);
     if (!s) return s;
@@ -179,8 +188,20 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     p.grid_h = grid_h;
     RangeDecoder rc(data + r.pos, r.remaining());
     p.position_shift = 0;
+    // CGAL's insertion takes about twice as long as the positions' decoding
+    // and needs them in order only: on a second thread it follows the
+    // decoder (published in batches) instead of waiting for it.
+    std::unique_ptr<StreamingDelaunay> streaming;
+    PositionSink sink;
+    if (threads > 1 && prefix.vertices >= kStreamingVertices) {
+        try {
+            streaming = std::make_unique<StreamingDelaunay>(size_t(prefix.vertices));
+            sink = [&](const Point* points, size_t n) { streaming->publish(points, n); };
+        } catch (const std::system_error&) {  // no thread to be had: after the positions, here
+        }
+    }
     if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, version >= 3, p.vertices,
-                          version >= 7 ? &p.position_shift : nullptr))
+                          version >= 7 ? &p.position_shift : nullptr, streaming ? &sink : nullptr))
         return Status::failure("corrupt gtri payload: vertex positions");
     // The four corners must be there or the mesh cannot cover the image.
     bool corners[4] = {false, false, false, false};
@@ -192,7 +213,10 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     }
     if (!(corners[0] && corners[1] && corners[2] && corners[3]))
         return Status::failure("corrupt gtri payload: image corners are not vertices");
-    if (!delaunay_triangulate(p.vertices, mesh)) return Status::failure("corrupt gtri payload: degenerate vertex set");
+    if (!(streaming ? streaming->finish(p.vertices, mesh) : delaunay_triangulate(p.vertices, mesh)))
+        return Status::failure("corrupt gtri payload: degenerate vertex set");
+    streaming.reset();
+    if (triangulated) triangulated();
     size_t flips = 0;
     if (!decode_flip_rounds(rc, mesh, size_t(prefix.flips), flips, flip_visit_for_version(version)) ||
         flips != prefix.flips)

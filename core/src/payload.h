@@ -6,6 +6,7 @@
 #include <array>
 #include <cmath>
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "gtri/codec.h"
@@ -83,8 +84,12 @@ Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int gri
                            PayloadPrefix& prefix);
 // Full parse: positions, Delaunay, flips, coefficients. `mesh` receives the
 // coded triangulation, `wedges` (optional) its wedges (for render_payload).
+// threads > 1: a large vertex set is triangulated while it is decoded.
+// `triangulated`, if set, is called once the Delaunay triangulation stands
+// (the decoder starts work for the second core there).
 Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
-                    Payload& p, TriMesh& mesh, Wedges* wedges = nullptr);
+                    Payload& p, TriMesh& mesh, Wedges* wedges = nullptr, int threads = 1,
+                    const std::function<void()>& triangulated = nullptr);
 
 
 // Reconstruction: the dequantised values of every channel rendered on

@@ -244,19 +244,13 @@ bool encode_positions(RangeEncoder& rc, const std::vector<Point>& pts, int w, in
     return true;
 }
 
-bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out, int* shift) {
-    if (shift) {
-        if (!v3) return false;
-        *shift = int(rc.decode_direct(2) & 3u);
-        const PositionGrid grid(w, h, *shift);
-        if (uint64_t(count) > uint64_t(grid.coarse_w()) * uint64_t(grid.coarse_h())) return false;
-        if (!decode_positions(rc, count, grid.coarse_w(), grid.coarse_h(), true, out, nullptr)) return false;
-        for (Point& p : out) p = grid.to_fine(p);
-        // The coarse tree's order is the canonical one unless a clamp moved
-        // the last column or row: then sort by the pixel positions.
-        if (!grid.keeps_morton_order()) sort_canonical(out);
-        return out.size() == count;
-    }
+namespace {
+// The tree's points, each through `to_point` (a lattice's coarse coordinates
+// to pixels) as it is pushed; `sink` hears of every kSinkBatch of them.
+constexpr size_t kSinkBatch = 1024;
+template <class ToPoint>
+bool decode_tree(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out,
+                 ToPoint&& to_point, const PositionSink* sink) {
     out.clear();
     out.reserve(count);
     const double weight = v3 ? kPriorWeights[rc.decode_direct(2) & 3u] : 0.0;
@@ -267,6 +261,8 @@ bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std
         OccupancyModels& m;
         OccupancyMaps& maps;
         std::vector<Point>& out;
+        ToPoint& to_point;
+        const PositionSink* sink;
         size_t count;
         int w, h;
         bool ok = true;
@@ -274,7 +270,9 @@ bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std
             if (!ok) return;
             if (level == 0) {
                 if (out.size() >= count || rc.overrun()) { ok = false; return; }
-                out.push_back({x0, y0});
+                // (reserve(count) above: the storage does not move.)
+                out.push_back(to_point(Point{x0, y0}));
+                if (sink && out.size() % kSinkBatch == 0) (*sink)(out.data(), out.size());
                 return;
             }
             int cx[4], cy[4];
@@ -292,9 +290,28 @@ bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std
                 }
             }
         }
-    } rec{rc, *m, maps, out, count, w, h};
+    } rec{rc, *m, maps, out, to_point, sink, count, w, h};
     if (count > 0) rec.node(0, 0, root_level(w, h));
     return rec.ok && out.size() == count;
+}
+}  // namespace
+
+bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out, int* shift,
+                      const PositionSink* sink) {
+    if (!shift) return decode_tree(rc, count, w, h, v3, out, [](const Point& p) { return p; }, sink);
+    if (!v3) return false;
+    *shift = int(rc.decode_direct(2) & 3u);
+    const PositionGrid grid(w, h, *shift);
+    if (uint64_t(count) > uint64_t(grid.coarse_w()) * uint64_t(grid.coarse_h())) return false;
+    // The coarse tree's order is the canonical one unless a clamp moved the
+    // last column or row: then the points are sorted by their pixel
+    // positions at the end (and only then does the sink hear of them).
+    const bool in_order = grid.keeps_morton_order();
+    if (!decode_tree(rc, count, grid.coarse_w(), grid.coarse_h(), true, out,
+                     [&](const Point& c) { return grid.to_fine(c); }, in_order ? sink : nullptr))
+        return false;
+    if (!in_order) sort_canonical(out);
+    return out.size() == count;
 }
 
 }  // namespace gtri

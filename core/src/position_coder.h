@@ -6,6 +6,7 @@
 // Morton (Z) order, which is also the canonical vertex order of the file.
 #pragma once
 #include <cstdint>
+#include <functional>
 #include <vector>
 
 #include "geometry.h"
@@ -30,10 +31,14 @@ void sort_canonical(std::vector<Point>& pts);
 bool encode_positions(RangeEncoder& rc, const std::vector<Point>& sorted, int w, int h, bool v3, int prior = -1,
                       int shift = -1);
 int choose_position_prior(const std::vector<Point>& sorted, int w, int h, int shift = 0);
+// Hears of decoded positions as they come: sink(points, n) says the first n
+// are final (a consumer on another thread may read them; `points` does not
+// move until the decode returns). Not every count is reported, nor the last.
+using PositionSink = std::function<void(const Point* points, size_t n)>;
 // Decodes exactly `count` positions, in canonical order; false if the
 // stream disagrees. `shift` non-null: version 7, the lattice's shift is read
 // first (into *shift).
 bool decode_positions(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out,
-                      int* shift = nullptr);
+                      int* shift = nullptr, const PositionSink* sink = nullptr);
 
 }  // namespace gtri
