@@ -351,7 +351,7 @@ TEST(Codec, DecodeIsTheSameOnOneAndManyThreads) {
     std::vector<std::vector<uint8_t>> files = {encode_ok(img, p)};
     // With many vertices the triangulation runs beside the positions' decoding.
     p.target_bpp = 0;
-    p.vertices = 9000;
+    p.vertices = 70000;
     p.effort = 1;
     files.push_back(encode_ok(img, p));
     for (const std::vector<uint8_t>& file : files) {
@@ -361,7 +361,7 @@ TEST(Codec, DecodeIsTheSameOnOneAndManyThreads) {
         gtri::Mesh mesh_one;
         ASSERT_TRUE(decode(file.data(), file.size(), one, info, &mesh_one, 1));
         if (&file != &files[0]) {
-            ASSERT_GE(info.vertices, 8192u);  // the streaming's threshold
+            ASSERT_GE(info.vertices, 65536u);  // the streaming's threshold
         }
         for (int threads : {2, 3, 0}) {
             Image many;
@@ -379,12 +379,12 @@ TEST(Codec, DecodeIsTheSameOnOneAndManyThreads) {
 // read exactly as the serial decoder reads it: the same verdict, the same
 // triangulation.
 TEST(Codec, DamagedLargePayloadsReadAlikeOnOneAndTwoThreads) {
-    Image img = gtri_test::make_image(200, 150, 1, [](int x, int y, int) {
+    Image img = gtri_test::make_image(400, 300, 1, [](int x, int y, int) {
         return float(0.5 + 0.4 * std::sin(0.11 * x) * std::cos(0.07 * y + 0.002 * x * y));
     });
     EncodeParams p;
     p.mesh = MeshMode::Adaptive;
-    p.vertices = 9000;  // above the streaming's threshold
+    p.vertices = 70000;  // above the streaming's threshold
     p.effort = 1;
     const std::vector<uint8_t> file = encode_ok(img, p);
     Container c;
@@ -394,8 +394,8 @@ TEST(Codec, DamagedLargePayloadsReadAlikeOnOneAndTwoThreads) {
     auto read_both = [&](const std::vector<uint8_t>& bytes, const std::string& what) -> bool {
         Payload p1, p2;
         TriMesh m1, m2;
-        const Status s1 = read_payload(bytes.data(), bytes.size(), version, 200, 150, 1, p1, m1, nullptr, 1);
-        const Status s2 = read_payload(bytes.data(), bytes.size(), version, 200, 150, 1, p2, m2, nullptr, 2);
+        const Status s1 = read_payload(bytes.data(), bytes.size(), version, 400, 300, 1, p1, m1, nullptr, 1);
+        const Status s2 = read_payload(bytes.data(), bytes.size(), version, 400, 300, 1, p2, m2, nullptr, 2);
         EXPECT_EQ(bool(s1), bool(s2)) << what << ": " << s1.message << " / " << s2.message;
         EXPECT_EQ(s1.message, s2.message) << what;
         if (s1) {

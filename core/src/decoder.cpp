@@ -72,8 +72,7 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         if (threads <= 0) threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
         // A large output image is allocated (its pages faulted in and zeroed,
         // a tenth of a 2048² decode) on a second thread while the payload is
-        // parsed, which is serial: from the triangulation on (before it, the
-        // second core builds the triangulation).
+        // read, which is serial, once read_payload leaves that core idle.
         const bool in_place = renders_in_place(L);
         const bool allocate_aside =
             in_place && threads > 1 && uint64_t(L.width) * uint64_t(L.height) * uint64_t(L.channels) >= (1u << 20);

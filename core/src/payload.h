@@ -84,12 +84,13 @@ Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int gri
                            PayloadPrefix& prefix);
 // Full parse: positions, Delaunay, flips, coefficients. `mesh` receives the
 // coded triangulation, `wedges` (optional) its wedges (for render_payload).
-// threads > 1: a large vertex set is triangulated while it is decoded.
-// `triangulated`, if set, is called once the Delaunay triangulation stands
-// (the decoder starts work for the second core there).
+// threads > 1: a large vertex set is triangulated on a second thread while
+// its positions are decoded. `second_core_idle`, if set, is called once
+// when the rest of the reading leaves that core idle (at the start, or once
+// such a triangulation stands): the decoder gives it other work there.
 Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
                     Payload& p, TriMesh& mesh, Wedges* wedges = nullptr, int threads = 1,
-                    const std::function<void()>& triangulated = nullptr);
+                    const std::function<void()>& second_core_idle = nullptr);
 
 
 // Reconstruction: the dequantised values of every channel rendered on
