@@ -289,15 +289,22 @@ TEST(Delaunay, AdjacencyFromCgalIsThatOfBuildAdjacency) {
     }
 }
 
+// The four corners of a w x h rectangle and n random points in it, in the
+// canonical order, without repeats.
+static std::vector<Point> random_canonical_points(int w, int h, int n, std::mt19937& rng) {
+    std::vector<Point> pts = {{0, 0}, {w - 1, 0}, {0, h - 1}, {w - 1, h - 1}};
+    for (int i = 0; i < n; ++i) pts.push_back({int(rng() % unsigned(w)), int(rng() % unsigned(h))});
+    sort_canonical(pts);
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    return pts;
+}
+
 // Points in the canonical (Morton) order are inserted one by one from the
 // last one's face, in CGAL blocks cut from an arena at this size; any other
 // order goes through CGAL's own spatially sorted insert. Same triangles.
 TEST(Delaunay, MortonOrderInsertMatchesCgalsSortedInsertOnALargeSet) {
     std::mt19937 rng(17);
-    std::vector<Point> pts = {{0, 0}, {1499, 0}, {0, 999}, {1499, 999}};
-    for (int i = 0; i < 60000; ++i) pts.push_back({int(rng() % 1500), int(rng() % 1000)});
-    sort_canonical(pts);
-    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    const std::vector<Point> pts = random_canonical_points(1500, 1000, 60000, rng);
     TriMesh ref;
     ASSERT_TRUE(delaunay_triangulate(pts, ref));
     ASSERT_TRUE(ref.is_valid_rectangle_triangulation(1500, 1000));
@@ -310,10 +317,7 @@ TEST(Delaunay, MortonOrderInsertMatchesCgalsSortedInsertOnALargeSet) {
 // same adjacency), in order or not; and it can be left unfinished.
 TEST(Delaunay, StreamingTriangulationIsDelaunayTriangulatesExactly) {
     std::mt19937 rng(23);
-    std::vector<Point> pts = {{0, 0}, {999, 0}, {0, 799}, {999, 799}};
-    for (int i = 0; i < 20000; ++i) pts.push_back({int(rng() % 1000), int(rng() % 800)});
-    sort_canonical(pts);
-    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    std::vector<Point> pts = random_canonical_points(1000, 800, 20000, rng);
     std::vector<Point> shuffled = pts;
     std::shuffle(shuffled.begin(), shuffled.end(), rng);
     for (const std::vector<Point>* input : {&pts, &shuffled}) {

@@ -170,12 +170,10 @@ void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run) {
         // The triangle's own vertices on this row are skipped. A vertex is
         // an extreme point of the triangle, so on its row it can only be an
         // end of the span: trimming the ends leaves one run a row.
-        if (y == A[1] || y == B[1] || y == C[1]) {
-            for (const Point* V : {&A, &B, &C}) {
-                if ((*V)[1] != y) continue;
-                if ((*V)[0] == lo) ++lo;
-                else if ((*V)[0] == hi) --hi;
-            }
+        for (const Point* V : {&A, &B, &C}) {
+            if ((*V)[1] != y) continue;
+            if ((*V)[0] == lo) ++lo;
+            else if ((*V)[0] == hi) --hi;
         }
         // (Edge functions below 2^53: exact in double.)
         if (lo <= hi) run(size_t(y) * size_t(width) + size_t(lo), hi - lo + 1, double(E0(lo, y)), double(E1(lo, y)), a0, a1, inv);
