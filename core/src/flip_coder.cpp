@@ -15,8 +15,8 @@ inline uint64_t pair_key(int32_t a, int32_t b) {
 
 inline int bit_length(int64_t v) { return v > 0 ? 64 - __builtin_clzll(uint64_t(v)) : 0; }
 
-// The edges created by this round's flips: an open-addressing set of edge
-// keys (the context asks about four edges for every visited edge).
+// A set of edge keys by open addressing (the planner asks it about two
+// edges for every visited edge).
 class EdgeSet {
 public:
     void clear() {
@@ -58,77 +58,75 @@ struct FlipContext {
     BitModel flag[2][3][5];
 };
 
-// Context of flipping edge (t, i): [later round][neighbour edges flipped this
-// round: 0, 1, 2+][length class of new vs old diagonal, exact integers].
-BitModel& context(FlipContext& m, const TriMesh& mesh, int t, int i, int round,
-                  const EdgeSet& created) {
-    const auto& T = mesh.tris[size_t(t)];
-    const int32_t a = T[size_t(i)], b = T[size_t((i + 1) % 3)], c = T[size_t((i + 2) % 3)];
-    const int u = mesh.nbr[size_t(t)][size_t(i)];
-    int j = 0;
-    while (mesh.nbr[size_t(u)][size_t(j)] != t) ++j;
-    const int32_t d = mesh.tris[size_t(u)][size_t(j)];
-    const auto& P = mesh.vertices;
-    auto len2 = [&](int32_t p, int32_t q) {
-        int64_t dx = P[size_t(p)][0] - P[size_t(q)][0], dy = P[size_t(p)][1] - P[size_t(q)][1];
-        return dx * dx + dy * dy;
-    };
-    int diff = bit_length(len2(a, d)) - bit_length(len2(b, c));  // new vs old, ~2 log2 ratio
-    int lc = std::clamp(diff, -2, 2) + 2;
-    int nflip = int(created.count(pair_key(a, b))) + int(created.count(pair_key(a, c))) +
-                int(created.count(pair_key(d, b))) + int(created.count(pair_key(d, c)));
-    return m.flag[round > 0 ? 1 : 0][std::min(nflip, 2)][lc];
-}
-
-// The new diagonal of edge (t, i).
-std::pair<int32_t, int32_t> other_diagonal(const TriMesh& mesh, int t, int i) {
-    const int u = mesh.nbr[size_t(t)][size_t(i)];
-    int j = 0;
-    while (mesh.nbr[size_t(u)][size_t(j)] != t) ++j;
-    return std::minmax(mesh.tris[size_t(t)][size_t(i)], mesh.tris[size_t(u)][size_t(j)]);
-}
-
-// The rounds' working state: the listed edges, the created set, which
+// The rounds' working state: the listed edges, which half-edges this round's
+// flips created (tag == stamp, carried along by TriMesh::flip), which
 // vertices lie on the border (flips never change the border edges), and for
-// FlipVisit::ChangedEdges the edges whose quadrilateral this round changed.
+// FlipVisit::ChangedEdges the edges whose quadrilateral this round changed,
+// each with a half-edge that held it (a hint for find_listed_edge).
 struct RoundState {
     FlipVisit visit;
     int round = 0;
+    uint8_t stamp = 0;  // round + 1 while a round runs; tags of older rounds differ
     std::vector<TriMesh::ListedEdge> edges;
-    EdgeSet created;
+    std::vector<std::array<uint8_t, 3>> created;
     std::vector<uint8_t> on_border;
-    std::vector<uint64_t> changed, visiting;
-    RoundState(const TriMesh& m, FlipVisit v) : visit(v), on_border(m.border_vertices()) {}
+    struct Changed {
+        uint64_t key;
+        int32_t he;
+    };
+    std::vector<Changed> changed, visiting;
+    RoundState(const TriMesh& m, FlipVisit v)
+        : visit(v), created(m.tris.size(), {0, 0, 0}), on_border(m.border_vertices()) {}
+    // Of the quadrilateral's four outer edges (every edge of t and u but the
+    // shared one), how many this round's flips created.
+    int created_sides(const TriMesh::Quad& q) const {
+        const auto &ct = created[size_t(q.t)], &cu = created[size_t(q.u)];
+        return int(ct[size_t((q.i + 1) % 3)] == stamp) + int(ct[size_t((q.i + 2) % 3)] == stamp) +
+               int(cu[size_t((q.j + 1) % 3)] == stamp) + int(cu[size_t((q.j + 2) % 3)] == stamp);
+    }
 };
 
+// Context of flipping the quadrilateral's diagonal: [later round][outer
+// edges created this round: 0, 1, 2+][length class of new vs old diagonal,
+// exact integers].
+BitModel& context(FlipContext& m, const TriMesh& mesh, const TriMesh::Quad& q, const RoundState& st) {
+    const auto& P = mesh.vertices;
+    auto len2 = [&](int32_t p, int32_t r) {
+        int64_t dx = P[size_t(p)][0] - P[size_t(r)][0], dy = P[size_t(p)][1] - P[size_t(r)][1];
+        return dx * dx + dy * dy;
+    };
+    int diff = bit_length(len2(q.a, q.d)) - bit_length(len2(q.b, q.c));  // new vs old, ~2 log2 ratio
+    int lc = std::clamp(diff, -2, 2) + 2;
+    return m.flag[st.round > 1 ? 1 : 0][std::min(st.created_sides(q), 2)][lc];
+}
+
 // Visits one round: for each edge it visits (sorted) that still exists and
-// can be flipped, asks decide(t, i, created) -> flag and flips when the flag
+// can be flipped, asks decide(quad, state) -> flag and flips when the flag
 // is set. Returns the flips made, SIZE_MAX if decide reports corruption.
 template <class Decide>
 size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
     const bool every_edge = st.visit == FlipVisit::AllEdges || st.round == 0;
     ++st.round;
-    st.created.clear();
+    st.stamp = uint8_t(st.round);
     size_t flips = 0;
     auto visit = [&](int t, int i) {
-        if (!cur.can_flip(t, i)) return true;
-        const int flag = decide(t, i, st.created);
+        TriMesh::Quad q;
+        if (!cur.quad(t, i, q) || !cur.is_strictly_convex(q)) return true;
+        const int flag = decide(q, st);
         if (flag < 0) return false;
         if (flag) {
-            const auto nd = other_diagonal(cur, t, i);
+            cur.flip(t, i, st.created, st.stamp);
             if (st.visit == FlipVisit::ChangedEdges) {
                 // The new triangles' edges: the quadrilateral's four sides
-                // (their opposite triangle changes) and the new diagonal.
-                const auto& T = cur.tris[size_t(t)];
-                const int32_t b = T[size_t((i + 1) % 3)], c = T[size_t((i + 2) % 3)];
-                for (int32_t v : {nd.first, nd.second}) {
-                    st.changed.push_back(pair_key(v, b));
-                    st.changed.push_back(pair_key(v, c));
-                }
-                st.changed.push_back(pair_key(nd.first, nd.second));
+                // (their opposite triangle changes) and the new diagonal,
+                // each with where it is now.
+                for (int tri : {t, q.u})
+                    for (int k = 0; k < 3; ++k) {
+                        const auto& T = cur.tris[size_t(tri)];
+                        st.changed.push_back({pair_key(T[size_t((k + 1) % 3)], T[size_t((k + 2) % 3)]),
+                                              int32_t(3 * tri + k)});
+                    }
             }
-            cur.flip(t, i);
-            st.created.insert(pair_key(nd.first, nd.second));
             ++flips;
         }
         return true;
@@ -143,11 +141,19 @@ size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
     } else {
         st.visiting.swap(st.changed);
         st.changed.clear();
-        std::sort(st.visiting.begin(), st.visiting.end());  // (a, b) order, as the full listing
-        st.visiting.erase(std::unique(st.visiting.begin(), st.visiting.end()), st.visiting.end());
-        for (uint64_t key : st.visiting) {
+        // (a, b) order, as the full listing; the hint is only a hint, so
+        // which of a key's entries survives does not matter.
+        auto by_key = [](const RoundState::Changed& x, const RoundState::Changed& y) { return x.key < y.key; };
+        std::sort(st.visiting.begin(), st.visiting.end(), by_key);
+        st.visiting.erase(std::unique(st.visiting.begin(), st.visiting.end(),
+                                      [](const RoundState::Changed& x, const RoundState::Changed& y) {
+                                          return x.key == y.key;
+                                      }),
+                          st.visiting.end());
+        for (const auto& c : st.visiting) {
+            const TriMesh::ListedEdge e{int32_t(c.key >> 32), int32_t(c.key & 0xffffffffu), c.he};
             int t, i;
-            if (cur.find_edge(int32_t(key >> 32), int32_t(key & 0xffffffffu), t, i) && !visit(t, i)) return SIZE_MAX;
+            if (cur.find_listed_edge(e, st.on_border, t, i) && !visit(t, i)) return SIZE_MAX;
         }
     }
     return flips;
@@ -163,11 +169,9 @@ size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds,
     RoundState st(cur, visit);
     for (int r = 0; r < kMaxRounds; ++r) {
         std::vector<uint8_t> flags;
-        size_t n = run_round(cur, st, [&](int t, int i, const EdgeSet&) {
-            const auto& T = cur.tris[size_t(t)];
-            const bool keep = want.count(pair_key(T[size_t((i + 1) % 3)], T[size_t((i + 2) % 3)])) != 0;
-            auto nd = other_diagonal(cur, t, i);
-            const int flag = !keep && want.count(pair_key(nd.first, nd.second)) ? 1 : 0;
+        size_t n = run_round(cur, st, [&](const TriMesh::Quad& q, const RoundState&) {
+            const bool keep = want.count(pair_key(q.b, q.c)) != 0;
+            const int flag = !keep && want.count(pair_key(q.a, q.d)) ? 1 : 0;
             flags.push_back(uint8_t(flag));
             return flag;
         });
@@ -186,10 +190,10 @@ bool encode_flip_rounds(RangeEncoder& rc, TriMesh& cur, const FlipRounds& rounds
     for (size_t r = 0; r < rounds.size(); ++r) {
         size_t k = 0;
         bool ok = true;
-        run_round(cur, st, [&](int t, int i, const EdgeSet& created) {
+        run_round(cur, st, [&](const TriMesh::Quad& q, const RoundState& state) {
             if (k >= rounds[r].size()) { ok = false; return 0; }
             int flag = rounds[r][k++];
-            rc.encode(context(m, cur, t, i, int(r), created), flag);
+            rc.encode(context(m, cur, q, state), flag);
             return flag;
         });
         if (!ok || k != rounds[r].size()) return false;
@@ -205,9 +209,9 @@ bool decode_flip_rounds(RangeDecoder& rc, TriMesh& cur, size_t max_flips, size_t
     RoundState st(cur, visit);
     flips = 0;
     for (uint32_t r = 0; r < R; ++r) {
-        size_t n = run_round(cur, st, [&](int t, int i, const EdgeSet& created) {
+        size_t n = run_round(cur, st, [&](const TriMesh::Quad& q, const RoundState& state) {
             if (rc.overrun()) return -1;
-            return rc.decode(context(m, cur, t, i, int(r), created));
+            return rc.decode(context(m, cur, q, state));
         });
         if (n == SIZE_MAX) return false;
         flips += n;

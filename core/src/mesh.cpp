@@ -38,18 +38,41 @@ bool TriMesh::build_adjacency() {
     return true;
 }
 
-bool TriMesh::can_flip(int t, int i) const {
-    int u = nbr[t][i];
+bool TriMesh::quad(int t, int i, Quad& q) const {
+    const int u = nbr[size_t(t)][size_t(i)];
     if (u < 0) return false;
-    const auto& T = tris[t];
-    int a = T[i], b = T[(i + 1) % 3], c = T[(i + 2) % 3];
     int j = 0;
-    while (j < 3 && nbr[u][j] != t) ++j;
+    while (j < 3 && nbr[size_t(u)][size_t(j)] != t) ++j;
     if (j == 3) return false;
-    int d = tris[u][j];
+    const auto& T = tris[size_t(t)];
+    q = {t, i, u, j, T[size_t(i)], T[size_t((i + 1) % 3)], T[size_t((i + 2) % 3)], tris[size_t(u)][size_t(j)]};
+    return true;
+}
+
+bool TriMesh::is_strictly_convex(const Quad& q) const {
     // Quad a, b, d, c: the new diagonal (a, d) must leave both triangles positive.
-    return orient(vertices[a], vertices[b], vertices[d]) > 0 &&
-           orient(vertices[a], vertices[d], vertices[c]) > 0;
+    const Point &a = vertices[size_t(q.a)], &d = vertices[size_t(q.d)];
+    return orient(a, vertices[size_t(q.b)], d) > 0 && orient(a, d, vertices[size_t(q.c)]) > 0;
+}
+
+bool TriMesh::can_flip(int t, int i) const {
+    Quad q;
+    return quad(t, i, q) && is_strictly_convex(q);
+}
+
+void TriMesh::flip(int t, int i, std::vector<std::array<uint8_t, 3>>& tag, uint8_t diagonal) {
+    // The outer edges' tags before the flip, then in the slots flip() puts
+    // those edges in: t = (a, b, d) holds (b, d), (d, a), (a, b); u = (a, d,
+    // c) holds (d, c), (c, a), (a, d). In u = (d, c, b) from corner j, edge
+    // (d, c) is opposite b at j + 2 and edge (b, d) opposite c at j + 1.
+    const int u = nbr[size_t(t)][size_t(i)];
+    int j = 0;
+    while (nbr[size_t(u)][size_t(j)] != t) ++j;
+    const uint8_t ab = tag[size_t(t)][size_t((i + 2) % 3)], ca = tag[size_t(t)][size_t((i + 1) % 3)];
+    const uint8_t dc = tag[size_t(u)][size_t((j + 2) % 3)], bd = tag[size_t(u)][size_t((j + 1) % 3)];
+    flip(t, i);
+    tag[size_t(t)] = {bd, diagonal, ab};
+    tag[size_t(u)] = {dc, ca, diagonal};
 }
 
 void TriMesh::flip(int t, int i) {

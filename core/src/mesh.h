@@ -26,6 +26,21 @@ struct TriMesh {
     // diagonal of its quadrilateral; requires a strictly convex quadrilateral.
     bool can_flip(int t, int i) const;
     void flip(int t, int i);
+    // flip(t, i), carrying a per-half-edge tag along: tag[t][k] belongs to
+    // the edge opposite tris[t][k] and moves with that edge; the new
+    // diagonal's two halves get `diagonal`. (The flip coder marks the edges
+    // a round created this way instead of looking them up by vertex pair.)
+    void flip(int t, int i, std::vector<std::array<uint8_t, 3>>& tag, uint8_t diagonal);
+    // The quadrilateral of interior edge (t, i): t = (a, b, c) from corner i,
+    // u the triangle across, j the corner of u opposite the edge (vertex d).
+    // False on the border.
+    struct Quad {
+        int t, i, u, j;
+        int32_t a, b, c, d;
+    };
+    bool quad(int t, int i, Quad& q) const;
+    // can_flip for a quadrilateral from quad().
+    bool is_strictly_convex(const Quad& q) const;
     // Finds the edge (a, b): triangle t and index i of the vertex opposite it.
     bool find_edge(int a, int b, int& t, int& i) const;
     // An interior edge (a < b) with the half-edge it was listed from: edge
