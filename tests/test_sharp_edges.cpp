@@ -1,7 +1,9 @@
 // Sharp edges (format version 2): wedges, rendering, coding, and what they buy.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <random>
+#include <set>
 
 #include "container.h"
 #include "delaunay.h"
@@ -71,6 +73,40 @@ TEST(SharpEdges, WedgesSplitFansOnlyWhereTwoSharpEdgesMeet) {
     // Every edge sharp: every triangle corner is a wedge of its own.
     std::vector<uint8_t> all(edges.size(), 1);
     EXPECT_EQ(build_wedges(m, all).unknowns, int(3 * m.tris.size()));
+}
+
+// The coefficient coders predict from the graph's earlier neighbours: the
+// decoder's own graph of them must hold exactly those, each once.
+TEST(SharpEdges, EarlierNeighbourGraphIsTheGraphsSmallerNeighbours) {
+    TriMesh m = random_mesh(64, 48, 80, 5);
+    const std::vector<Edge> edges = interior_edges(m);
+    std::mt19937 rng(7);
+    std::vector<uint8_t> some(edges.size(), 0);
+    for (auto& s : some) s = rng() % 4 == 0;
+    for (const auto& sharp : {std::vector<uint8_t>(), some, std::vector<uint8_t>(edges.size(), 1)}) {
+        const Wedges w = build_wedges(m, sharp);
+        const VertexGraph full = unknown_graph(w), earlier = earlier_neighbour_graph(w);
+        ASSERT_EQ(full.start.size(), size_t(w.unknowns) + 1);
+        ASSERT_EQ(earlier.start.size(), full.start.size());
+        // The full graph from its definition: corners of one triangle.
+        std::vector<std::set<int32_t>> expect(size_t(w.unknowns));
+        for (const auto& c : w.corner)
+            for (int i = 0; i < 3; ++i)
+                for (int k = 1; k <= 2; ++k) expect[size_t(c[size_t(i)])].insert(c[size_t((i + k) % 3)]);
+        size_t links = 0;
+        for (size_t v = 0; v < expect.size(); ++v) {
+            const std::vector<int32_t> got(full.list.begin() + full.start[v], full.list.begin() + full.start[v + 1]);
+            EXPECT_EQ(got, std::vector<int32_t>(expect[v].begin(), expect[v].end())) << "unknown " << v;
+            std::vector<int32_t> e(earlier.list.begin() + earlier.start[v], earlier.list.begin() + earlier.start[v + 1]);
+            std::sort(e.begin(), e.end());
+            std::vector<int32_t> smaller;
+            for (int32_t u : expect[v])
+                if (size_t(u) < v) smaller.push_back(u);
+            EXPECT_EQ(e, smaller) << "unknown " << v;
+            links += smaller.size();
+        }
+        EXPECT_GE(links, size_t(w.unknowns));  // not empty: about 3 links an unknown unsplit, 1 split into corners
+    }
 }
 
 TEST(SharpEdges, RenderingIsWatertightAndJumpsExactlyAlongEdges) {

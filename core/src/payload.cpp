@@ -237,7 +237,7 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
             return Status::failure("corrupt gtri payload: sharp edges");
     }
     Wedges wedges = build_wedges(mesh, p.sharp);
-    VertexGraph g = unknown_graph(wedges);
+    const VertexGraph g = earlier_neighbour_graph(wedges);
     p.values.resize(size_t(channels));
     for (int c = 0; c < channels; ++c)
         if (!decode_coefficients(rc, g, size_t(wedges.unknowns), p.values[size_t(c)]))

@@ -2,8 +2,6 @@
 
 namespace gtri {
 
-static constexpr uint32_t kTop = 1u << 24;
-
 void RangeEncoder::shift_low() {
     if (uint32_t(low_) < 0xFF000000u || (low_ >> 32) != 0) {
         uint8_t carry = uint8_t(low_ >> 32);
@@ -27,7 +25,7 @@ void RangeEncoder::encode(BitModel& m, int bit) {
         range_ -= bound;
     }
     m.update(bit);
-    while (range_ < kTop) {
+    while (range_ < kRangeTop) {
         range_ <<= 8;
         shift_low();
     }
@@ -37,7 +35,7 @@ void RangeEncoder::encode_direct(uint32_t value, int nbits) {
     for (int i = nbits - 1; i >= 0; --i) {
         range_ >>= 1;
         if ((value >> i) & 1) low_ += range_;
-        while (range_ < kTop) {
+        while (range_ < kRangeTop) {
             range_ <<= 8;
             shift_low();
         }
@@ -70,31 +68,6 @@ RangeDecoder::RangeDecoder(const uint8_t* data, size_t size) : data_(data), size
     for (int i = 0; i < 4; ++i) code_ = (code_ << 8) | next_byte();
 }
 
-uint8_t RangeDecoder::next_byte() {
-    if (pos_ < size_) return data_[pos_++];
-    ++overrun_;
-    return 0;
-}
-
-int RangeDecoder::decode(BitModel& m) {
-    uint32_t bound = (range_ >> 12) * m.p0;
-    int bit;
-    if (code_ < bound) {
-        range_ = bound;
-        bit = 0;
-    } else {
-        code_ -= bound;
-        range_ -= bound;
-        bit = 1;
-    }
-    m.update(bit);
-    while (range_ < kTop) {
-        range_ <<= 8;
-        code_ = (code_ << 8) | next_byte();
-    }
-    return bit;
-}
-
 uint32_t RangeDecoder::decode_direct(int nbits) {
     uint32_t v = 0;
     for (int i = 0; i < nbits; ++i) {
@@ -102,7 +75,7 @@ uint32_t RangeDecoder::decode_direct(int nbits) {
         uint32_t bit = code_ >= range_ ? 1u : 0u;
         if (bit) code_ -= range_;
         v = (v << 1) | bit;
-        while (range_ < kTop) {
+        while (range_ < kRangeTop) {
             range_ <<= 8;
             code_ = (code_ << 8) | next_byte();
         }

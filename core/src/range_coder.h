@@ -9,6 +9,9 @@
 
 namespace gtri {
 
+// Both coders renormalise by bytes while the range is below this.
+constexpr uint32_t kRangeTop = 1u << 24;
+
 // Probability that the next bit is 0, in 1/4096, plus a use counter.
 struct BitModel {
     uint16_t p0 = 2048;
@@ -58,13 +61,35 @@ private:
 class RangeDecoder {
 public:
     RangeDecoder(const uint8_t* data, size_t size);
-    int decode(BitModel& m);
+    // Inline: every stage of the decoder spends its time in this call.
+    int decode(BitModel& m) {
+        const uint32_t bound = (range_ >> 12) * m.p0;
+        int bit;
+        if (code_ < bound) {
+            range_ = bound;
+            bit = 0;
+        } else {
+            code_ -= bound;
+            range_ -= bound;
+            bit = 1;
+        }
+        m.update(bit);
+        while (range_ < kRangeTop) {
+            range_ <<= 8;
+            code_ = (code_ << 8) | next_byte();
+        }
+        return bit;
+    }
     uint32_t decode_direct(int nbits);
     // True when the decoder had to invent bytes past the end: the stream was
     // truncated (a valid stream never needs more than the 4 flushed bytes).
     bool overrun() const { return overrun_ > 0; }
 private:
-    uint8_t next_byte();
+    uint8_t next_byte() {
+        if (pos_ < size_) return data_[pos_++];
+        ++overrun_;
+        return 0;
+    }
     const uint8_t* data_;
     size_t size_, pos_ = 0;
     uint32_t range_ = 0xFFFFFFFFu, code_ = 0;

@@ -118,31 +118,70 @@ Wedges build_wedges(const TriMesh& m, const std::vector<uint8_t>& sharp) {
     return w;
 }
 
-VertexGraph unknown_graph(const Wedges& w) {
+namespace {
+// Each unknown's list of the other corners of its triangles (with repeats),
+// as CSR: out.start, out.list. With earlier_only, only the smaller ones.
+void corner_lists(const Wedges& w, bool earlier_only, VertexGraph& out) {
     const size_t n = size_t(w.unknowns);
-    // Every corner lists its triangle's two other corners; each unknown's
-    // list is then sorted and deduplicated in place (one flat array).
-    std::vector<int32_t> start(n + 1, 0);
+    std::vector<int32_t>& start = out.start;
+    start.assign(n + 1, 0);
     for (const auto& c : w.corner)
-        for (int i = 0; i < 3; ++i) start[size_t(c[i]) + 1] += 2;
+        for (int i = 0; i < 3; ++i)
+            for (int k = 1; k <= 2; ++k)
+                if (!earlier_only || c[(i + k) % 3] < c[i]) ++start[size_t(c[i]) + 1];
     for (size_t v = 0; v < n; ++v) start[v + 1] += start[v];
-    std::vector<int32_t> all(static_cast<size_t>(start[n]));
+    out.list.resize(static_cast<size_t>(start[n]));
     std::vector<int32_t> fill(start.begin(), start.end() - 1);
     for (const auto& c : w.corner)
-        for (int i = 0; i < 3; ++i) {
-            all[size_t(fill[size_t(c[i])]++)] = c[(i + 1) % 3];
-            all[size_t(fill[size_t(c[i])]++)] = c[(i + 2) % 3];
-        }
+        for (int i = 0; i < 3; ++i)
+            for (int k = 1; k <= 2; ++k)
+                if (!earlier_only || c[(i + k) % 3] < c[i]) out.list[size_t(fill[size_t(c[i])]++)] = c[(i + k) % 3];
+}
+}  // namespace
+
+VertexGraph unknown_graph(const Wedges& w) {
+    // Each unknown's list sorted (a dozen entries: insertion), deduplicated
+    // and moved down in place, so the flat array becomes the graph's list.
     VertexGraph g;
-    g.start.assign(n + 1, 0);
-    g.list.reserve(all.size() / 2);
-    for (size_t v = 0; v < n; ++v) {
-        auto first = all.begin() + start[v], last = all.begin() + start[v + 1];
-        std::sort(first, last);
-        last = std::unique(first, last);
-        g.list.insert(g.list.end(), first, last);
-        g.start[v + 1] = int32_t(g.list.size());
+    corner_lists(w, false, g);
+    std::vector<int32_t>& all = g.list;
+    size_t out = 0, first = 0;
+    for (size_t v = 0; v + 1 < g.start.size(); ++v) {
+        const size_t last = size_t(g.start[v + 1]);
+        for (size_t k = first + 1; k < last; ++k) {
+            const int32_t x = all[k];
+            size_t j = k;
+            for (; j > first && all[j - 1] > x; --j) all[j] = all[j - 1];
+            all[j] = x;
+        }
+        for (size_t k = first; k < last; ++k)
+            if (k == first || all[k] != all[k - 1]) all[out++] = all[k];
+        first = last;
+        g.start[v + 1] = int32_t(out);
     }
+    all.resize(out);
+    return g;
+}
+
+VertexGraph earlier_neighbour_graph(const Wedges& w) {
+    // Deduplicated by marking, not sorting.
+    VertexGraph g;
+    corner_lists(w, true, g);
+    std::vector<int32_t>& all = g.list;
+    std::vector<int32_t> seen_by(size_t(w.unknowns), -1);
+    size_t out = 0, first = 0;
+    for (size_t v = 0; v + 1 < g.start.size(); ++v) {
+        const size_t last = size_t(g.start[v + 1]);
+        for (size_t k = first; k < last; ++k) {
+            const int32_t x = all[k];
+            if (seen_by[size_t(x)] == int32_t(v)) continue;
+            seen_by[size_t(x)] = int32_t(v);
+            all[out++] = x;
+        }
+        first = last;
+        g.start[v + 1] = int32_t(out);
+    }
+    all.resize(out);
     return g;
 }
 

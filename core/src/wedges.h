@@ -41,6 +41,12 @@ Wedges build_wedges(const TriMesh& m, const std::vector<uint8_t>& sharp);
 
 // Unknowns joined when they are corners of one triangle: the neighbours a
 // value is predicted from (never across a sharp edge).
+// Each list in increasing order.
 VertexGraph unknown_graph(const Wedges& w);
+// The part of it the coefficient decoder reads: each unknown's neighbours
+// with smaller numbers, in no particular order (the prediction is a sum, a
+// minimum and a maximum of integers, so it is the same as from the whole
+// graph).
+VertexGraph earlier_neighbour_graph(const Wedges& w);
 
 }  // namespace gtri
