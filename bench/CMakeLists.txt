@@ -4,3 +4,13 @@ add_executable(gtri_encode_probe encode_probe.cpp)
 target_link_libraries(gtri_encode_probe PRIVATE gtri OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
 add_executable(gtri_decode_probe decode_probe.cpp)
 target_link_libraries(gtri_decode_probe PRIVATE gtri)
+# OpenJPEG's decode in memory, beside gtri_decode_probe (speed_bench.py);
+# built only where libopenjp2-7-dev is installed.
+find_package(PkgConfig QUIET)
+if(PkgConfig_FOUND)
+  pkg_check_modules(OPENJP2 QUIET IMPORTED_TARGET libopenjp2)
+endif()
+if(OPENJP2_FOUND)
+  add_executable(opj_decode_probe opj_decode_probe.cpp)
+  target_link_libraries(opj_decode_probe PRIVATE PkgConfig::OPENJP2)
+endif()

@@ -5,7 +5,7 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 SUDO=""; [ "$(id -u)" -ne 0 ] && SUDO="sudo"
 need=()
-for p in python3-numpy python3-matplotlib python3-openimageio libopenjp2-tools webp libavif-bin libjxl-tools imagemagick; do
+for p in python3-numpy python3-matplotlib python3-openimageio libopenjp2-tools libopenjp2-7-dev webp libavif-bin libjxl-tools imagemagick; do
   dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || need+=("$p")
 done
 if [ "${#need[@]}" -gt 0 ]; then $SUDO apt-get update -q && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -q "${need[@]}"; fi

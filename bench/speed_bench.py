@@ -5,42 +5,59 @@ the same input at 0.1 bpp: camera at 512² and camera upscaled to 1024²,
 2048² and 4096² (a smooth upscale, so the larger images have less detail per
 pixel than real photographs of that size). Fits the growth exponent of each
 time in the pixel count and prints Markdown. Also times gtri::decode in memory
-(build/bench/gtri_decode_probe), the codec without oiiotool around it, and
-the OpenJPEG file read through oiiotool (both decodes inside the same tool).
+(build/bench/gtri_decode_probe), the codec without oiiotool around it, beside
+OpenJPEG's decode of its file in memory (build/bench/opj_decode_probe, built
+where libopenjp2-7-dev is installed) on one thread (opj_decompress's default)
+and on two, and the OpenJPEG file read through oiiotool (both decodes inside
+the same tool).
 
     GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/speed_bench.py [--sizes 512,1024,2048] [--timeout 900]
         [--gtri-args '--attrib gtri:effort 1'] [--repeats 7]
 
 The decodes (and oiiotool's pgm→pgm floor) are sub-second whole processes,
 noisy on a VM: each runs --repeats times, interleaved with the others, and the
-median is reported (the peak memory is the largest).
+median is reported (the peak memory is the largest). Wall times are taken
+with time.perf_counter around the process (/usr/bin/time's 10 ms steps
+hid the small decodes), so they include /usr/bin/time's own start, about a
+millisecond.
 """
 import argparse
 import math
 import os
 import shutil
 import subprocess
+import time
 
 from common import PLUGIN_DIR, REPO, psnr, read_u8, tmpdir
 
 # The in-memory decode timer (bench/decode_probe.cpp); GTRI_DECODE_PROBE
 # names a frozen copy to go with a frozen plugin.
 DECODE_PROBE = os.environ.get("GTRI_DECODE_PROBE", os.path.join(REPO, "build", "bench", "gtri_decode_probe"))
+# OpenJPEG's decode in memory (bench/opj_decode_probe.cpp).
+OPJ_DECODE_PROBE = os.environ.get("OPJ_DECODE_PROBE", os.path.join(REPO, "build", "bench", "opj_decode_probe"))
+
+
+def probe_seconds(cmd):
+    """The seconds a probe prints as its next-to-last word (best of its runs)."""
+    out = subprocess.run(cmd, stdout=subprocess.PIPE, text=True, check=True).stdout
+    return float(out.split()[-2])
 
 
 def timed(tfile, cmd, timeout):
-    """(seconds, peak RSS in MB) of one process, or None on timeout; /usr/bin/time
-    writes them to tfile."""
-    full = ["/usr/bin/time", "-f", "%e %M", "-o", tfile] + cmd
+    """(wall seconds, peak RSS in MB) of one process, or None on timeout;
+    /usr/bin/time writes the peak to tfile."""
+    full = ["/usr/bin/time", "-f", "%M", "-o", tfile] + cmd
     try:
+        t0 = time.perf_counter()
         r = subprocess.run(full, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True, timeout=timeout,
                            env=dict(os.environ, OIIO_LIBRARY_PATH=PLUGIN_DIR))
+        sec = time.perf_counter() - t0
     except subprocess.TimeoutExpired:
         return None
     if r.returncode != 0:
         raise RuntimeError(" ".join(cmd) + "\n" + r.stdout + r.stderr)
-    sec, kb = open(tfile).read().split()[-2:]
-    return float(sec), float(kb) / 1024.0
+    kb = open(tfile).read().split()[-1]
+    return sec, float(kb) / 1024.0
 
 
 def median_of(runs):
@@ -75,21 +92,28 @@ def main():
     extra = args.gtri_args.split() if args.gtri_args else []
     work = tmpdir()
     src = os.path.join(REPO, "testimages", "camera.png")
-    rows, growth = [], {"gtri enc": [], "gtri dec": [], "opj enc": [], "opj dec": [], "oiiotool j2k dec": []}
+    rows, growth = [], {"gtri enc": [], "gtri dec": [], "opj enc": [], "opj dec": [], "oiiotool j2k dec": [],
+                        "gtri::decode": [], "opj decode in memory, 1 thread": []}
     for n in [int(s) for s in args.sizes.split(",")]:
         img = os.path.join(work, "in%d.pgm" % n)
         subprocess.run(["oiiotool", src, "--resize", "%dx%d" % (n, n), "-o", img], check=True)
         gt, gd_out = os.path.join(work, "o.gtri"), os.path.join(work, "g.pgm")
         tag = lambda name: os.path.join(work, name + ".time")
         enc = timed(tag("ge"), ["oiiotool", img, "--attrib", "gtri:bpp", str(args.bpp)] + extra + ["-o", gt], args.timeout)
-        # The codec's own decode (gtri::decode in memory, best of 3), without
-        # oiiotool's start-up and image writing.
-        core = None
-        if enc and os.path.exists(DECODE_PROBE):
-            out = subprocess.run([DECODE_PROBE, gt, "3"], stdout=subprocess.PIPE, text=True, check=True).stdout
-            core = float(out.split()[-2])
         j2k, jd_out = os.path.join(work, "o.j2k"), os.path.join(work, "j.pgm")
         oenc = timed(tag("oe"), ["opj_compress", "-i", img, "-o", j2k, "-r", "%g" % (8.0 / args.bpp)], 600)
+        # Both codecs' own decodes in memory (best of 3 a run), interleaved,
+        # medians of --repeats runs: without a process, oiiotool's start-up
+        # or an image writer around them.
+        mem = {"g": [], "o1": [], "o2": []}
+        for _ in range(max(1, args.repeats)):
+            if enc and os.path.exists(DECODE_PROBE):
+                mem["g"].append(probe_seconds([DECODE_PROBE, gt, "3"]))
+            if os.path.exists(OPJ_DECODE_PROBE):
+                mem["o1"].append(probe_seconds([OPJ_DECODE_PROBE, j2k, "3", "1"]))
+                mem["o2"].append(probe_seconds([OPJ_DECODE_PROBE, j2k, "3", "2"]))
+        med = lambda v: sorted(v)[len(v) // 2] if v else None
+        core, opj1, opj2 = med(mem["g"]), med(mem["o1"]), med(mem["o2"])
         # The decodes, interleaved run by run: gtri through oiiotool,
         # oiiotool's own cost (start-up, reading and writing the image, to
         # tell it from gtri's decode), opj_decompress, and the same j2k file
@@ -108,23 +132,31 @@ def main():
         oq = psnr(ref, read_u8(jd_out))
         gbpp = 8.0 * os.path.getsize(gt) / (n * n) if enc else None
         obpp = 8.0 * os.path.getsize(j2k) / (n * n)
-        rows.append((n, enc, dec, core, base, gbpp, gq, oenc, odec, oodec, obpp, oq))
+        rows.append((n, enc, dec, core, base, gbpp, gq, oenc, odec, oodec, obpp, oq, opj1, opj2))
         for key, v in (("gtri enc", enc), ("gtri dec", dec), ("opj enc", oenc), ("opj dec", odec),
                        ("oiiotool j2k dec", oodec)):
             growth[key].append((n * n, v[0] if v else None))
+        for key, v in (("gtri::decode", core), ("opj decode in memory, 1 thread", opj1)):
+            growth[key].append((n * n, v))
         print("done %d" % n, flush=True)
     shutil.rmtree(work, ignore_errors=True)
 
     f = lambda v, i, fmt: (fmt % v[i]) if v else "—"
-    print("\n| size | gtri encode s | MB | gtri decode s | MB | gtri::decode s | oiiotool pgm→pgm s | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | oiiotool j2k→pgm s | opj bpp | PSNR |")
-    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
-    for n, enc, dec, core, base, gbpp, gq, oenc, odec, oodec, obpp, oq in rows:
-        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
-            n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.2f"), f(dec, 1, "%.0f"),
-            "%.3f" % core if core else "—", f(base, 0, "%.2f"),
+    g = lambda v: "%.4f" % v if v else "—"
+    print("\n| size | gtri encode s | MB | gtri decode s | MB | oiiotool pgm→pgm s | gtri bpp | PSNR | opj encode s | MB | opj decode s | MB | oiiotool j2k→pgm s | opj bpp | PSNR |")
+    print("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|---|")
+    for n, enc, dec, core, base, gbpp, gq, oenc, odec, oodec, obpp, oq, opj1, opj2 in rows:
+        print("| %d² | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %s | %.3f | %.2f |" % (
+            n, f(enc, 0, "%.2f"), f(enc, 1, "%.0f"), f(dec, 0, "%.3f"), f(dec, 1, "%.0f"), f(base, 0, "%.3f"),
             "%.3f" % gbpp if gbpp else "timeout", "%.2f" % gq if gq else "—",
-            f(oenc, 0, "%.2f"), f(oenc, 1, "%.0f"), f(odec, 0, "%.2f"), f(odec, 1, "%.0f"), f(oodec, 0, "%.2f"),
+            f(oenc, 0, "%.3f"), f(oenc, 1, "%.0f"), f(odec, 0, "%.3f"), f(odec, 1, "%.0f"), f(oodec, 0, "%.3f"),
             obpp, oq))
+    print("\nIn memory (probes, best of 3 a run, median of the runs):\n")
+    print("| size | gtri::decode s | OpenJPEG decode, 1 thread s | OpenJPEG decode, 2 threads s | gtri / OpenJPEG 1 thread |")
+    print("|---|---|---|---|---|")
+    for n, enc, dec, core, base, gbpp, gq, oenc, odec, oodec, obpp, oq, opj1, opj2 in rows:
+        print("| %d² | %s | %s | %s | %s |" % (n, g(core), g(opj1), g(opj2),
+                                           "%.2f" % (core / opj1) if core and opj1 else "—"))
     print("\nGrowth exponent of wall time in pixel count (least squares over the sizes that finished):")
     for key, pts in growth.items():
         s = slope(pts)
