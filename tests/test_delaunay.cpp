@@ -96,6 +96,42 @@ TEST(Mesh, FlipKeepsAdjacencyConsistent) {
     }
 }
 
+// The flip that carries a tag per half-edge: each tag must stay with its
+// edge, on both of the edge's halves, through any flips, and the new
+// diagonal's halves get the value given (the flip coder counts the edges a
+// round created by these tags).
+TEST(Mesh, TaggedFlipKeepsEachTagWithItsEdge) {
+    std::mt19937 rng(4);
+    std::vector<Point> pts = {{0, 0}, {40, 0}, {0, 30}, {40, 30}};
+    for (int i = 0; i < 80; ++i) pts.push_back({int(rng() % 41), int(rng() % 31)});
+    sort_canonical(pts);
+    pts.erase(std::unique(pts.begin(), pts.end()), pts.end());
+    TriMesh m;
+    ASSERT_TRUE(delaunay_triangulate(pts, m));
+    auto tag_of = [](int32_t p, int32_t q) { return uint8_t(1 + (std::min(p, q) * 7 + std::max(p, q)) % 251); };
+    auto edge_tag = [&](size_t t, int k) {
+        return tag_of(m.tris[t][size_t((k + 1) % 3)], m.tris[t][size_t((k + 2) % 3)]);
+    };
+    std::vector<std::array<uint8_t, 3>> tag(m.tris.size());
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        for (int k = 0; k < 3; ++k) tag[t][size_t(k)] = edge_tag(t, k);
+    size_t flips = 0;
+    for (int n = 0; n < 800; ++n) {
+        const int t = int(rng() % m.tris.size()), i = int(rng() % 3);
+        TriMesh::Quad q;
+        if (!m.quad(t, i, q) || !m.is_strictly_convex(q)) continue;
+        ASSERT_TRUE(m.can_flip(t, i));
+        m.flip(t, i, tag, tag_of(q.a, q.d));
+        ++flips;
+    }
+    ASSERT_GT(flips, 100u);
+    for (size_t t = 0; t < m.tris.size(); ++t)
+        for (int k = 0; k < 3; ++k) EXPECT_EQ(tag[t][size_t(k)], edge_tag(t, k)) << "triangle " << t << " corner " << k;
+    TriMesh rebuilt = m;
+    ASSERT_TRUE(rebuilt.build_adjacency());
+    EXPECT_EQ(rebuilt.nbr, m.nbr);  // the tagged flip is the plain flip
+}
+
 // A scrambled mesh of random points with a collinear run on the border.
 static TriMesh scrambled_mesh(unsigned seed, int flips) {
     std::mt19937 rng(seed);
