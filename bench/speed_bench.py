@@ -60,14 +60,20 @@ def timed(tfile, cmd, timeout):
     return sec, float(kb) / 1024.0
 
 
+def median(values):
+    """The median of a list of numbers, None if it is empty."""
+    if not values:
+        return None
+    v = sorted(values)
+    mid = len(v) // 2
+    return v[mid] if len(v) % 2 else 0.5 * (v[mid - 1] + v[mid])
+
+
 def median_of(runs):
     """(median seconds, largest peak MB) of timed() results, None if any timed out."""
     if not runs or any(r is None for r in runs):
         return None
-    secs = sorted(r[0] for r in runs)
-    mid = len(secs) // 2
-    med = secs[mid] if len(secs) % 2 else 0.5 * (secs[mid - 1] + secs[mid])
-    return med, max(r[1] for r in runs)
+    return median([r[0] for r in runs]), max(r[1] for r in runs)
 
 
 def slope(points):
@@ -112,8 +118,7 @@ def main():
             if os.path.exists(OPJ_DECODE_PROBE):
                 mem["o1"].append(probe_seconds([OPJ_DECODE_PROBE, j2k, "3", "1"]))
                 mem["o2"].append(probe_seconds([OPJ_DECODE_PROBE, j2k, "3", "2"]))
-        med = lambda v: sorted(v)[len(v) // 2] if v else None
-        core, opj1, opj2 = med(mem["g"]), med(mem["o1"]), med(mem["o2"])
+        core, opj1, opj2 = median(mem["g"]), median(mem["o1"]), median(mem["o2"])
         # The decodes, interleaved run by run: gtri through oiiotool,
         # oiiotool's own cost (start-up, reading and writing the image, to
         # tell it from gtri's decode), opj_decompress, and the same j2k file

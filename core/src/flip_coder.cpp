@@ -59,14 +59,13 @@ struct FlipContext {
 };
 
 // The rounds' working state: the listed edges, which half-edges this round's
-// flips created (tag == stamp, carried along by TriMesh::flip), which
+// flips created (tag == stamp(), carried along by TriMesh::flip), which
 // vertices lie on the border (flips never change the border edges), and for
 // FlipVisit::ChangedEdges the edges whose quadrilateral this round changed,
 // each with a half-edge that held it (a hint for find_listed_edge).
 struct RoundState {
     FlipVisit visit;
-    int round = 0;
-    uint8_t stamp = 0;  // round + 1 while a round runs; tags of older rounds differ
+    int round = 0;  // rounds started: round r (from 0) runs with round == r + 1
     std::vector<TriMesh::ListedEdge> edges;
     std::vector<std::array<uint8_t, 3>> created;
     std::vector<uint8_t> on_border;
@@ -75,14 +74,18 @@ struct RoundState {
         int32_t he;
     };
     std::vector<Changed> changed, visiting;
+    // The tag of the edges the running round creates (rounds <= 64, so it
+    // fits; 0, the tags' start, is no round's).
+    uint8_t stamp() const { return uint8_t(round); }
     RoundState(const TriMesh& m, FlipVisit v)
         : visit(v), created(m.tris.size(), {0, 0, 0}), on_border(m.border_vertices()) {}
     // Of the quadrilateral's four outer edges (every edge of t and u but the
     // shared one), how many this round's flips created.
     int created_sides(const TriMesh::Quad& q) const {
         const auto &ct = created[size_t(q.t)], &cu = created[size_t(q.u)];
-        return int(ct[size_t((q.i + 1) % 3)] == stamp) + int(ct[size_t((q.i + 2) % 3)] == stamp) +
-               int(cu[size_t((q.j + 1) % 3)] == stamp) + int(cu[size_t((q.j + 2) % 3)] == stamp);
+        const uint8_t now = stamp();
+        return int(ct[size_t((q.i + 1) % 3)] == now) + int(ct[size_t((q.i + 2) % 3)] == now) +
+               int(cu[size_t((q.j + 1) % 3)] == now) + int(cu[size_t((q.j + 2) % 3)] == now);
     }
 };
 
@@ -107,7 +110,6 @@ template <class Decide>
 size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
     const bool every_edge = st.visit == FlipVisit::AllEdges || st.round == 0;
     ++st.round;
-    st.stamp = uint8_t(st.round);
     size_t flips = 0;
     auto visit = [&](int t, int i) {
         TriMesh::Quad q;
@@ -115,7 +117,7 @@ size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
         const int flag = decide(q, st);
         if (flag < 0) return false;
         if (flag) {
-            cur.flip(t, i, st.created, st.stamp);
+            cur.flip(t, i, st.created, st.stamp());
             if (st.visit == FlipVisit::ChangedEdges) {
                 // The new triangles' edges: the quadrilateral's four sides
                 // (their opposite triangle changes) and the new diagonal,
