@@ -2,9 +2,11 @@ add_library(gtri_imageio MODULE
   gtri_input.cpp
   gtri_output.cpp
   gtri_plugin.cpp
+  file_replace.cpp
   metadata_bridge.cpp
   pixel_convert.cpp
   wireframe.cpp
+  writer_options.cpp
 )
 target_link_libraries(gtri_imageio PRIVATE gtri OpenImageIO::OpenImageIO Imath::Imath)
 set_target_properties(gtri_imageio PROPERTIES

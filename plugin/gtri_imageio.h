@@ -34,6 +34,10 @@ private:
     bool m_wireframe = false;  // draw the triangulation over the pixels
 };
 
+// The writer buffers the image and encodes it when its last pixels arrive
+// (the last scanline or tile), so the call that completes the image reports
+// a failed encode or write; the file appears only then, replacing an old one
+// atomically (file_replace.h). Options are checked at open().
 class GtriOutput final : public ImageOutput {
 public:
     GtriOutput() = default;
@@ -47,11 +51,18 @@ public:
                     stride_t ystride, stride_t zstride) override;
 
 private:
+    enum class State { Closed, Receiving, Written, Failed };
+    bool receiving(const char* call);
+    bool mark_received(size_t part);  // encodes once every part is there
     bool encode_and_write();
+    bool fail();  // the image will not be written: drop the buffer
     std::string m_filename;
+    gtri::EncodeParams m_params;
     std::vector<uint8_t> m_pixels;  // native interleaved, whole image
     std::vector<uint8_t> m_scratch;
-    bool m_open = false;
+    std::vector<bool> m_received;   // per scanline, or per tile of a tiled spec
+    size_t m_missing = 0;           // parts not received yet
+    State m_state = State::Closed;
 };
 
 OIIO_NAMESPACE_END

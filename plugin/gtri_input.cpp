@@ -13,6 +13,8 @@ OIIO_NAMESPACE_BEGIN
 // Files larger than this are not .gtri files we wrote (the container's
 // dimension limits keep real files far smaller).
 static constexpr int64_t kMaxFileBytes = int64_t(1) << 31;
+// Claims of this many samples and more (64 MB as float) are checked in open().
+static constexpr uint64_t kCheckedClaimSamples = uint64_t(1) << 24;
 
 int GtriInput::supports(string_view feature) const {
     return feature == "ioproxy" || feature == "arbitrary_metadata" || feature == "exif" ||
@@ -60,6 +62,16 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     }
     gtri::Status s = gtri::read_info(m_file.data(), m_file.size(), m_info);
     if (!s) {
+        errorfmt("\"{}\": {}", name, s.message);
+        close();
+        return false;
+    }
+    // A reader allocates for the size the header claims as soon as open()
+    // reports it; above this many samples the claim is first checked
+    // against the payload (positions, connectivity, coefficients), so that
+    // a damaged or hostile header cannot make it allocate gigabytes.
+    const uint64_t samples = uint64_t(m_info.width) * uint64_t(m_info.height) * uint64_t(m_info.channels);
+    if (samples >= kCheckedClaimSamples && !(s = gtri::check_file(m_file.data(), m_file.size()))) {
         errorfmt("\"{}\": {}", name, s.message);
         close();
         return false;
@@ -132,13 +144,14 @@ bool GtriInput::read_native_scanlines(int subimage, int miplevel, int ybegin, in
         errorfmt("gtri: no subimage {} / MIP level {}", subimage, miplevel);
         return false;
     }
-    if (ybegin < 0 || yend > m_spec.height || ybegin > yend) {
+    // Scanline numbers count from the data window's origin.
+    if (ybegin < m_spec.y || yend > m_spec.y + m_spec.height || ybegin > yend) {
         errorfmt("gtri: scanlines {}..{} out of range", ybegin, yend);
         return false;
     }
     if (!decode_once()) return false;
     const size_t row = m_spec.scanline_bytes(true);
-    std::memcpy(data, m_pixels.data() + size_t(ybegin) * row, size_t(yend - ybegin) * row);
+    std::memcpy(data, m_pixels.data() + size_t(ybegin - m_spec.y) * row, size_t(yend - ybegin) * row);
     return true;
 }
 

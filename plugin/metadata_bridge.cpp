@@ -7,12 +7,35 @@
 namespace gtri_plugin {
 using namespace OIIO;
 
+// The oiio: names that describe the image; every other oiio: name steers a
+// reader or writer (oiio:threads, oiio:ioproxy, oiio:dither, ...) and is not
+// the image's to keep: a file must not depend on how it was written.
+static bool oiio_image_fact(string_view name) {
+    for (const char* f : {"oiio:ColorSpace", "oiio:Gamma", "oiio:AverageColor", "oiio:ConstantColor", "oiio:SHA-1"})
+        if (Strutil::iequals(name, f)) return true;
+    return false;
+}
+
 static bool skipped(string_view name) {
-    return Strutil::iequals(name, "compression") || Strutil::iequals(name, "oiio:BitsPerSample") ||
-           Strutil::istarts_with(name, "gtri:") || Strutil::iequals(name, "oiio:ioproxy") ||
-           Strutil::iequals(name, "oiio:subimages") || Strutil::iequals(name, "oiio:UnassociatedAlpha") ||
+    return Strutil::iequals(name, "compression") || Strutil::istarts_with(name, "gtri:") ||
+           (Strutil::istarts_with(name, "oiio:") && !oiio_image_fact(name)) ||
            // Readers derive these from the ICCProfile bytes, which are kept.
            Strutil::istarts_with(name, "ICCProfile:");
+}
+
+// The data window's origin and the display window, which are ImageSpec
+// fields rather than attributes, travel as two items of reserved names
+// (docs/FORMAT.md, "M"), written only where they differ from the default.
+static constexpr const char* kDataOrigin = "gtri:data_origin";
+static constexpr const char* kDisplayWindow = "gtri:display_window";
+
+static gtri::MetaItem int_item(const char* name, std::vector<int32_t> values) {
+    gtri::MetaItem m;
+    m.name = name;
+    m.type_hint = values.size() == 2 ? "int[2]" : "int[4]";
+    m.type = gtri::MetaType::Int32;
+    m.ints = std::move(values);
+    return m;
 }
 
 std::vector<gtri::MetaItem> metadata_from_spec(const ImageSpec& spec) {
@@ -56,6 +79,10 @@ std::vector<gtri::MetaItem> metadata_from_spec(const ImageSpec& spec) {
         }
         out.push_back(std::move(m));
     }
+    if (spec.x != 0 || spec.y != 0) out.push_back(int_item(kDataOrigin, {spec.x, spec.y}));
+    if (spec.full_x != spec.x || spec.full_y != spec.y || spec.full_width != spec.width ||
+        spec.full_height != spec.height)
+        out.push_back(int_item(kDisplayWindow, {spec.full_x, spec.full_y, spec.full_width, spec.full_height}));
     return out;
 }
 
@@ -76,6 +103,20 @@ static void restore_numeric(ImageSpec& spec, const std::string& name, const Type
 
 void metadata_to_spec(const std::vector<gtri::MetaItem>& items, ImageSpec& spec) {
     for (const gtri::MetaItem& m : items) {
+        if (m.type == gtri::MetaType::Int32 && m.ints.size() == 2 && m.name == kDataOrigin) {
+            // (The display window, if it differs, comes as an item of its own.)
+            spec.x = spec.full_x = m.ints[0];
+            spec.y = spec.full_y = m.ints[1];
+            continue;
+        }
+        if (m.type == gtri::MetaType::Int32 && m.ints.size() == 4 && m.ints[2] > 0 && m.ints[3] > 0 &&
+            m.name == kDisplayWindow) {
+            spec.full_x = m.ints[0];
+            spec.full_y = m.ints[1];
+            spec.full_width = m.ints[2];
+            spec.full_height = m.ints[3];
+            continue;
+        }
         TypeDesc hint(m.type_hint);
         switch (m.type) {
         case gtri::MetaType::Int32:

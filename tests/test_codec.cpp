@@ -7,6 +7,7 @@
 #include <string>
 
 #include "container.h"
+#include "crc32.h"
 #include "payload.h"
 #include "encoder_testing.h"
 #include "test_util.h"
@@ -487,4 +488,46 @@ TEST(Codec, CorruptAndTruncatedFilesGiveClearErrors) {
         Status s = decode(bad.data(), bad.size(), out, info);
         EXPECT_FALSE(s) << "flipped byte " << i;
     }
+}
+
+// check_file agrees with decode() on good and damaged files, and a header
+// that claims a far larger image than its payload describes fails there
+// (the plugin checks large claims in open() before anything allocates).
+TEST(Codec, CheckFileAgreesWithDecodeAndCatchesSizeClaims) {
+    Image img = gtri_test::disc_image(64, 64);
+    EncodeParams p;
+    p.vertices = 120;
+    auto file = encode_ok(img, p);
+    EXPECT_TRUE(check_file(file.data(), file.size()));
+    for (size_t i = 0; i < file.size(); i += 5) {
+        auto bad = file;
+        bad[i] ^= 0x10;
+        Image out;
+        FileInfo info;
+        EXPECT_EQ(bool(check_file(bad.data(), bad.size())), bool(decode(bad.data(), bad.size(), out, info)))
+            << "flipped byte " << i;
+    }
+    // The same chunks behind a header claiming 8192 x 8192 (its CRC and the
+    // format's minimum length kept): the positions cannot fit that size.
+    std::vector<uint8_t> claim = {'G', 'T', 'R', 'I', file[4], 0x80, 0x40, 0x80, 0x40, file[7], file[8]};
+    ASSERT_EQ(file[5], 64);  // (one-byte varints in the source: 64 x 64)
+    ASSERT_EQ(file[6], 64);
+    const uint32_t crc = crc32(claim.data(), claim.size());
+    for (int i = 0; i < 4; ++i) claim.push_back(uint8_t(crc >> (8 * i)));
+    const size_t need = size_t(8192) * 8192 / 4096 + 64;
+    std::vector<uint8_t> pad = {'p'};
+    for (size_t v = need; v > 0; v >>= 7) pad.push_back(uint8_t((v & 127) | (v > 127 ? 0x80 : 0)));
+    const size_t body_at = pad.size();
+    pad.resize(pad.size() + need, 0);
+    uint32_t pcrc = crc32(pad.data(), 1);
+    pcrc = crc32(pad.data() + body_at, need, pcrc);
+    for (int i = 0; i < 4; ++i) pad.push_back(uint8_t(pcrc >> (8 * i)));
+    claim.insert(claim.end(), pad.begin(), pad.end());
+    claim.insert(claim.end(), file.begin() + 13, file.end());
+    FileInfo info;
+    ASSERT_TRUE(read_info(claim.data(), claim.size(), info)) << "the header alone looks valid";
+    EXPECT_EQ(info.width, 8192);
+    Status s = check_file(claim.data(), claim.size());
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("corrupt"), std::string::npos) << s.message;
 }

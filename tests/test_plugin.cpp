@@ -9,6 +9,7 @@
 #include <algorithm>
 #include <cmath>
 #include <thread>
+#include <unistd.h>
 
 #include "gtri/codec.h"
 
@@ -173,4 +174,109 @@ TEST(Plugin, ManyThreadsThroughOneImageCacheSeeTheSamePixels) {
     EXPECT_EQ(mismatches.load(), 0);
     for (const auto& n : names) Filesystem::remove(n);
     Filesystem::remove(dir);
+}
+
+// The image is encoded when its last pixels arrive: the write call that
+// completes it reports a failed encode (the one ImageBuf::write sees), and
+// close() after it says the file was not written.
+TEST(Plugin, TheCallThatCompletesTheImageReportsAFailedEncode) {
+    use_plugin();
+    const int w = 64, h = 48;
+    auto px = gradient(w, h, 1, 3);
+    std::vector<uint8_t> bytes;
+    Filesystem::IOVecOutput proxy(bytes);
+    auto out = ImageOutput::create("mem.gtri");
+    ASSERT_TRUE(out);
+    ImageSpec spec(w, h, 1, TypeDesc::UINT8);
+    spec.attribute("gtri:bpp", 0.001f);  // far below the smallest file
+    void* p = &proxy;
+    spec.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+    ASSERT_TRUE(out->open("mem.gtri", spec)) << out->geterror();
+    for (int y = 0; y < h - 1; ++y) EXPECT_TRUE(out->write_scanline(y, 0, TypeDesc::UINT8, &px[size_t(y) * w]));
+    EXPECT_FALSE(out->write_scanline(h - 1, 0, TypeDesc::UINT8, &px[size_t(h - 1) * w]));
+    EXPECT_NE(out->geterror().find("rate"), std::string::npos);
+    EXPECT_FALSE(out->close());
+    EXPECT_TRUE(bytes.empty());
+}
+
+// Tiles of an image whose data window starts off the origin (negative y)
+// arrive in any order; the file keeps both windows and the pixels.
+TEST(Plugin, TilesWithAnOffsetOriginRoundTrip) {
+    use_plugin();
+    const int w = 50, h = 40, tile = 16;
+    auto px = gradient(w, h, 1, 4);
+    std::vector<uint8_t> bytes;
+    Filesystem::IOVecOutput proxy(bytes);
+    auto out = ImageOutput::create("mem.gtri");
+    ASSERT_TRUE(out);
+    ASSERT_TRUE(out->supports("tiles") && out->supports("negativeorigin") && out->supports("displaywindow"));
+    ImageSpec spec(w, h, 1, TypeDesc::UINT8);
+    spec.x = 3;
+    spec.y = -7;
+    spec.full_x = 0;
+    spec.full_y = -10;
+    spec.full_width = 60;
+    spec.full_height = 55;
+    spec.tile_width = spec.tile_height = tile;
+    spec.attribute("gtri:bpp", 4.0f);
+    void* p = &proxy;
+    spec.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+    ASSERT_TRUE(out->open("mem.gtri", spec)) << out->geterror();
+    std::vector<uint8_t> tile_px(size_t(tile) * tile);
+    for (int ty = (h - 1) / tile * tile; ty >= 0; ty -= tile)  // last row of tiles first
+        for (int tx = 0; tx < w; tx += tile) {
+            std::fill(tile_px.begin(), tile_px.end(), uint8_t(0));
+            for (int y = ty; y < std::min(h, ty + tile); ++y)
+                for (int x = tx; x < std::min(w, tx + tile); ++x)
+                    tile_px[size_t(y - ty) * tile + size_t(x - tx)] = px[size_t(y) * w + size_t(x)];
+            EXPECT_TRUE(out->write_tile(spec.x + tx, spec.y + ty, 0, TypeDesc::UINT8, tile_px.data()))
+                << out->geterror();
+        }
+    ASSERT_TRUE(out->close()) << out->geterror();
+    ASSERT_FALSE(bytes.empty());
+    Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+    const ImageSpec config = proxy_config(reader);
+    auto in = ImageInput::open("mem.gtri", &config);
+    ASSERT_TRUE(in) << OIIO::geterror();
+    const ImageSpec& s = in->spec();
+    EXPECT_EQ(s.x, 3);
+    EXPECT_EQ(s.y, -7);
+    EXPECT_EQ(s.width, w);
+    EXPECT_EQ(s.full_x, 0);
+    EXPECT_EQ(s.full_y, -10);
+    EXPECT_EQ(s.full_width, 60);
+    EXPECT_EQ(s.full_height, 55);
+    EXPECT_EQ(s.find_attribute("gtri:data_origin"), nullptr);
+    std::vector<uint8_t> back(px.size());
+    ASSERT_TRUE(in->read_image(0, 0, 0, 1, TypeDesc::UINT8, back.data())) << in->geterror();
+    double se = 0;
+    for (size_t i = 0; i < px.size(); ++i) se += (double(px[i]) - back[i]) * (double(px[i]) - back[i]);
+    EXPECT_GT(10 * std::log10(255.0 * 255.0 / (se / px.size() + 1e-12)), 30.0);
+}
+
+// Closed before every pixel arrived: no file, and close() says so.
+TEST(Plugin, ClosingAnIncompleteImageWritesNothing) {
+    use_plugin();
+    const std::string name =
+        Filesystem::temp_directory_path() + "/gtri_incomplete_" + std::to_string(::getpid()) + ".gtri";
+    auto out = ImageOutput::create(name);
+    ASSERT_TRUE(out);
+    ImageSpec spec(20, 10, 1, TypeDesc::UINT8);
+    ASSERT_TRUE(out->open(name, spec));
+    std::vector<uint8_t> row(20, 7);
+    for (int y = 0; y < 9; ++y) ASSERT_TRUE(out->write_scanline(y, 0, TypeDesc::UINT8, row.data()));
+    EXPECT_FALSE(out->close());
+    EXPECT_NE(out->geterror().find("1 of 10 scanlines missing"), std::string::npos);
+    EXPECT_FALSE(Filesystem::exists(name));
+}
+
+// Options are checked at open(), before any pixel is sent.
+TEST(Plugin, WrongOptionsAreRefusedAtOpen) {
+    use_plugin();
+    auto out = ImageOutput::create("x.gtri");
+    ASSERT_TRUE(out);
+    ImageSpec spec(20, 10, 1, TypeDesc::UINT8);
+    spec.attribute("gtri:vertices", 201);  // more than the 20 x 10 pixels
+    EXPECT_FALSE(out->open("x.gtri", spec));
+    EXPECT_NE(out->geterror().find("gtri:vertices must be a whole number from 4 to 200"), std::string::npos);
 }

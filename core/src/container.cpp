@@ -151,6 +151,15 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     write_chunk(out, 'P', payload);
 }
 
+// A chunk tag for an error message: the letter in quotes when it is a
+// printable ASCII character, else its hex value, so that a damaged file
+// never puts bytes into a message that are not valid UTF-8.
+static std::string tag_text(uint8_t tag) {
+    if (tag >= 0x21 && tag <= 0x7E) return "'" + std::string(1, char(tag)) + "'";
+    static const char* hex = "0123456789ABCDEF";
+    return std::string("0x") + hex[tag >> 4] + hex[tag & 15];
+}
+
 Status parse_container(const uint8_t* data, size_t size, Container& c) {
     if (size < 4 || std::memcmp(data, kMagic, 4) != 0)
         return Status::failure("not a gtri file (bad magic number)");
@@ -194,14 +203,14 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
         uint8_t tag = uint8_t(r.u8());
         uint64_t len = r.varint();
         if (!r.ok || len > r.remaining() || r.remaining() - len < 4)
-            return Status::failure("truncated gtri file (chunk '" + std::string(1, char(tag)) + "')");
+            return Status::failure("truncated gtri file (chunk " + tag_text(tag) + ")");
         const uint8_t* body = data + r.pos;
         r.pos += size_t(len);
         uint32_t crc = r.u32le();
         uint32_t actual = crc32(&tag, 1);
         actual = crc32(body, size_t(len), actual);
         if (crc != actual && !kSkipCrcForFuzzing)
-            return Status::failure("corrupt gtri file: CRC mismatch in chunk '" + std::string(1, char(tag)) + "'");
+            return Status::failure("corrupt gtri file: CRC mismatch in chunk " + tag_text(tag));
         if (tag == 'N') {
             if (have_names || !(h.flags & kFlagCustomNames)) return Status::failure("corrupt gtri file: unexpected names chunk");
             ByteReader nr(body, size_t(len));
@@ -221,7 +230,7 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
         } else if (tag >= 'a' && tag <= 'z') {
             continue;  // ancillary chunk of a later writer: safe to skip
         } else {
-            return Status::failure("corrupt gtri file: unknown critical chunk '" + std::string(1, char(tag)) + "'");
+            return Status::failure("corrupt gtri file: unknown critical chunk " + tag_text(tag));
         }
     }
     if (!c.payload) return Status::failure("truncated gtri file (no payload chunk)");

@@ -63,6 +63,23 @@ Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
     }
 }
 
+Status check_file(const uint8_t* data, size_t size) {
+    try {
+        Container c;
+        FileInfo info;
+        Status s = parse_file(data, size, c, info);
+        if (!s) return s;
+        const PlaneLayout L = layout_of(c);
+        Payload p;
+        TriMesh mesh;
+        return read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh);
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while checking the file");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: decoder error: ") + e.what());
+    }
+}
+
 Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh* mesh_out, int threads) {
     try {
         Container c;

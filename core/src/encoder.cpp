@@ -46,8 +46,11 @@ std::atomic<size_t> fit_cache_limit_for_tests{0};
 
 namespace {
 
-// With neither a rate nor a quality asked for: this rate.
+// With neither a rate, a quality nor a vertex count asked for: this rate
+// for the pixels, at least kMinDefaultBytes, and the metadata on top, so a
+// small or thin image is not left a handful of bytes (default_budget).
 constexpr double kDefaultBpp = 0.16;
+constexpr size_t kMinDefaultBytes = 512;
 // Below this rate `auto` also tries the geodesic mesh at alpha 1.5.
 constexpr double kLowRateBpp = 0.075;
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
@@ -103,6 +106,14 @@ constexpr int kFirstStepIndex = 176;
 // fraction of the count found on the samples' meshes.
 constexpr double kSecantMargin = 0.002;
 constexpr double kFastFinalFillGuess = 0.89;
+// The default rate of an image of `pixels` pixels (kDefaultBpp, or the
+// rate of kMinDefaultBytes where that is more).
+double default_bpp(int64_t pixels) { return std::max(kDefaultBpp, double(kMinDefaultBytes) * 8.0 / double(pixels)); }
+// A step index fine enough that 4 vertices reproduce a constant or planar
+// image exactly (step 2^-14, far below the 16-bit quantum): tried first
+// under a quality, whose search would otherwise settle on a coarser step
+// inside its PSNR window.
+constexpr uint8_t kExactStepIndex = 32;
 // Quality -> luma step index when the vertex count is fixed by the caller.
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 
@@ -929,6 +940,16 @@ public:
         auto meets = [&](const Trial& t) { return t.sse <= sse_max; };
         const int top = max_vertices();
         const int lowest = std::min(4, top);
+        {
+            // A constant or planar image is exact with the fewest vertices
+            // at any quality: nothing smaller or better is to be found.
+            Trial t;
+            if (!run(lowest, kExactStepIndex, true, t, Kind::SamplesDelaunay)) return QualityResult::Failed;
+            if (t.sse <= kExactMse * n) {
+                best = std::move(t);
+                return QualityResult::Done;
+            }
+        }
         std::vector<int> grid;
         for (int g = lowest; g < top; g = grid_next(g)) grid.push_back(g);
         grid.push_back(top);
@@ -1108,9 +1129,15 @@ public:
                 sample(cap);
             }
         } else {
-            double bpp = params_.target_bpp > 0 ? params_.target_bpp : kDefaultBpp;
+            const bool by_default = params_.target_bpp <= 0;
+            double bpp = by_default ? default_bpp(int64_t(L_.width) * L_.height) : params_.target_bpp;
             double bits = bpp * double(L_.width) * double(L_.height);
             size_t budget = size_t(std::floor(bits / 8.0));
+            if (by_default) {
+                std::vector<uint8_t> meta;
+                write_metadata(in_.metadata, meta);
+                budget += meta.size();
+            }
             // No file spends fewer than ~8 bits a vertex (position, value, flips):
             // more samples than bits/7 are never used.
             int cap = int(std::clamp<double>(bits / 7.0 + 16.0, 4.0, double(pixels)));
@@ -1252,7 +1279,29 @@ private:
 
 double quality_psnr(int quality) { return 15.0 + 0.35 * double(std::clamp(quality, 1, 100)); }
 
+static Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::vector<uint8_t>& out,
+                          EncodeStats* stats);
+
 Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<uint8_t>& out, EncodeStats* stats) {
+    Status s = encode_file(in, requested, out, stats);
+    // A vertex count fixes the file's size; with a rate beside it the rate
+    // is a promise the file must keep.
+    if (s && requested.target_bpp > 0 && requested.vertices > 0) {
+        const size_t budget =
+            size_t(std::floor(requested.target_bpp * double(in.image->width) * double(in.image->height) / 8.0));
+        if (out.size() > budget) {
+            s = Status::failure("gtri: " + std::to_string(requested.vertices) + " vertices take " +
+                                std::to_string(out.size()) + " bytes, above the " + std::to_string(budget) +
+                                " bytes of the rate asked for (gtri:bpp); ask for fewer vertices or drop one of "
+                                "the two");
+            out.clear();
+        }
+    }
+    return s;
+}
+
+static Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::vector<uint8_t>& out,
+                          EncodeStats* stats) {
     if (!in.image) return Status::failure("gtri: no image given");
     const Image& img = *in.image;
     if (img.width <= 0 || img.height <= 0) return Status::failure("gtri: cannot encode an empty (zero-size) image");
@@ -1336,7 +1385,7 @@ Status encode(const EncodeInput& in, const EncodeParams& requested, std::vector<
         // session 5); files there are small and fast to make, so both run.
         const double target_bpp = params.target_bpp > 0 ? params.target_bpp
                                   : params.vertices > 0 || params.quality > 0 ? 0.0
-                                                                             : kDefaultBpp;
+                                                                             : default_bpp(pixels);
         if (params.edges && params.anisotropy < 0 && target_bpp > 0 && target_bpp < kLowRateBpp) {
             all.push_back({MeshMode::Geodesic, true, 3, 1.5});
             all.push_back({MeshMode::Geodesic, true, 3, 1.5, 16, true});

@@ -202,7 +202,6 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         } catch (const std::system_error&) {  // no thread to be had: after the positions, here
         }
     }
-    if (!streaming && second_core_idle) second_core_idle();
     if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, version >= 3, p.vertices,
                           version >= 7 ? &p.position_shift : nullptr, streaming ? &sink : nullptr))
         return Status::failure("corrupt gtri payload: vertex positions");
@@ -216,6 +215,9 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     }
     if (!(corners[0] && corners[1] && corners[2] && corners[3]))
         return Status::failure("corrupt gtri payload: image corners are not vertices");
+    // (Only now, with positions that fit the image: a damaged or hostile
+    // size claim fails above before the caller allocates for it.)
+    if (!streaming && second_core_idle) second_core_idle();
     if (!(streaming ? streaming->finish(p.vertices, mesh) : delaunay_triangulate(p.vertices, mesh)))
         return Status::failure("corrupt gtri payload: degenerate vertex set");
     if (streaming && second_core_idle) second_core_idle();

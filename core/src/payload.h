@@ -86,8 +86,9 @@ Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int gri
 // coded triangulation, `wedges` (optional) its wedges (for render_payload).
 // threads > 1: a large vertex set is triangulated on a second thread while
 // its positions are decoded. `second_core_idle`, if set, is called once
-// when the rest of the reading leaves that core idle (at the start, or once
-// such a triangulation stands): the decoder gives it other work there.
+// when the rest of the reading leaves that core idle (once the positions
+// are decoded and hold the image's corners, or once such a triangulation
+// stands): the decoder gives it other work there.
 Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
                     Payload& p, TriMesh& mesh, Wedges* wedges = nullptr, int threads = 1,
                     const std::function<void()>& second_core_idle = nullptr);

@@ -252,7 +252,10 @@ template <class ToPoint>
 bool decode_tree(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vector<Point>& out,
                  ToPoint&& to_point, const PositionSink* sink) {
     out.clear();
-    out.reserve(count);
+    // A streaming sink reads the points while more arrive, so their storage
+    // must not move; otherwise the vector grows with the points decoded, so
+    // that a count claimed in a damaged file costs no memory by itself.
+    out.reserve(sink ? count : std::min(count, size_t(1) << 16));
     const double weight = v3 ? kPriorWeights[rc.decode_direct(2) & 3u] : 0.0;
     auto m = v3 ? std::make_unique<OccupancyModels>(count, w, h, weight) : std::make_unique<OccupancyModels>();
     OccupancyMaps maps(w, h, root_level(w, h), v3);
@@ -270,7 +273,7 @@ bool decode_tree(RangeDecoder& rc, size_t count, int w, int h, bool v3, std::vec
             if (!ok) return;
             if (level == 0) {
                 if (out.size() >= count || rc.overrun()) { ok = false; return; }
-                // (reserve(count) above: the storage does not move.)
+                // (With a sink, reserve(count) above: the storage does not move.)
                 out.push_back(to_point(Point{x0, y0}));
                 if (sink && out.size() % kSinkBatch == 0) (*sink)(out.data(), out.size());
                 return;

@@ -148,5 +148,9 @@ check "not a gtri file: clear error" bash -c "! iinfo fake.gtri > n.txt 2>&1; ca
 check "5 channels rejected clearly" bash -c "! oiiotool --pattern constant:color=0.5,0.5,0.5,0.5,0.5 8x8 5 -o five.gtri > c.txt 2>&1; grep -q '1 to 4 channels' c.txt; test ! -s five.gtri"
 check "too small bpp: error and no file left" bash -c "! oiiotool $IMAGES/camera.png --attrib gtri:bpp 0.0001 -o small.gtri > s.txt 2>&1; test ! -e small.gtri"
 
+# Honest writes: failures reported by the call that causes them, no file
+# lost, every option checked (Python bindings and oiiotool).
+check "honest writes (tests/integration/honest_writes.py)" py "$SCRIPT_DIR/honest_writes.py" "$IMAGES" "$WORK/honest"
+
 echo "$pass passed, $fail failed"
 test "$fail" -eq 0

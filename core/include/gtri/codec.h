@@ -88,7 +88,8 @@ double quality_psnr(int quality);
 
 struct EncodeParams {
     // 1..100, higher is better (quality_psnr); -1: none. Without a rate,
-    // a quality or a vertex count the encoder aims at 0.16 bpp.
+    // a quality or a vertex count the encoder aims at 0.16 bpp for the
+    // pixels (at least 512 bytes) plus the metadata's bytes.
     int quality = -1;
     double target_bpp = 0.0;   // > 0: the file never exceeds bpp*w*h/8 bytes
     int vertices = 0;          // > 0: exact vertex count
@@ -165,6 +166,12 @@ Status encode(const EncodeInput& in, const EncodeParams& params,
 
 // Parses the header and the chunk directory only (cheap).
 Status read_info(const uint8_t* data, size_t size, FileInfo& info);
+
+// Parses the whole file (positions, connectivity, coefficients) without
+// rendering: success exactly when decode() would succeed, in memory that
+// grows with the vertex count, not with the claimed image size. A reader
+// runs it before it allocates for a large claimed size.
+Status check_file(const uint8_t* data, size_t size);
 
 // Full decode. `mesh` (optional) receives the rebuilt triangulation.
 // `threads`: how many threads the rendering may use (0: one per core, at

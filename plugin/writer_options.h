@@ -1,0 +1,20 @@
+// The writer's options: every gtri option of an ImageSpec read, checked and
+// turned into gtri::EncodeParams in one place (as libwebp's WebPConfig and
+// WebPValidateConfig), so that a wrong value is refused at open() with a
+// message that names the option and its valid range, before any pixel is
+// sent. README "Writer options" is the user's side of this table.
+#pragma once
+#include <OpenImageIO/imageio.h>
+
+#include <string>
+
+#include "gtri/codec.h"
+
+namespace gtri_plugin {
+
+// Reads the options of `spec` (whose width and height are the image's) into
+// `params`. False, with `error` set, if any is malformed or out of range, or
+// if two cannot hold together.
+bool encode_params_from_spec(const OIIO::ImageSpec& spec, gtri::EncodeParams& params, std::string& error);
+
+}  // namespace gtri_plugin
