@@ -5,6 +5,7 @@ add_executable(gtri_unit_tests
   test_codec.cpp
   test_container.cpp
   test_delaunay.cpp
+  test_encoder_hashes.cpp
   test_line_edges.cpp
   test_geodesic.cpp
   test_meshing.cpp
@@ -22,7 +23,8 @@ target_link_libraries(gtri_unit_tests PRIVATE gtri GTest::gtest GTest::gtest_mai
 if(GTRI_BUILD_PLUGIN)
   target_link_libraries(gtri_unit_tests PRIVATE OpenImageIO::OpenImageIO)
 endif()
-target_compile_definitions(gtri_unit_tests PRIVATE GTRI_TESTIMAGES="${CMAKE_SOURCE_DIR}/testimages")
+target_compile_definitions(gtri_unit_tests PRIVATE GTRI_TESTIMAGES="${CMAKE_SOURCE_DIR}/testimages"
+                           GTRI_HASH_FILE="${CMAKE_CURRENT_SOURCE_DIR}/encoder_hashes.txt")
 include(GoogleTest)
 gtest_discover_tests(gtri_unit_tests DISCOVERY_TIMEOUT 60)
 

@@ -23,18 +23,7 @@ using namespace gtri;
 #endif
 
 namespace {
-// Loads a test image as planar float (all channels).
-bool load(const std::string& name, Image& img) {
-    auto in = OIIO::ImageInput::open(std::string(GTRI_TESTIMAGES) + "/" + name);
-    if (!in) return false;
-    const OIIO::ImageSpec& s = in->spec();
-    std::vector<float> px(size_t(s.width) * s.height * s.nchannels);
-    if (!in->read_image(0, 0, 0, -1, OIIO::TypeDesc::FLOAT, px.data())) return false;
-    img.resize(s.width, s.height, s.nchannels);
-    for (size_t i = 0; i < size_t(s.width) * s.height; ++i)
-        for (int c = 0; c < s.nchannels; ++c) img.plane(c)[i] = px[i * size_t(s.nchannels) + size_t(c)];
-    return true;
-}
+bool load(const std::string& name, Image& img) { return gtri_test::load_test_image(name, img); }
 
 void expect_valid(const TriMesh& m, int w, int h, const std::string& what) {
     EXPECT_TRUE(m.is_valid_rectangle_triangulation(w, h)) << what;

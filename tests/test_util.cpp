@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <OpenImageIO/imageio.h>
+
 #include <algorithm>
 
 #include "delaunay.h"
@@ -15,6 +17,18 @@ double psnr(const gtri::Image& a, const gtri::Image& b) {
     }
     double mse = se / double(a.data.size());
     return mse > 0 ? 10 * std::log10(1.0 / mse) : 99.0;
+}
+
+bool load_test_image(const std::string& name, gtri::Image& img) {
+    auto in = OIIO::ImageInput::open(std::string(GTRI_TESTIMAGES) + "/" + name);
+    if (!in) return false;
+    const OIIO::ImageSpec& s = in->spec();
+    std::vector<float> px(size_t(s.width) * s.height * s.nchannels);
+    if (!in->read_image(0, 0, 0, -1, OIIO::TypeDesc::FLOAT, px.data())) return false;
+    img.resize(s.width, s.height, s.nchannels);
+    for (size_t i = 0; i < size_t(s.width) * s.height; ++i)
+        for (int c = 0; c < s.nchannels; ++c) img.plane(c)[i] = px[i * size_t(s.nchannels) + size_t(c)];
+    return true;
 }
 
 double psnr_8bit(const gtri::Image& decoded, const gtri::Image& ref) {

@@ -3,6 +3,7 @@
 #include <cmath>
 #include <functional>
 #include <random>
+#include <string>
 
 #include "gtri/codec.h"
 #include "mesh.h"
@@ -19,6 +20,8 @@ inline gtri::Image make_image(int w, int h, int c, const std::function<float(int
 }
 
 double psnr(const gtri::Image& a, const gtri::Image& b);  // peak 1
+// Loads testimages/`name` as planar float, all channels (OIIO's reader).
+bool load_test_image(const std::string& name, gtri::Image& img);
 // PSNR of `decoded` as an 8-bit reader gets it (clamped to [0, 1] and
 // rounded, as the plugin rounds) against `ref`.
 double psnr_8bit(const gtri::Image& decoded, const gtri::Image& ref);

@@ -123,6 +123,20 @@ check("file-size limit: the error names the cause", "too large" in (r.stdout + r
 check("file-size limit: the old file is untouched", is_old("limited.gtri"))
 check("file-size limit: no temporary file left", no_temp_files(), os.listdir("."))
 
+# A signal during the encode: the old file stays (the target is not touched
+# until the encoded file is complete).
+old_file("signal.gtri")
+proc = subprocess.Popen(["oiiotool", os.path.join(IMAGES, "camera.png"), "--attrib", "gtri:bpp", "0.2",
+                         "-o", "signal.gtri"], env=TOOL_ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+try:
+    proc.wait(timeout=1.5)
+    interrupted = False
+except subprocess.TimeoutExpired:
+    proc.terminate()
+    proc.wait()
+    interrupted = True
+check("a signal during the encode leaves the old file", not interrupted or is_old("signal.gtri"))
+
 # 3. Wrong option values: refused with the option's name, no file made.
 bad = [
     ("gtri:bpp", 0, "gtri:bpp"), ("gtri:bpp", "abc", "gtri:bpp"), ("gtri:bpp", -1.0, "gtri:bpp"),
