@@ -1,9 +1,9 @@
 add_executable(gtri_fm_bench fm_bench.cpp)
-target_link_libraries(gtri_fm_bench PRIVATE gtri OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
+target_link_libraries(gtri_fm_bench PRIVATE gtri_internal OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
 add_executable(gtri_encode_probe encode_probe.cpp)
 target_link_libraries(gtri_encode_probe PRIVATE gtri OpenImageIO::OpenImageIO OpenImageIO::OpenImageIO_Util)
 add_executable(gtri_decode_probe decode_probe.cpp)
-target_link_libraries(gtri_decode_probe PRIVATE gtri)
+target_link_libraries(gtri_decode_probe PRIVATE gtri_decoder)
 # OpenJPEG's decode in memory, beside gtri_decode_probe (speed_bench.py);
 # built only where libopenjp2-7-dev is installed.
 find_package(PkgConfig QUIET)

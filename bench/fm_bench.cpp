@@ -11,10 +11,10 @@
 #include <cmath>
 #include <cstdio>
 
-#include "fast_marching.h"
-#include "fm_accuracy.h"
-#include "metric.h"
-#include "sampling.h"
+#include "geodesic/fast_marching.h"
+#include "geodesic/fm_accuracy.h"
+#include "geodesic/metric.h"
+#include "geodesic/sampling.h"
 
 using namespace gtri;
 using Clock = std::chrono::steady_clock;

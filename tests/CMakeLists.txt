@@ -18,7 +18,7 @@ add_executable(gtri_unit_tests
   test_position_coder.cpp
   test_util.cpp
 )
-target_link_libraries(gtri_unit_tests PRIVATE gtri GTest::gtest GTest::gtest_main)
+target_link_libraries(gtri_unit_tests PRIVATE gtri_internal GTest::gtest GTest::gtest_main)
 # Tests load images with OIIO (the core itself never does).
 if(GTRI_BUILD_PLUGIN)
   target_link_libraries(gtri_unit_tests PRIVATE OpenImageIO::OpenImageIO)

@@ -2,7 +2,7 @@
 
 #include <cstdint>
 
-#include "cgal_arena.h"
+#include "common/cgal_arena.h"
 
 using namespace gtri;
 

@@ -6,10 +6,10 @@
 #include <random>
 #include <string>
 
-#include "container.h"
-#include "crc32.h"
-#include "payload.h"
-#include "encoder_testing.h"
+#include "format/container.h"
+#include "common/crc32.h"
+#include "format/payload.h"
+#include "enc/encoder_testing.h"
 #include "test_util.h"
 
 using namespace gtri;

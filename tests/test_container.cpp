@@ -1,7 +1,7 @@
 #include <gtest/gtest.h>
 
-#include "container.h"
-#include "crc32.h"
+#include "format/container.h"
+#include "common/crc32.h"
 
 using namespace gtri;
 

@@ -3,9 +3,9 @@
 #include <algorithm>
 #include <random>
 
-#include "delaunay.h"
-#include "flip_coder.h"
-#include "position_coder.h"
+#include "common/delaunay.h"
+#include "format/flip_coder.h"
+#include "format/position_coder.h"
 #include "test_util.h"
 
 using namespace gtri;

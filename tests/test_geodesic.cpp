@@ -2,11 +2,11 @@
 
 #include <cmath>
 
-#include "fast_marching.h"
-#include "fm_accuracy.h"
-#include "sampling.h"
-#include "selling.h"
-#include "metric.h"
+#include "geodesic/fast_marching.h"
+#include "geodesic/fm_accuracy.h"
+#include "geodesic/sampling.h"
+#include "geodesic/selling.h"
+#include "geodesic/metric.h"
 
 using namespace gtri;
 

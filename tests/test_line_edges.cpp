@@ -3,13 +3,13 @@
 
 #include <random>
 
-#include "container.h"
-#include "delaunay.h"
-#include "line_edges.h"
-#include "payload.h"
-#include "position_coder.h"
+#include "format/container.h"
+#include "common/delaunay.h"
+#include "format/line_edges.h"
+#include "format/payload.h"
+#include "format/position_coder.h"
 #include "test_util.h"
-#include "wedges.h"
+#include "format/wedges.h"
 
 using namespace gtri;
 

@@ -5,16 +5,16 @@
 
 #include <cmath>
 
-#include "coarse_seeds.h"
-#include "corner_seeds.h"
-#include "delaunay.h"
-#include "meshing.h"
-#include "metric.h"
-#include "raster.h"
-#include "spline_fit.h"
+#include "geodesic/coarse_seeds.h"
+#include "geodesic/corner_seeds.h"
+#include "common/delaunay.h"
+#include "geodesic/meshing.h"
+#include "geodesic/metric.h"
+#include "common/raster.h"
+#include "enc/spline_fit.h"
 #include "test_util.h"
-#include "vertex_relocation.h"
-#include "wedges.h"
+#include "enc/vertex_relocation.h"
+#include "format/wedges.h"
 
 using namespace gtri;
 

@@ -4,9 +4,9 @@
 #include <algorithm>
 #include <random>
 
-#include "position_coder.h"
-#include "position_grid.h"
-#include "range_coder.h"
+#include "format/position_coder.h"
+#include "common/position_grid.h"
+#include "format/range_coder.h"
 
 using namespace gtri;
 

@@ -5,12 +5,12 @@
 #include <cmath>
 #include <random>
 
-#include "delaunay.h"
-#include "quantizer.h"
-#include "raster.h"
-#include "spline_fit.h"
+#include "common/delaunay.h"
+#include "enc/quantizer.h"
+#include "common/raster.h"
+#include "enc/spline_fit.h"
 #include "test_util.h"
-#include "wedges.h"
+#include "format/wedges.h"
 
 using namespace gtri;
 

@@ -2,7 +2,7 @@
 
 #include <random>
 
-#include "range_coder.h"
+#include "format/range_coder.h"
 
 using namespace gtri;
 

@@ -6,13 +6,13 @@
 #include <cmath>
 #include <random>
 
-#include "delaunay.h"
-#include "raster.h"
-#include "sharp_edge_rd.h"
-#include "sharp_edges.h"
-#include "spline_fit.h"
+#include "common/delaunay.h"
+#include "common/raster.h"
+#include "enc/sharp_edge_rd.h"
+#include "enc/sharp_edges.h"
+#include "enc/spline_fit.h"
 #include "test_util.h"
-#include "wedges.h"
+#include "format/wedges.h"
 
 using namespace gtri;
 

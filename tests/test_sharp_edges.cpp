@@ -5,13 +5,13 @@
 #include <random>
 #include <set>
 
-#include "container.h"
-#include "delaunay.h"
-#include "payload.h"
-#include "position_coder.h"
-#include "raster.h"
+#include "format/container.h"
+#include "common/delaunay.h"
+#include "format/payload.h"
+#include "format/position_coder.h"
+#include "common/raster.h"
 #include "test_util.h"
-#include "wedges.h"
+#include "format/wedges.h"
 
 using namespace gtri;
 

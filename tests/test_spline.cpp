@@ -5,12 +5,12 @@
 #include <new>
 #include <limits>
 
-#include "delaunay.h"
-#include "flip_coder.h"
-#include "plane_moments.h"
-#include "raster.h"
-#include "sharp_edges.h"
-#include "spline_fit.h"
+#include "common/delaunay.h"
+#include "format/flip_coder.h"
+#include "enc/plane_moments.h"
+#include "common/raster.h"
+#include "enc/sharp_edges.h"
+#include "enc/spline_fit.h"
 #include "test_util.h"
 
 using namespace gtri;

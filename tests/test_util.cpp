@@ -4,8 +4,8 @@
 
 #include <algorithm>
 
-#include "delaunay.h"
-#include "position_coder.h"
+#include "common/delaunay.h"
+#include "format/position_coder.h"
 
 namespace gtri_test {
 

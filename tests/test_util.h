@@ -6,7 +6,7 @@
 #include <string>
 
 #include "gtri/codec.h"
-#include "mesh.h"
+#include "common/mesh.h"
 
 namespace gtri_test {
 

@@ -5,11 +5,11 @@
 #include <algorithm>
 #include <random>
 
-#include "container.h"
-#include "payload.h"
-#include "quantizer.h"
+#include "format/container.h"
+#include "format/payload.h"
+#include "enc/quantizer.h"
 #include "test_util.h"
-#include "value_snaps.h"
+#include "format/value_snaps.h"
 
 using namespace gtri;
 

@@ -2,7 +2,7 @@
 # The whole build skips CRC checks (FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION,
 # set in the top-level CMakeLists.txt) so inputs reach the payload decoder.
 add_executable(fuzz_decode fuzz_decode.cpp)
-target_link_libraries(fuzz_decode PRIVATE gtri)
+target_link_libraries(fuzz_decode PRIVATE gtri_decoder)
 target_compile_options(fuzz_decode PRIVATE -fsanitize=fuzzer)
 target_link_options(fuzz_decode PRIVATE -fsanitize=fuzzer)
 if(GTRI_BUILD_PLUGIN)

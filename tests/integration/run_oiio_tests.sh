@@ -148,6 +148,16 @@ check "not a gtri file: clear error" bash -c "! iinfo fake.gtri > n.txt 2>&1; ca
 check "5 channels rejected clearly" bash -c "! oiiotool --pattern constant:color=0.5,0.5,0.5,0.5,0.5 8x8 5 -o five.gtri > c.txt 2>&1; grep -q '1 to 4 channels' c.txt; test ! -s five.gtri"
 check "too small bpp: error and no file left" bash -c "! oiiotool $IMAGES/camera.png --attrib gtri:bpp 0.0001 -o small.gtri > s.txt 2>&1; test ! -e small.gtri"
 
+# Wrong values through oiiotool: refused, naming the option, no file left
+# (the Python checks below go through every option).
+echo keep > keep_q.gtri
+for opt in "--compression gtri:101" "--compression gtri:abc" "--attrib gtri:bpp abc" "--attrib gtri:bpp 0" \
+           "--attrib gtri:vertices 1e9"; do
+    check "oiiotool $opt is refused and the old file stays" bash -c "
+        ! oiiotool $IMAGES/phantom.png $opt -o keep_q.gtri > o.txt 2>&1 && cat o.txt &&
+        grep -q 'must be' o.txt && test \"\$(cat keep_q.gtri)\" = keep"
+done
+
 # Honest writes: failures reported by the call that causes them, no file
 # lost, every option checked (Python bindings and oiiotool).
 check "honest writes (tests/integration/honest_writes.py)" py "$SCRIPT_DIR/honest_writes.py" "$IMAGES" "$WORK/honest"

@@ -1,0 +1,119 @@
+#include "common/planes.h"
+
+#include "common/huge_pages.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace gtri {
+
+static inline float sanitize(float v) {
+    if (std::isnan(v)) return 0.0f;
+    return std::clamp(v, -65504.0f, 65504.0f);
+}
+
+PlaneLayout plan_layout(int w, int h, int channels, int alpha_channel) {
+    PlaneLayout L;
+    L.width = w;
+    L.height = h;
+    L.grid_w = std::max(w, 2);
+    L.grid_h = std::max(h, 2);
+    L.channels = channels;
+    L.alpha = (alpha_channel == channels - 1) ? alpha_channel : -1;
+    L.ycocg = channels >= 3 && (L.alpha < 0 || L.alpha >= 3);
+    return L;
+}
+
+std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L) {
+    const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
+    std::vector<float> out(gn * size_t(L.channels));
+    for (int c = 0; c < L.channels; ++c) {
+        const float* src = img.plane(c);
+        float* dst = out.data() + size_t(c) * gn;
+        for (int y = 0; y < L.grid_h; ++y)
+            for (int x = 0; x < L.grid_w; ++x) {
+                int sx = std::min(x, L.width - 1), sy = std::min(y, L.height - 1);
+                dst[size_t(y) * L.grid_w + x] = sanitize(src[size_t(sy) * L.width + sx]);
+            }
+    }
+    if (L.ycocg) {
+        float* r = out.data();
+        float* g = r + gn;
+        float* b = g + gn;
+        for (size_t i = 0; i < gn; ++i) {
+            float R = r[i], G = g[i], B = b[i];
+            r[i] = 0.25f * R + 0.5f * G + 0.25f * B;  // Y
+            g[i] = 0.5f * (R - B);                    // Co
+            b[i] = 0.25f * (2.0f * G - R - B);        // Cg
+        }
+    }
+    return out;
+}
+
+static void inverse_ycocg(Image& out) {
+    float* r = out.plane(0);
+    float* g = out.plane(1);
+    float* b = out.plane(2);
+    const size_t n = size_t(out.width) * size_t(out.height);
+    for (size_t i = 0; i < n; ++i) {
+        float Y = r[i], Co = g[i], Cg = b[i];
+        float t = Y - Cg;
+        r[i] = t + Co;
+        g[i] = Y + Cg;
+        b[i] = t - Co;
+    }
+}
+
+void allocate_image(Image& out, int w, int h, int channels) {
+    const size_t n = size_t(w) * size_t(h) * size_t(channels);
+    if (out.data.capacity() < n) {  // a fresh buffer, not yet touched
+        out.data = std::vector<float>();
+        out.data.reserve(n);
+        advise_huge_pages(out.data.data(), n * sizeof(float));
+    }
+    out.resize(w, h, channels);
+}
+
+void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Image& out) {
+    const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
+    allocate_image(out, L.width, L.height, L.channels);
+    for (int c = 0; c < L.channels; ++c) {
+        const float* src = coded.data() + size_t(c) * gn;
+        float* dst = out.plane(c);
+        for (int y = 0; y < L.height; ++y)
+            for (int x = 0; x < L.width; ++x) dst[size_t(y) * L.width + x] = src[size_t(y) * L.grid_w + x];
+    }
+    if (L.ycocg) inverse_ycocg(out);
+}
+
+bool renders_in_place(const PlaneLayout& L) { return L.grid_w == L.width && L.grid_h == L.height; }
+
+void finish_in_place(const PlaneLayout& L, Image& out) {
+    if (L.ycocg) inverse_ycocg(out);
+}
+
+double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref, PixelType as) {
+    const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
+    const float quantum = as == PixelType::UInt8 ? 255.0f : as == PixelType::UInt16 ? 65535.0f : 0.0f;
+    double sse = 0;
+    for (int y = 0; y < L.height; ++y)
+        for (int x = 0; x < L.width; ++x) {
+            size_t gi = size_t(y) * L.grid_w + x, ri = size_t(y) * L.width + x;
+            float v[4];
+            for (int c = 0; c < L.channels; ++c) v[c] = coded[size_t(c) * gn + gi];
+            if (L.ycocg) {
+                float Y = v[0], Co = v[1], Cg = v[2], t = Y - Cg;
+                v[0] = t + Co;
+                v[1] = Y + Cg;
+                v[2] = t - Co;
+            }
+            for (int c = 0; c < L.channels; ++c) {
+                if (quantum > 0) v[c] = float(std::lround(std::clamp(v[c], 0.0f, 1.0f) * quantum)) / quantum;
+                double d = double(v[c]) - double(sanitize(ref.plane(c)[ri]));
+                sse += d * d;
+            }
+        }
+    return sse;
+}
+
+}  // namespace gtri

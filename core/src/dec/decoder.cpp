@@ -1,0 +1,150 @@
+// The decoder: container, payload, Delaunay + flips, rasterisation.
+#include <algorithm>
+#include <cstdint>
+#include <functional>
+#include <new>
+#include <system_error>
+#include <thread>
+
+#include "format/container.h"
+#include "gtri/codec.h"
+#include "format/payload.h"
+#include "format/wedges.h"
+#include "common/planes.h"
+#include "common/raster.h"
+
+namespace gtri {
+
+static void fill_info(const Container& c, size_t size, FileInfo& info) {
+    info.width = int(c.header.width);
+    info.height = int(c.header.height);
+    info.channels = c.header.channels;
+    info.pixel_type = c.header.pixel_type;
+    info.channel_names = c.channel_names;
+    info.alpha_channel = (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1;
+    info.metadata = c.metadata;
+    info.file_bytes = size;
+    info.version = c.header.version;
+}
+
+static PlaneLayout layout_of(const Container& c) {
+    PlaneLayout L = plan_layout(int(c.header.width), int(c.header.height), c.header.channels,
+                                (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1);
+    L.ycocg = (c.header.flags & kFlagYCoCg) != 0;
+    return L;
+}
+
+// Container, header checks and payload prefix: everything read_info reports,
+// and the parsed container for decode(), so the file is parsed once.
+static Status parse_file(const uint8_t* data, size_t size, Container& c, FileInfo& info) {
+    Status s = parse_container(data, size, c);
+    if (!s) return s;
+    if ((c.header.flags & kFlagYCoCg) && c.header.channels < 3)
+        return Status::failure("corrupt gtri file: colour transform on fewer than 3 channels");
+    fill_info(c, size, info);
+    PlaneLayout L = layout_of(c);
+    PayloadPrefix prefix;
+    s = read_payload_prefix(c.payload, c.payload_size, L.grid_w, L.grid_h, L.channels, prefix);
+    if (!s) return s;
+    info.vertices = uint32_t(prefix.vertices);
+    info.flips = uint32_t(prefix.flips);
+    info.triangles = uint32_t(2 * prefix.vertices - prefix.boundary - 2);
+    return Status::success();
+}
+
+Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
+    try {
+        Container c;
+        return parse_file(data, size, c, info);
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while reading the header");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: ") + e.what());
+    }
+}
+
+Status check_file(const uint8_t* data, size_t size) {
+    try {
+        Container c;
+        FileInfo info;
+        Status s = parse_file(data, size, c, info);
+        if (!s) return s;
+        const PlaneLayout L = layout_of(c);
+        Payload p;
+        TriMesh mesh;
+        return read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh);
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while checking the file");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: decoder error: ") + e.what());
+    }
+}
+
+Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh* mesh_out, int threads) {
+    try {
+        Container c;
+        Status s = parse_file(data, size, c, info);
+        if (!s) return s;
+        PlaneLayout L = layout_of(c);
+        if (threads <= 0) threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+        // A large output image is allocated (its pages faulted in and zeroed,
+        // a tenth of a 2048² decode) on a second thread while the payload is
+        // read, which is serial, once read_payload leaves that core idle.
+        const bool in_place = renders_in_place(L);
+        const bool allocate_aside =
+            in_place && threads > 1 && uint64_t(L.width) * uint64_t(L.height) * uint64_t(L.channels) >= (1u << 20);
+        bool allocated = false;
+        std::thread allocator;
+        auto allocate = [&] {
+            try {
+                allocator = std::thread([&] {
+                    try {
+                        allocate_image(out, L.width, L.height, L.channels);
+                        allocated = true;
+                    } catch (...) {  // tried again below
+                    }
+                });
+            } catch (const std::system_error&) {  // no thread to be had: below
+            }
+        };
+        Payload p;
+        TriMesh mesh;
+        Wedges wedges;
+        try {
+            s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh,
+                             &wedges, threads, allocate_aside ? std::function<void()>(allocate) : nullptr);
+        } catch (...) {
+            if (allocator.joinable()) allocator.join();
+            throw;
+        }
+        if (allocator.joinable()) allocator.join();
+        if (!s) return s;
+        // Rendering is the one stage of the decoder that splits between cores.
+        if (in_place) {
+            // (Here when it was not allocated aside, or that failed: out of
+            // memory again is reported as such.)
+            if (!allocated) allocate_image(out, L.width, L.height, L.channels);
+            render_payload(mesh, p, &wedges, threads, out.data.data());
+            finish_in_place(L, out);
+        } else {
+            from_coded_planes(render_payload(mesh, p, &wedges, threads), L, out);
+        }
+        if (mesh_out) {
+            *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
+            if (!p.line.empty()) {
+                const std::vector<Edge> edges = interior_edges(mesh);
+                for (size_t i = 0; i < edges.size(); ++i)
+                    if (p.line[i]) mesh_out->line_edges.push_back(edges[i]);
+            }
+        }
+        return Status::success();
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while decoding");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: decoder error: ") + e.what());
+    }
+}
+
+const char* version_string() { return "gtri 0.1.0"; }
+
+}  // namespace gtri

@@ -1,0 +1,241 @@
+#include "format/container.h"
+
+#include <cstring>
+
+#include "common/byte_io.h"
+#include "common/crc32.h"
+
+namespace gtri {
+
+// Fuzzing builds accept bad CRCs so that the fuzzer reaches the payload
+// decoder instead of stopping at the checksum (libFuzzer's convention).
+#ifdef FUZZING_BUILD_MODE_UNSAFE_FOR_PRODUCTION
+static constexpr bool kSkipCrcForFuzzing = true;
+#else
+static constexpr bool kSkipCrcForFuzzing = false;
+#endif
+
+std::vector<std::string> standard_channel_names(int channels) {
+    switch (channels) {
+    case 1: return {"Y"};
+    case 2: return {"Y", "A"};
+    case 3: return {"R", "G", "B"};
+    case 4: return {"R", "G", "B", "A"};
+    default: return {};
+    }
+}
+
+static void write_chunk(std::vector<uint8_t>& out, uint8_t tag, const std::vector<uint8_t>& body) {
+    ByteWriter w(out);
+    w.u8(tag);
+    w.varint(body.size());
+    w.bytes(body.data(), body.size());
+    uint32_t crc = crc32(&tag, 1);
+    crc = crc32(body.data(), body.size(), crc);
+    w.u32le(crc);
+}
+
+void write_metadata(const std::vector<MetaItem>& items, std::vector<uint8_t>& out) {
+    ByteWriter w(out);
+    w.varint(items.size());
+    for (const MetaItem& m : items) {
+        w.str(m.name);
+        w.str(m.type_hint);
+        w.u8(uint8_t(m.type));
+        switch (m.type) {
+        case MetaType::Int32:
+            w.varint(m.ints.size());
+            for (int32_t v : m.ints) w.u32le(uint32_t(v));
+            break;
+        case MetaType::Float32:
+            w.varint(m.floats.size());
+            for (float f : m.floats) {
+                uint32_t u;
+                std::memcpy(&u, &f, 4);
+                w.u32le(u);
+            }
+            break;
+        case MetaType::String:
+            w.varint(m.strings.size());
+            for (const std::string& s : m.strings) w.str(s);
+            break;
+        case MetaType::Bytes:
+            w.varint(m.bytes.size());
+            w.bytes(m.bytes.data(), m.bytes.size());
+            break;
+        }
+    }
+}
+
+Status parse_metadata(const uint8_t* data, size_t size, std::vector<MetaItem>& items) {
+    ByteReader r(data, size);
+    uint64_t n = r.varint();
+    // Every item takes at least 4 bytes: a bound before reserving anything.
+    if (!r.ok || n > kMaxMetaItems || n * 4 > r.remaining())
+        return Status::failure("corrupt metadata chunk (item count)");
+    items.clear();
+    items.reserve(size_t(n));
+    for (uint64_t i = 0; i < n; ++i) {
+        MetaItem m;
+        m.name = r.str(kMaxNameLength);
+        m.type_hint = r.str(kMaxNameLength);
+        uint8_t type = uint8_t(r.u8());
+        uint64_t count = r.varint();
+        if (!r.ok || m.name.empty()) return Status::failure("corrupt metadata chunk (item header)");
+        switch (type) {
+        case uint8_t(MetaType::Int32):
+        case uint8_t(MetaType::Float32):
+            if (count > r.remaining() / 4) return Status::failure("corrupt metadata chunk (array length)");
+            for (uint64_t k = 0; k < count; ++k) {
+                uint32_t u = r.u32le();
+                if (type == uint8_t(MetaType::Int32)) {
+                    m.ints.push_back(int32_t(u));
+                } else {
+                    float f;
+                    std::memcpy(&f, &u, 4);
+                    m.floats.push_back(f);
+                }
+            }
+            break;
+        case uint8_t(MetaType::String):
+            if (count > r.remaining()) return Status::failure("corrupt metadata chunk (string count)");
+            for (uint64_t k = 0; k < count && r.ok; ++k) m.strings.push_back(r.str(r.remaining()));
+            break;
+        case uint8_t(MetaType::Bytes):
+            if (count > r.remaining()) return Status::failure("corrupt metadata chunk (byte length)");
+            m.bytes.resize(size_t(count));
+            r.bytes(m.bytes.data(), m.bytes.size());
+            break;
+        default:
+            return Status::failure("corrupt metadata chunk (unknown type)");
+        }
+        if (!r.ok) return Status::failure("corrupt metadata chunk (truncated item)");
+        m.type = MetaType(type);
+        items.push_back(std::move(m));
+    }
+    if (r.remaining() != 0) return Status::failure("corrupt metadata chunk (trailing bytes)");
+    return Status::success();
+}
+
+void write_container(const Header& h, const std::vector<std::string>& names,
+                     const std::vector<MetaItem>& metadata,
+                     const std::vector<uint8_t>& payload, std::vector<uint8_t>& out) {
+    ByteWriter w(out);
+    size_t start = out.size();
+    w.bytes(kMagic, 4);
+    w.u8(h.version);
+    w.varint(h.width);
+    w.varint(h.height);
+    w.u8(uint8_t((h.channels - 1) | (uint8_t(h.pixel_type) << 3)));
+    w.u8(h.flags);
+    w.u32le(crc32(out.data() + start, out.size() - start));
+    if (h.flags & kFlagCustomNames) {
+        std::vector<uint8_t> body;
+        ByteWriter bw(body);
+        for (const std::string& s : names) bw.str(s);
+        write_chunk(out, 'N', body);
+    }
+    if (!metadata.empty()) {
+        std::vector<uint8_t> body;
+        write_metadata(metadata, body);
+        write_chunk(out, 'M', body);
+    }
+    const size_t payload_chunk = 1 + varint_size(payload.size()) + payload.size() + 4;
+    const uint64_t need = min_file_bytes(uint64_t(h.width) * h.height);
+    const size_t have = out.size() - start + payload_chunk;
+    if (have < need) {
+        // Padding: an ancillary chunk of zeros (tag, length, body, CRC >= 6 bytes).
+        const size_t deficit = size_t(need - have);
+        write_chunk(out, 'p', std::vector<uint8_t>(deficit > 6 ? deficit - 6 : 0, 0));
+    }
+    write_chunk(out, 'P', payload);
+}
+
+// A chunk tag for an error message: the letter in quotes when it is a
+// printable ASCII character, else its hex value, so that a damaged file
+// never puts bytes into a message that are not valid UTF-8.
+static std::string tag_text(uint8_t tag) {
+    if (tag >= 0x21 && tag <= 0x7E) return "'" + std::string(1, char(tag)) + "'";
+    static const char* hex = "0123456789ABCDEF";
+    return std::string("0x") + hex[tag >> 4] + hex[tag & 15];
+}
+
+Status parse_container(const uint8_t* data, size_t size, Container& c) {
+    if (size < 4 || std::memcmp(data, kMagic, 4) != 0)
+        return Status::failure("not a gtri file (bad magic number)");
+    ByteReader r(data, size);
+    r.pos = 4;
+    Header& h = c.header;
+    h.version = uint8_t(r.u8());
+    if (r.ok && (h.version < kMinVersion || h.version > kVersion))
+        return Status::failure("unsupported gtri version " + std::to_string(h.version) + " (this reader knows versions " +
+                               std::to_string(kMinVersion) + " to " + std::to_string(kVersion) + ")");
+    uint64_t w = r.varint(), hh = r.varint();
+    uint8_t fmt = uint8_t(r.u8());
+    h.flags = uint8_t(r.u8());
+    size_t header_end = r.pos;
+    uint32_t stored_crc = r.u32le();
+    if (!r.ok) return Status::failure("truncated gtri file (header)");
+    if (crc32(data, header_end) != stored_crc && !kSkipCrcForFuzzing)
+        return Status::failure("corrupt gtri file: header CRC mismatch");
+    if (w == 0 || hh == 0) return Status::failure("corrupt gtri file: zero image size");
+    if (w > kMaxDimension || hh > kMaxDimension || w * hh > kMaxPixels)
+        return Status::failure("gtri file exceeds the size limits (" + std::to_string(w) + "x" +
+                               std::to_string(hh) + ")");
+    if (size < min_file_bytes(w * hh))
+        return Status::failure("corrupt gtri file: " + std::to_string(size) + " bytes cannot hold a " +
+                               std::to_string(w) + "x" + std::to_string(hh) + " image (at least " +
+                               std::to_string(min_file_bytes(w * hh)) + ")");
+    h.width = uint32_t(w);
+    h.height = uint32_t(hh);
+    h.channels = uint8_t((fmt & 7) + 1);
+    uint8_t ptype = uint8_t((fmt >> 3) & 3);
+    if (h.channels > kMaxChannels || (fmt >> 5) != 0)
+        return Status::failure("corrupt gtri file: bad format byte");
+    if (h.flags & 0xF0) return Status::failure("corrupt gtri file: unknown header flags");
+    h.pixel_type = PixelType(ptype);
+
+    c.channel_names = standard_channel_names(h.channels);
+    c.metadata.clear();
+    c.payload = nullptr;
+    bool have_names = false, have_meta = false;
+    while (r.remaining() > 0) {
+        uint8_t tag = uint8_t(r.u8());
+        uint64_t len = r.varint();
+        if (!r.ok || len > r.remaining() || r.remaining() - len < 4)
+            return Status::failure("truncated gtri file (chunk " + tag_text(tag) + ")");
+        const uint8_t* body = data + r.pos;
+        r.pos += size_t(len);
+        uint32_t crc = r.u32le();
+        uint32_t actual = crc32(&tag, 1);
+        actual = crc32(body, size_t(len), actual);
+        if (crc != actual && !kSkipCrcForFuzzing)
+            return Status::failure("corrupt gtri file: CRC mismatch in chunk " + tag_text(tag));
+        if (tag == 'N') {
+            if (have_names || !(h.flags & kFlagCustomNames)) return Status::failure("corrupt gtri file: unexpected names chunk");
+            ByteReader nr(body, size_t(len));
+            c.channel_names.clear();
+            for (int i = 0; i < h.channels; ++i) c.channel_names.push_back(nr.str(kMaxNameLength));
+            if (!nr.ok || nr.remaining()) return Status::failure("corrupt gtri file: bad names chunk");
+            have_names = true;
+        } else if (tag == 'M') {
+            if (have_meta) return Status::failure("corrupt gtri file: two metadata chunks");
+            Status s = parse_metadata(body, size_t(len), c.metadata);
+            if (!s) return s;
+            have_meta = true;
+        } else if (tag == 'P') {
+            c.payload = body;
+            c.payload_size = size_t(len);
+            if (r.remaining() != 0) return Status::failure("corrupt gtri file: bytes after the payload chunk");
+        } else if (tag >= 'a' && tag <= 'z') {
+            continue;  // ancillary chunk of a later writer: safe to skip
+        } else {
+            return Status::failure("corrupt gtri file: unknown critical chunk " + tag_text(tag));
+        }
+    }
+    if (!c.payload) return Status::failure("truncated gtri file (no payload chunk)");
+    if ((h.flags & kFlagCustomNames) && !have_names) return Status::failure("corrupt gtri file: names chunk missing");
+    return Status::success();
+}
+
+}  // namespace gtri

@@ -1,0 +1,290 @@
+#include "format/payload.h"
+
+#include <algorithm>
+#include <memory>
+#include <system_error>
+
+#include "common/byte_io.h"
+#include "format/coefficient_coder.h"
+#include "common/delaunay.h"
+#include "format/flip_coder.h"
+#include "format/line_edges.h"
+#include "format/position_coder.h"
+#include "common/raster.h"
+#include "format/sharp_edge_coder.h"
+#include "format/wedges.h"
+
+namespace gtri {
+
+namespace {
+// The vertex count from which the decoder's triangulation runs beside the
+// positions' decoding. Below it the thread costs more than it saves: 14709
+// vertices (1024²) decoded in 0.0306 s against 0.0272 s serially, 32210
+// (2048²) 0.0672 against 0.0690; 130122 (4096²) 0.297 against 0.325.
+constexpr uint64_t kStreamingVertices = uint64_t(1) << 16;
+}  // namespace
+
+bool write_payload_head(const Payload& p, int version, TriMesh& dt, PayloadHead& head) {
+    std::vector<uint8_t> stream;
+    RangeEncoder rc(stream);
+    if (version < 7 && p.position_shift != 0) return false;
+    if (!encode_positions(rc, p.vertices, p.grid_w, p.grid_h, version >= 3, p.position_prior,
+                          version >= 7 ? p.position_shift : -1))
+        return false;
+    head.vertices = p.vertices.size();
+    head.position_bytes = rc.bytes_so_far();
+    if (!encode_flip_rounds(rc, dt, p.flip_rounds, flip_visit_for_version(version))) return false;
+    head.flip_bytes = rc.bytes_so_far();
+    head.coder = rc.snapshot();
+    return true;
+}
+
+bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, const PayloadHead& head,
+                        std::vector<uint8_t>& out, PayloadBits* bits, const VertexGraph* graph) {
+    if (version < 2 && !p.sharp.empty()) return false;
+    const bool any_snap = std::any_of(p.snaps.begin(), p.snaps.end(), [](const Snaps& s) { return !s.empty(); });
+    if (version < 6 && any_snap) return false;
+    if (!p.snaps.empty() && p.snaps.size() != p.step_index.size()) return false;
+    ByteWriter w(out);
+    w.varint(head.vertices);
+    w.varint(p.flip_count);
+    w.varint(p.boundary_vertices);
+    for (uint8_t q : p.step_index) w.u8(q);
+    if (version >= 6) {
+        for (size_t c = 0; c < p.step_index.size(); ++c) {
+            static const Snaps kNone;
+            const Snaps& s = c < p.snaps.size() ? p.snaps[c] : kNone;
+            if (s.size() > kMaxSnaps) return false;
+            w.varint(s.size());
+            for (size_t k = 0; k < s.size(); ++k) {
+                if (k == 0) {
+                    // zigzag: 0, -1, 1, -2, ... -> 0, 1, 2, 3, ...
+                    const int64_t q = s[0].q;
+                    w.varint(q >= 0 ? uint64_t(q) * 2 : uint64_t(-q) * 2 - 1);
+                } else {
+                    if (s[k].q <= s[k - 1].q) return false;
+                    w.varint(uint64_t(int64_t(s[k].q) - s[k - 1].q - 1));
+                }
+                w.u8(uint8_t(s[k].offset));
+            }
+        }
+    }
+    const size_t stream_start = out.size();
+    RangeEncoder rc(out, head.coder);
+    std::vector<uint8_t> sharp;
+    std::vector<Edge> edges;  // interior_edges(coded), listed once if needed
+    // Version 3 opens the section with one raw bit: any sharp edge at all.
+    const bool any_sharp = !p.sharp.empty();
+    if (version >= 3) rc.encode_direct(any_sharp ? 1u : 0u, 1);
+    if (version == 2 || (version >= 3 && any_sharp)) {
+        edges = interior_edges(coded);
+        if (p.sharp.size() != edges.size()) return false;
+        encode_sharp_flags(rc, edges, coded.vertices.size(), p.sharp);
+        sharp = p.sharp;
+    }
+    const size_t after_sharp = rc.bytes_so_far();
+    VertexGraph built;
+    if (!graph) {
+        built = unknown_graph(build_wedges(coded, sharp));
+        graph = &built;
+    }
+    const size_t unknowns = graph->start.empty() ? 0 : graph->start.size() - 1;
+    for (const auto& ch : p.values) {
+        if (ch.size() != unknowns) return false;
+        encode_coefficients(rc, *graph, ch);
+    }
+    const size_t after_coefficients = rc.bytes_so_far();
+    if (version < 5 && !p.line.empty()) return false;
+    if (version >= 5) {
+        const bool any_line = !p.line.empty();
+        rc.encode_direct(any_line ? 1u : 0u, 1);
+        if (any_line) {
+            if (edges.empty()) edges = interior_edges(coded);
+            if (p.line.size() != edges.size() || p.line_values.size() != p.values.size()) return false;
+            const size_t lines = size_t(std::count_if(p.line.begin(), p.line.end(), [](uint8_t b) { return b != 0; }));
+            if (!encode_line_flags(rc, edges,
+                                   line_flag_contexts(coded, p.values[0], step_from_index(p.step_index[0])),
+                                   coded.vertices.size(), p.line))
+                return false;
+            const VertexGraph lg = line_graph(edges, p.line, coded.vertices.size());
+            for (const auto& ch : p.line_values) {
+                if (ch.size() != lines) return false;
+                encode_coefficients(rc, lg, ch);
+            }
+        }
+    }
+    rc.finish();
+    if (bits) {
+        bits->positions = head.position_bytes * 8;
+        bits->connectivity = (head.flip_bytes - head.position_bytes) * 8;
+        bits->sharp_edges = (after_sharp - head.flip_bytes) * 8;
+        const size_t total = out.size() - stream_start;
+        bits->coefficients = after_coefficients > after_sharp ? (after_coefficients - after_sharp) * 8 : 0;
+        bits->lines = total > after_coefficients ? (total - after_coefficients) * 8 : 0;
+    }
+    return true;
+}
+
+bool write_payload(const Payload& p, int version, TriMesh& dt, std::vector<uint8_t>& out, PayloadBits* bits) {
+    PayloadHead head;
+    return write_payload_head(p, version, dt, head) && write_payload_tail(p, version, dt, head, out, bits);
+}
+
+Status read_payload_prefix(const uint8_t* data, size_t size, int grid_w, int grid_h, int channels,
+                           PayloadPrefix& prefix) {
+    ByteReader r(data, size);
+    prefix.vertices = r.varint();
+    prefix.flips = r.varint();
+    prefix.boundary = r.varint();
+    if (!r.ok || r.remaining() < size_t(channels)) return Status::failure("truncated gtri payload");
+    const uint64_t pixels = uint64_t(grid_w) * uint64_t(grid_h);
+    if (prefix.vertices < 4 || prefix.vertices > pixels)
+        return Status::failure("corrupt gtri payload: vertex count out of range");
+    if (prefix.boundary < 4 || prefix.boundary > prefix.vertices)
+        return Status::failure("corrupt gtri payload: boundary count out of range");
+    if (prefix.flips > 64 * prefix.vertices) return Status::failure("corrupt gtri payload: flip count out of range");
+    // Every vertex costs at least one coded decision per channel; a single
+    // byte cannot carry more than ~730 of the most skewed decisions. This
+    // bounds the work a tiny hostile file can ask for.
+    const uint64_t stream = r.remaining() - size_t(channels);
+    if (prefix.vertices > (stream + 8) * 8 * 1024) return Status::failure("corrupt gtri payload: too many vertices for its size");
+    return Status::success();
+}
+
+Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, int grid_h, int channels,
+                    Payload& p, TriMesh& mesh, Wedges* wedges_out, int threads,
+                    const std::function<void()>& second_core_idle) {
+    PayloadPrefix prefix;
+    Status s = read_payload_prefix(data, size, grid_w, grid_h, channels, prefix);
+    if (!s) return s;
+    ByteReader r(data, size);
+    r.varint();
+    r.varint();
+    r.varint();
+    p.step_index.resize(size_t(channels));
+    for (int c = 0; c < channels; ++c) p.step_index[size_t(c)] = uint8_t(r.u8());
+    p.snaps.clear();
+    if (version >= 6) {
+        p.snaps.resize(size_t(channels));
+        for (int c = 0; c < channels; ++c) {
+            const uint64_t n = r.varint();
+            // (Each snap takes at least two bytes.)
+            if (!r.ok || n > kMaxSnaps || n > r.remaining() / 2) return Status::failure("corrupt gtri payload: snapped levels");
+            Snaps& s = p.snaps[size_t(c)];
+            s.resize(size_t(n));
+            int64_t q = 0;
+            for (size_t k = 0; k < s.size(); ++k) {
+                const uint64_t v = r.varint();
+                if (k == 0) q = (v & 1) ? -int64_t(v >> 1) - 1 : int64_t(v >> 1);
+                else q += int64_t(std::min<uint64_t>(v, uint64_t(1) << 32)) + 1;
+                if (!r.ok || q < -kMaxCodedValue || q > kMaxCodedValue)
+                    return Status::failure("corrupt gtri payload: snapped levels");
+                s[k].q = int32_t(q);
+                s[k].offset = int8_t(uint8_t(r.u8()));
+            }
+            if (!r.ok) return Status::failure("truncated gtri payload");
+        }
+    }
+    p.boundary_vertices = uint32_t(prefix.boundary);
+    p.grid_w = grid_w;
+    p.grid_h = grid_h;
+    RangeDecoder rc(data + r.pos, r.remaining());
+    p.position_shift = 0;
+    // CGAL's insertion takes about twice as long as the positions' decoding
+    // and needs them in order only: on a second thread it follows the
+    // decoder (published in batches) instead of waiting for it.
+    std::unique_ptr<StreamingDelaunay> streaming;
+    PositionSink sink;
+    if (threads > 1 && prefix.vertices >= kStreamingVertices) {
+        try {
+            streaming = std::make_unique<StreamingDelaunay>(size_t(prefix.vertices));
+            sink = [&](const Point* points, size_t n) { streaming->publish(points, n); };
+        } catch (const std::system_error&) {  // no thread to be had: after the positions, here
+        }
+    }
+    if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, version >= 3, p.vertices,
+                          version >= 7 ? &p.position_shift : nullptr, streaming ? &sink : nullptr))
+        return Status::failure("corrupt gtri payload: vertex positions");
+    // The four corners must be there or the mesh cannot cover the image.
+    bool corners[4] = {false, false, false, false};
+    for (const Point& v : p.vertices) {
+        if (v[0] == 0 && v[1] == 0) corners[0] = true;
+        if (v[0] == grid_w - 1 && v[1] == 0) corners[1] = true;
+        if (v[0] == 0 && v[1] == grid_h - 1) corners[2] = true;
+        if (v[0] == grid_w - 1 && v[1] == grid_h - 1) corners[3] = true;
+    }
+    if (!(corners[0] && corners[1] && corners[2] && corners[3]))
+        return Status::failure("corrupt gtri payload: image corners are not vertices");
+    // (Only now, with positions that fit the image: a damaged or hostile
+    // size claim fails above before the caller allocates for it.)
+    if (!streaming && second_core_idle) second_core_idle();
+    if (!(streaming ? streaming->finish(p.vertices, mesh) : delaunay_triangulate(p.vertices, mesh)))
+        return Status::failure("corrupt gtri payload: degenerate vertex set");
+    if (streaming && second_core_idle) second_core_idle();
+    streaming.reset();
+    size_t flips = 0;
+    if (!decode_flip_rounds(rc, mesh, size_t(prefix.flips), flips, flip_visit_for_version(version)) ||
+        flips != prefix.flips)
+        return Status::failure("corrupt gtri payload: connectivity");
+    p.flip_count = flips;
+    mesh.rotate_to_smallest_vertex();  // renders the same on any CGAL
+    if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
+        return Status::failure("corrupt gtri payload: boundary count mismatch");
+    p.sharp.clear();
+    const bool any_sharp = version == 2 || (version >= 3 && rc.decode_direct(1) != 0);
+    std::vector<Edge> edges;
+    if (any_sharp) {
+        edges = interior_edges(mesh);
+        if (!decode_sharp_flags(rc, edges, mesh.vertices.size(), p.sharp))
+            return Status::failure("corrupt gtri payload: sharp edges");
+    }
+    Wedges wedges = build_wedges(mesh, p.sharp);
+    const VertexGraph g = earlier_neighbour_graph(wedges);
+    p.values.resize(size_t(channels));
+    for (int c = 0; c < channels; ++c)
+        if (!decode_coefficients(rc, g, size_t(wedges.unknowns), p.values[size_t(c)]))
+            return Status::failure("corrupt gtri payload: coefficients");
+    p.line.clear();
+    p.line_values.clear();
+    if (version >= 5 && rc.decode_direct(1) != 0) {
+        if (edges.empty()) edges = interior_edges(mesh);
+        if (!decode_line_flags(rc, edges, line_flag_contexts(mesh, p.values[0], step_from_index(p.step_index[0])),
+                               mesh.vertices.size(), p.line))
+            return Status::failure("corrupt gtri payload: line edges");
+        const size_t lines = size_t(std::count_if(p.line.begin(), p.line.end(), [](uint8_t b) { return b != 0; }));
+        const VertexGraph lg = line_graph(edges, p.line, mesh.vertices.size());
+        p.line_values.resize(size_t(channels));
+        for (int c = 0; c < channels; ++c)
+            if (!decode_coefficients(rc, lg, lines, p.line_values[size_t(c)]))
+                return Status::failure("corrupt gtri payload: line values");
+    }
+    if (rc.overrun()) return Status::failure("truncated gtri payload");
+    if (wedges_out) *wedges_out = std::move(wedges);
+    return Status::success();
+}
+
+void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, int threads, float* planes) {
+    const size_t gn = size_t(p.grid_w) * size_t(p.grid_h);
+    Wedges built;
+    if (!known) built = build_wedges(mesh, p.sharp);
+    const Wedges& wedges = known ? *known : built;
+    std::vector<float> vals(size_t(wedges.unknowns));
+    for (size_t c = 0; c < p.values.size(); ++c) {
+        for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(payload_value(p, c, p.values[c][i]));
+        render_plane(mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes + c * gn, threads);
+    }
+    if (!p.line.empty()) {
+        std::vector<std::vector<float>> line_values(p.line_values.size());
+        for (size_t c = 0; c < p.line_values.size(); ++c)
+            for (int32_t q : p.line_values[c]) line_values[c].push_back(float(payload_value(p, c, q)));
+        paint_lines(mesh, interior_edges(mesh), p.line, line_values, p.grid_w, p.grid_h, planes);
+    }
+}
+
+std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, int threads) {
+    std::vector<float> planes(size_t(p.grid_w) * size_t(p.grid_h) * p.values.size());
+    render_payload(mesh, p, known, threads, planes.data());
+    return planes;
+}
+
+}  // namespace gtri
