@@ -57,15 +57,24 @@ gtri_stage(gtri_geodesic
 target_link_libraries(gtri_geodesic PUBLIC Eigen3::Eigen)
 
 gtri_stage(gtri_enc
+  src/enc/candidate_encoder.cpp
+  src/enc/candidate_plan.cpp
+  src/enc/coded_image.cpp
   src/enc/edge_optimizer.cpp
+  src/enc/encode_config.cpp
   src/enc/encoder.cpp
+  src/enc/fit_builder.cpp
+  src/enc/fit_cache.cpp
   src/enc/greedy_sampling.cpp
   src/enc/plane_moments.cpp
+  src/enc/quality_search.cpp
   src/enc/quantizer.cpp
+  src/enc/rate_search.cpp
   src/enc/sharp_edge_rd.cpp
   src/enc/sharp_edges.cpp
   src/enc/spd_solver.cpp
   src/enc/spline_fit.cpp
+  src/enc/trial_coder.cpp
   src/enc/vertex_relocation.cpp
 )
 target_link_libraries(gtri_enc PUBLIC Eigen3::Eigen Threads::Threads)

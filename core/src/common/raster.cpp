@@ -1,8 +1,6 @@
 #include "common/raster.h"
 
-#include <exception>
-#include <system_error>
-#include <thread>
+#include "common/parallel.h"
 
 namespace gtri {
 
@@ -38,27 +36,7 @@ void for_each_triangle_run(const TriMesh& m, int threads, const std::function<vo
         if (acc * threads >= total * int64_t(cut.size())) cut.push_back(t + 1);
     }
     cut.push_back(nt);
-    // A run's exception (bad_alloc) is rethrown here, after every thread joined.
-    std::vector<std::exception_ptr> failed(cut.size());
-    auto guarded = [&](size_t k) {
-        try {
-            run(cut[k], cut[k + 1]);
-        } catch (...) {
-            failed[k] = std::current_exception();
-        }
-    };
-    std::vector<std::thread> pool;
-    for (size_t k = 1; k + 1 < cut.size(); ++k) {
-        try {
-            pool.emplace_back(guarded, k);
-        } catch (const std::system_error&) {  // no thread to be had: run it here
-            guarded(k);
-        }
-    }
-    guarded(0);
-    for (auto& th : pool) th.join();
-    for (const auto& e : failed)
-        if (e) std::rethrow_exception(e);
+    parallel_jobs(cut.size() - 1, cut.size() - 1, [&](size_t k) { run(cut[k], cut[k + 1]); });
 }
 
 void render_plane(const TriMesh& m, const float* values, int w, int h, float* plane) {

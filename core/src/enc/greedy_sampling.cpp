@@ -12,9 +12,8 @@
 namespace gtri {
 
 namespace {
-// Growth per round: fewer rounds (speed) against a finer order. 0.1 rather
-// than 0.25: +12 dB summed over 31 probe points (horse 0.2 bpp +1.1, phantom
-// 0.2 +3.8, pic6 0.1 +1.1; bench/notes.md, session 10) for ~11 % more CPU.
+// Growth per round: fewer rounds (speed) against a finer order; 0.1 rather
+// than 0.25 gains on the geometric images for about 11 % more time.
 constexpr double kGrowth = 0.1;
 // A pixel whose squared error (summed over channels) is below this is fitted
 // exactly for every output type: (2^-17)^2, half a 16-bit quantum. Constant
@@ -95,7 +94,7 @@ std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const st
         // pixel grid is full of co-circular points, whose Delaunay
         // triangulation depends on the insertion order, and the file's is the
         // canonical order's. (Only then: the insertion order's meshes sample
-        // better while there is error left, measured in bench/notes.md.)
+        // better while there is error left.)
         if (canonical) sort_canonical(pts);
         TriMesh mesh;
         std::vector<std::vector<double>> coef;

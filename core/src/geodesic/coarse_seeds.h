@@ -1,9 +1,8 @@
 // Geodesic farthest point seeds drawn on a grid of half the resolution: the
 // fast marching and the metric cost a quarter, at seeds about 20 pixels
 // apart (count/6 of bits/7 samples) where the half grid still resolves them.
-// Used by the fastest effort (bench/notes.md, session 11: at 0.1 bpp camera
-// 1.1 -> 0.8 s, its 2048² upscale 26 -> 14 s); above 2^23 pixels on a
-// quarter-resolution grid (session 13: 4096² 81 -> 57 s).
+// Used by the fastest effort, for its time; above 2^23 pixels on a
+// quarter-resolution grid (docs/ENCODER.md, "Efforts").
 #pragma once
 #include <cstdint>
 #include <vector>

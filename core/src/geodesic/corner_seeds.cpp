@@ -9,8 +9,8 @@ namespace gtri {
 namespace {
 // Tensor smoothing in pixels: the corner's position within about a pixel.
 constexpr double kCornerSigma = 1.0;
-// Weaker maxima (texture, noise) are left out; 0.05 measured against 0.02
-// and 0.1, sigma 1.0 against 0.7 and 1.5 (bench/notes.md, session 14).
+// Weaker maxima (texture, noise) are left out; 0.05 measured better than
+// 0.02 and 0.1, sigma 1.0 than 0.7 and 1.5.
 constexpr double kCornerFloor = 0.05;
 constexpr int kCornerRadius = 3;
 }  // namespace

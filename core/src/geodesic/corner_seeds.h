@@ -3,7 +3,7 @@
 // of `auto`. On geometric images the farthest points of the metric lie along
 // edges wherever the metric is large; polygon corners and the tight bends of
 // curves are where a mesh that follows the edges needs a vertex most, and
-// farthest points rarely land exactly there (bench/notes.md, session 14).
+// farthest points rarely land exactly there.
 #pragma once
 #include <cstdint>
 #include <vector>

@@ -52,7 +52,7 @@ public:
 private:
     // Hot per-pixel data of the scheme: the active offsets (entries with
     // rho 0 dropped, count n) and their weights. 24 bytes: the engine's
-    // memory is what bounds the largest image (bench/notes.md).
+    // memory is what bounds the largest image.
     struct Stencil {
         float rho[3];
         int8_t dx[3], dy[3];

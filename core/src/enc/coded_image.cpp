@@ -1,0 +1,33 @@
+#include "enc/coded_image.h"
+
+#include <algorithm>
+
+#include "enc/encode_config.h"
+
+namespace gtri {
+
+CodedImage::CodedImage(const EncodeInput& in, bool snaps) {
+    const Image& img = *in.image;
+    layout = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
+    coded = to_coded_planes(img, layout);
+    const size_t gn = size_t(layout.grid_w) * size_t(layout.grid_h);
+    for (int c = 0; c < layout.channels; ++c) planes.push_back(coded.data() + size_t(c) * gn);
+    moments = std::make_unique<PlaneMoments>(planes, layout.grid_w, layout.grid_h);
+    // A flat colour worth a snap covers a few hundred pixels of a 512² image
+    // at least; more than kFrequentValues of them are noise.
+    if (snaps)
+        for (const float* plane : planes)
+            frequent.push_back(
+                frequent_values(plane, layout.grid_w, layout.grid_h, std::max<size_t>(16, gn / 4096), kFrequentValues));
+}
+
+std::vector<int32_t> SeedCache::get(int count, int draw_count, const std::function<std::vector<int32_t>(int)>& draw) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    if (drawn_ < count) {
+        drawn_ = std::max(count, draw_count);
+        seeds_ = draw(drawn_);
+    }
+    return std::vector<int32_t>(seeds_.begin(), seeds_.begin() + std::min<ptrdiff_t>(count, ptrdiff_t(seeds_.size())));
+}
+
+}  // namespace gtri

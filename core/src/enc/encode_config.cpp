@@ -1,0 +1,49 @@
+#include "enc/encode_config.h"
+
+#include <algorithm>
+#include <cmath>
+#include <string>
+
+#include "format/container.h"
+
+namespace gtri {
+
+double default_bpp(int64_t pixels) { return std::max(kDefaultBpp, double(kMinDefaultBytes) * 8.0 / double(pixels)); }
+
+uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
+
+double rd_lambda(double step, double mean_weight, double channel_weight) {
+    return kRdoqSlope * step * step * mean_weight / channel_weight;
+}
+
+double quality_psnr(int quality) { return 15.0 + 0.35 * double(std::clamp(quality, 1, 100)); }
+
+Status validate_request(const EncodeInput& in, const EncodeParams& requested, EncodeParams& params) {
+    if (!in.image) return Status::failure("gtri: no image given");
+    const Image& img = *in.image;
+    if (img.width <= 0 || img.height <= 0) return Status::failure("gtri: cannot encode an empty (zero-size) image");
+    if (img.channels < 1 || img.channels > kMaxChannels)
+        return Status::failure("gtri: supports 1 to 4 channels, not " + std::to_string(img.channels));
+    if (uint32_t(img.width) > kMaxDimension || uint32_t(img.height) > kMaxDimension ||
+        uint64_t(img.width) * uint64_t(img.height) > kMaxPixels)
+        return Status::failure("gtri: image exceeds the size limit (65536 per side, 2^28 pixels)");
+    if (uint64_t(img.width) * uint64_t(img.height) > kMaxEncodePixels)
+        return Status::failure("gtri: the encoder accepts at most 2^26 pixels (e.g. 8192 x 8192); this image has " +
+                               std::to_string(uint64_t(img.width) * uint64_t(img.height)) +
+                               " (decoding such files is supported)");
+    if (img.data.size() != size_t(img.width) * img.height * img.channels)
+        return Status::failure("gtri: pixel buffer does not match the image size");
+    if (!in.channel_names.empty() && int(in.channel_names.size()) != img.channels)
+        return Status::failure("gtri: channel name count does not match the channel count");
+    if (requested.target_bpp < 0 || !std::isfinite(requested.target_bpp))
+        return Status::failure("gtri: the target bpp must be a positive number");
+    if (requested.effort < 0 || requested.effort > 3)
+        return Status::failure("gtri: the effort must be 1, 2 or 3 (0: chosen by size), not " +
+                               std::to_string(requested.effort));
+    params = requested;
+    const int64_t pixels = int64_t(img.width) * img.height;
+    if (params.effort == 0) params.effort = pixels > kHugeImagePixels ? 1 : pixels > kFullSearchPixels ? 2 : 3;
+    return Status::success();
+}
+
+}  // namespace gtri

@@ -1,0 +1,51 @@
+// The trial meshes of one candidate: its vertex samples (farthest points,
+// or the adaptive mesh's error-driven ones) and, for a count and a recipe
+// (FitKind), the mesh with its L2 spline fit: Delaunay or geodesic
+// connectivity, the adaptive mesh's data-dependent flips, the vertices
+// relocated to where their stars fit best, the sharp edges proposed.
+// docs/ENCODER.md, "Fits".
+#pragma once
+#include <memory>
+#include <vector>
+
+#include "enc/candidate_setup.h"
+#include "enc/fit.h"
+#include "geodesic/meshing.h"
+
+namespace gtri {
+
+// Puts a mesh on the canonical (Morton) vertex order the file uses.
+TriMesh to_canonical_order(const TriMesh& in);
+
+class FitBuilder {
+public:
+    explicit FitBuilder(CandidateSetup& setup);
+    // Samples up to `count` vertex candidates, corners first (again from the
+    // start when called again).
+    void sample(int count);
+    bool sampled() const { return !samples_.empty(); }
+    int max_vertices() const { return int(samples_.size()); }
+    int requested_samples() const { return requested_samples_; }  // the count sample() was asked for
+    // The fit of the first m samples by `kind`; null if the mesh or fit failed.
+    std::shared_ptr<Fit> build(int m, FitKind kind);
+
+private:
+    // The fastest effort's seed grid: half resolution; a quarter above
+    // kHugeImagePixels, where the seeds' fast marching is a quarter of the encode.
+    int seed_grid_factor() const;
+    int relocation_cycles() const;
+
+    CandidateSetup& s_;
+    EncodeParams& params_;
+    const PlaneLayout& L_;
+    const std::vector<const float*>& planes_;  // the coded planes
+    const PlaneMoments* moments_;              // their row prefix sums (the fits' pixel sums)
+    const int& inner_threads_;
+    const int position_shift_;
+    const double relocation_gain_;
+    std::unique_ptr<FarthestPointMesher> mesher_;  // geodesic candidates: the meshing of their samples
+    std::vector<int32_t> samples_;                 // vertex candidates in insertion order
+    int requested_samples_ = 0;
+};
+
+}  // namespace gtri
