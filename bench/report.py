@@ -98,7 +98,7 @@ def main(command):
         rows = list(csv.DictReader(open(rate_path)))
         targets = sorted({float(r["target_bpp"]) for r in rows})
         out += ["## Rate control", "",
-                "`gtri:bpp` through oiiotool on every corpus image (`GTRI_PLUGIN_DIR=<plugin> python3 bench/rate_bench.py --rates %s --quality`, plugin noted in notes.md): "
+                "`gtri:bpp` through oiiotool on every corpus image (`GTRI_PLUGIN_DIR=<plugin> python3 bench/rate_bench.py --rates %s --quality`): "
                 "bits per pixel of the file / target. The target is to be met from below within 5 %%; a file "
                 "further below holds the image exactly (PSNR 99: nothing left to spend bits on)."
                 % ",".join("%g" % t for t in targets), "",
@@ -198,13 +198,10 @@ def main(command):
             plt.close()
         out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (n, n) for n in sorted(os.listdir(os.path.join(HERE, "plots"))) if "fig" in n), ""]
     # The latest speed figures (bench/speed_bench.py's tables and what they
-    # say of the targets), then every session's notes.
+    # say of the targets). What was tried and lost is bench/TRIED.md.
     speed = os.path.join(HERE, "speed_results.md")
     if os.path.exists(speed):
         out += [open(speed).read()]
-    extra = os.path.join(HERE, "notes.md")
-    if os.path.exists(extra):
-        out += [open(extra).read()]
     open(os.path.join(HERE, "RESULTS.md"), "w").write("\n".join(out) + "\n")
     print("wrote", os.path.join(HERE, "RESULTS.md"))
 

@@ -38,9 +38,8 @@ if(GTRI_BUILD_PLUGIN)
   add_test(NAME integration_oiio
            COMMAND bash ${CMAKE_CURRENT_SOURCE_DIR}/integration/run_oiio_tests.sh
                    $<TARGET_FILE_DIR:gtri_imageio> ${CMAKE_SOURCE_DIR}/testimages)
-  # Under the sanitizers every encode is 3-5 times slower (session 14: 455 s
-  # alone, over 900 s beside a benchmark, with the default's corner-seeded
-  # candidates).
+  # Under the sanitizers every encode is 3-5 times slower (the suite took
+  # 455 s alone, over 900 s beside a benchmark).
   if(GTRI_SANITIZE)
     set_tests_properties(integration_oiio PROPERTIES TIMEOUT 2400)
   else()

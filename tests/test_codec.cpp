@@ -318,7 +318,7 @@ TEST(Codec, EffortsKeepTheBudgetAndEffortThreeBeatsTwo) {
 }
 
 // Above 2^19 pixels the effort chosen by size is 2 (as good as 3 there at
-// half the time, bench/notes.md, session 22); at a fixed vertex count so
+// half the time, docs/ENCODER.md "Efforts"); at a fixed vertex count so
 // that the three encodes stay quick.
 TEST(Codec, EffortChosenBySizeIsTwoAboveHalfAMegapixel) {
     const int w = 1026, h = 512;  // 525312 pixels, just above 2^19

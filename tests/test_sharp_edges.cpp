@@ -263,7 +263,7 @@ TEST(SharpEdges, EdgesOffWritesNoSharpEdge) {
 }
 
 TEST(SharpEdges, VersionOneFilesStillDecode) {
-    // Written by the version 1 encoder (session 1), kept as it was.
+    // Written by the version 1 encoder, kept as it was.
     FILE* f = std::fopen(GTRI_TESTIMAGES "/v1_phantom64.gtri", "rb");
     ASSERT_NE(f, nullptr);
     std::vector<uint8_t> file(1 << 16);
@@ -329,32 +329,32 @@ void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int
 }  // namespace
 
 TEST(SharpEdges, VersionTwoFilesStillDecode) {
-    // Written by the version 2 encoder (session 3: 64 x 64 phantom, adaptive
+    // Written by the version 2 encoder (64 x 64 phantom, adaptive
     // mesh, sharp edges on, 1.5 bpp), with that decoder's 8-bit output.
     expect_decodes_as_recorded("v2_phantom64.gtri", "v2_phantom64_decoded.pgm", 2);
 }
 
 TEST(SharpEdges, VersionThreeFilesDecodeAsRecorded) {
-    // Written by the first version 3 encoder (session 4, same settings as the
+    // Written by the first version 3 encoder (same settings as the
     // version 2 file): guards the version 3 models and their priors.
     expect_decodes_as_recorded("v3_phantom64.gtri", "v3_phantom64_decoded.pgm", 3);
 }
 
 TEST(SharpEdges, VersionFourFilesDecodeAsRecorded) {
-    // Written by the first version 4 encoder (session 9, same settings as the
+    // Written by the first version 4 encoder (same settings as the
     // version 3 file): guards the version 4 flip rounds.
     expect_decodes_as_recorded("v4_phantom64.gtri", "v4_phantom64_decoded.pgm", 4);
 }
 
 TEST(SharpEdges, VersionFiveFilesDecodeAsRecorded) {
-    // Written by the first version 5 encoder (session 16: a 64 x 64 grey crop
+    // Written by the first version 5 encoder (a 64 x 64 grey crop
     // of pic5, adaptive mesh, 70 vertices; 30 sharp edges, 73 line edges):
     // guards the line edges' flags, values and painting.
     expect_decodes_as_recorded("v5_pic5crop64.gtri", "v5_pic5crop64_decoded.pgm", 5);
 }
 
 TEST(SharpEdges, VersionSixFilesDecodeAsRecorded) {
-    // Written by the first version 6 encoder (session 18: the same crop of
+    // Written by the first version 6 encoder (the same crop of
     // pic5 at 0.5 bpp, adaptive mesh, 150 vertices, one sharp edge, step 8
     // levels with level 7 snapped to 6.53 steps): guards the snapped levels.
     expect_decodes_as_recorded("v6_pic5crop64.gtri", "v6_pic5crop64_decoded.pgm", 6);
@@ -380,7 +380,7 @@ TEST(SharpEdges, VersionSixFilesDecodeAsRecorded) {
 }
 
 TEST(SharpEdges, VersionSevenFilesDecodeAsRecorded) {
-    // Written by the first version 7 encoder (session 19: a 64 x 64 grey
+    // Written by the first version 7 encoder (a 64 x 64 grey
     // crop of pic5 at (240, 180), adaptive mesh, 150 vertices, gtri:lattice
     // 2): guards the lattice's coarse tree and the decoder's sort along the
     // clamped last column and row (63 is odd).
