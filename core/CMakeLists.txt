@@ -67,6 +67,7 @@ gtri_stage(gtri_enc
   src/enc/fit_cache.cpp
   src/enc/greedy_sampling.cpp
   src/enc/plane_moments.cpp
+  src/enc/progress.cpp
   src/enc/quality_search.cpp
   src/enc/quantizer.cpp
   src/enc/rate_search.cpp

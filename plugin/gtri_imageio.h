@@ -49,6 +49,11 @@ public:
     bool write_scanline(int y, int z, TypeDesc format, const void* data, stride_t xstride) override;
     bool write_tile(int x, int y, int z, TypeDesc format, const void* data, stride_t xstride,
                     stride_t ystride, stride_t zstride) override;
+    // The encode's progress goes to progress_callback (the rows themselves
+    // are copied in no time); the callback's stop ends it with an error.
+    bool write_image(TypeDesc format, const void* data, stride_t xstride = AutoStride,
+                     stride_t ystride = AutoStride, stride_t zstride = AutoStride,
+                     ProgressCallback progress_callback = nullptr, void* progress_callback_data = nullptr) override;
 
 private:
     enum class State { Closed, Receiving, Written, Failed };
@@ -63,6 +68,8 @@ private:
     std::vector<bool> m_received;   // per scanline, or per tile of a tiled spec
     size_t m_missing = 0;           // parts not received yet
     State m_state = State::Closed;
+    ProgressCallback m_progress = nullptr;  // set during write_image only
+    void* m_progress_data = nullptr;
 };
 
 OIIO_NAMESPACE_END

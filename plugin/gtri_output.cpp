@@ -131,6 +131,16 @@ bool GtriOutput::write_tile(int x, int y, int z, TypeDesc format, const void* da
     return mark_received(size_t(ty / m_spec.tile_height) * tiles_x + size_t(tx / m_spec.tile_width));
 }
 
+bool GtriOutput::write_image(TypeDesc format, const void* data, stride_t xstride, stride_t ystride, stride_t zstride,
+                             ProgressCallback progress_callback, void* progress_callback_data) {
+    m_progress = progress_callback;
+    m_progress_data = progress_callback_data;
+    const bool ok = ImageOutput::write_image(format, data, xstride, ystride, zstride, nullptr, nullptr);
+    m_progress = nullptr;
+    m_progress_data = nullptr;
+    return ok;
+}
+
 bool GtriOutput::encode_and_write() {
     gtri::Image img;
     gtri_plugin::native_to_planar(m_pixels.data(), m_spec.format, m_spec.width, m_spec.height, m_spec.nchannels, img);
@@ -143,8 +153,14 @@ bool GtriOutput::encode_and_write() {
     in.alpha_channel = m_spec.alpha_channel;
     in.metadata = gtri_plugin::metadata_from_spec(m_spec);
 
+    gtri::EncodeParams params = m_params;
+    if (m_progress) {
+        ProgressCallback callback = m_progress;
+        void* data = m_progress_data;
+        params.progress = [callback, data](float done) { return callback(data, done); };
+    }
     std::vector<uint8_t> bytes;
-    gtri::Status s = gtri::encode(in, m_params, bytes);
+    gtri::Status s = gtri::encode(in, params, bytes);
     if (!s) {
         errorfmt("{}", s.message);
         return false;

@@ -280,3 +280,48 @@ TEST(Plugin, WrongOptionsAreRefusedAtOpen) {
     EXPECT_FALSE(out->open("x.gtri", spec));
     EXPECT_NE(out->geterror().find("gtri:vertices must be a whole number from 4 to 200"), std::string::npos);
 }
+
+// write_image's progress callback hears the encode, with shares that never
+// fall and end at 1; a callback that asks to stop makes the write fail and
+// leaves no file.
+TEST(Plugin, WriteImageReportsProgressAndCanBeStopped) {
+    use_plugin();
+    const int w = 96, h = 80;
+    auto px = gradient(w, h, 1, 5);
+    struct Log {
+        std::vector<float> shares;
+        size_t stop_after = 0;  // 0: never
+    };
+    auto callback = [](void* opaque, float done) {
+        Log* log = static_cast<Log*>(opaque);
+        log->shares.push_back(done);
+        return log->stop_after > 0 && log->shares.size() >= log->stop_after;
+    };
+    const std::string name = Filesystem::temp_directory_path() + "/gtri_progress_" + std::to_string(::getpid()) + ".gtri";
+    for (size_t stop_after : {size_t(0), size_t(2)}) {
+        Log log;
+        log.stop_after = stop_after;
+        auto out = ImageOutput::create(name);
+        ASSERT_TRUE(out);
+        ImageSpec spec(w, h, 1, TypeDesc::UINT8);
+        spec.attribute("gtri:bpp", 0.5f);
+        spec.attribute("gtri:effort", 3);
+        ASSERT_TRUE(out->open(name, spec)) << out->geterror();
+        const bool wrote = out->write_image(TypeDesc::UINT8, px.data(), AutoStride, AutoStride, AutoStride, callback, &log);
+        const bool closed = out->close();
+        if (stop_after == 0) {
+            EXPECT_TRUE(wrote && closed) << out->geterror();
+            ASSERT_GE(log.shares.size(), 3u);
+            EXPECT_EQ(log.shares.front(), 0.0f);
+            EXPECT_EQ(log.shares.back(), 1.0f);
+            for (size_t i = 1; i < log.shares.size(); ++i) EXPECT_GT(log.shares[i], log.shares[i - 1]);
+            EXPECT_TRUE(Filesystem::exists(name));
+            Filesystem::remove(name);
+        } else {
+            EXPECT_FALSE(wrote);
+            EXPECT_NE(out->geterror().find("stopped"), std::string::npos);
+            EXPECT_EQ(log.shares.size(), stop_after);  // no report after the stop
+            EXPECT_FALSE(Filesystem::exists(name));
+        }
+    }
+}

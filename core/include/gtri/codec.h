@@ -8,6 +8,7 @@
 #include <array>
 #include <cstddef>
 #include <cstdint>
+#include <functional>
 #include <string>
 #include <vector>
 
@@ -139,6 +140,11 @@ struct EncodeParams {
     // there), 1 above (where it is also the better).
     // bench/RESULTS.md gives each level's rate-distortion and speed.
     int effort = 0;
+    // Progress: called with the share of the encode done so far (0 to 1,
+    // never decreasing), one call at a time, from the calling thread or a
+    // worker. Returning true stops the encode: encode() then fails with
+    // "gtri: the encode was stopped". Empty: no reports.
+    std::function<bool(float done)> progress;
 };
 
 struct EncodeStats {

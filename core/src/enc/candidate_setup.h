@@ -9,6 +9,7 @@
 #include <vector>
 
 #include "enc/coded_image.h"
+#include "enc/progress.h"
 #include "format/container.h"
 #include "gtri/codec.h"
 
@@ -23,6 +24,7 @@ struct CandidateOptions {
     bool corner_seeds = false;       // geodesic: sampling starts from corner points
     bool relocate_geodesic = false;  // geodesic: vertices relocated as the adaptive mesh's are
     std::shared_ptr<const CodedImage> image;  // shared by the candidates; null: made here
+    ProgressMeter* progress = nullptr;        // the encode's progress and stop, if reported
 };
 
 struct CandidateSetup {
@@ -33,6 +35,7 @@ struct CandidateSetup {
     int seed_divisor = 16;            // the adaptive mesh starts from count / seed_divisor geodesic points
     int inner_threads = 1;            // threads for the per-triangle work of this candidate
     bool corner_seeds = false;        // geodesic sampling starts from corner_points()
+    ProgressMeter* progress = nullptr;  // each trial counts, and checks for a stop
     int position_shift = 0;           // the vertex lattice (position_grid.h)
     double relocation_gain = -1.0;    // relocate_vertices' least gain; < 0: no relocation
     Header header;                    // the container's header (version set per file)

@@ -62,8 +62,8 @@ private:
 };
 
 // MeshMode::Auto: every candidate of the plan, the best kept.
-Status encode_auto(const EncodeInput& in, const EncodeParams& params, int threads, std::vector<uint8_t>& out,
-                   EncodeStats* stats) {
+Status encode_auto(const EncodeInput& in, const EncodeParams& params, int threads, ProgressMeter* progress,
+                   std::vector<uint8_t>& out, EncodeStats* stats) {
     const Image& img = *in.image;
     const int64_t pixels = int64_t(img.width) * img.height;
     const double target_bpp = params.target_bpp > 0                       ? params.target_bpp
@@ -97,7 +97,11 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
         o.corner_seeds = candidates[k].corners;
         o.relocate_geodesic = true;
         o.image = image;
+        o.progress = progress;
         return o;
+    };
+    auto unit_done = [&] {
+        if (progress) progress->unit_done();
     };
     const size_t workers = large ? 1 : std::min(size_t(threads), plan.tasks.size());
     // One candidate at a time (or only one): it has the threads to itself.
@@ -110,6 +114,8 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
     // line stage itself.
     const bool line_stage =
         params.lines && params.effort >= 2 && params.vertices <= 0 && !ranking.by_quality() && !large;
+    // The units of progress: the candidates, and the line stages to come.
+    if (progress) progress->start(int(candidates.size() + (line_stage ? kLineCandidates : 0)));
     struct Kept {
         size_t k;
         std::unique_ptr<CandidateEncoder> encoder;  // null: it went on to another candidate of its task
@@ -137,6 +143,7 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
                 else shared = std::make_unique<CandidateEncoder>(in, p, options_for(k, inner_threads));
                 results[k].status = shared->encode(results[k].file, &results[k].stats, line_stage);
             });
+            unit_done();
             // (A shared encoder holds its last candidate's search.)
             if (k != ks.back()) keep(k, nullptr);
         }
@@ -173,6 +180,7 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
                 }
             });
             c.encoder.reset();
+            unit_done();
         });
     }
     int pick = -1;
@@ -198,10 +206,12 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
             candidates.push_back(next);
             results.emplace_back();
             const size_t k = candidates.size() - 1;
+            if (progress) progress->add_units(1);
             guarded(k, [&] {
                 CandidateEncoder enc(in, candidate_params(params, next), options_for(k, threads));
                 results[k].status = enc.encode(results[k].file, &results[k].stats);
             });
+            unit_done();
             if (!results[k].status || !ranking.beats(k, size_t(pick))) break;
             pick = int(k);
         }
@@ -219,13 +229,24 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
     try {
         const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
         const int threads = params.threads > 0 ? params.threads : int(hw);
+        std::unique_ptr<ProgressMeter> progress;
+        if (params.progress) progress = std::make_unique<ProgressMeter>(params.progress);
         if (params.mesh != MeshMode::Auto) {
+            if (progress) progress->start(1);
             CandidateOptions o;
             o.inner_threads = threads;
+            o.progress = progress.get();
             CandidateEncoder enc(in, params, o);
-            return enc.encode(out, stats);
+            s = enc.encode(out, stats);
+        } else {
+            s = encode_auto(in, params, threads, progress.get(), out, stats);
         }
-        return encode_auto(in, params, threads, out, stats);
+        if (progress && progress->stopped()) {
+            out.clear();
+            return Status::failure("gtri: the encode was stopped");
+        }
+        if (s && progress) progress->finish();
+        return s;
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while encoding");
     } catch (const std::exception& e) {

@@ -133,12 +133,15 @@ std::vector<uint8_t> TrialCoder::step_indices(uint8_t qy) const {
 }
 
 bool TrialCoder::run(int m, uint8_t qy, bool measure, Trial& t, FitKind kind, const TrialOptions& options) {
+    // (A stopped encode fails here, within a trial of the stop.)
+    if (s_.progress && s_.progress->stopped()) return false;
     const TrialKey key{m, kind, options.lines_level, options.free_snaps, qy};
     auto it = runs_.find(key);
     if (it == runs_.end()) {
         TrialMemo r;
         if (!code_trial(m, qy, r.trial, r.payload, r.fit, kind, options)) return false;
         it = runs_.emplace(key, std::move(r)).first;
+        if (s_.progress) s_.progress->trial_done();
     }
     TrialMemo& r = it->second;
     if (measure && !r.measured) {

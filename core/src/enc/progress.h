@@ -1,0 +1,33 @@
+// The encode's progress, for EncodeParams::progress: a share of the work
+// that only grows, made of units (candidates, line stages) and of the trials
+// coded since the last unit ended (each moving the bar a little, never past
+// the next unit), and the stop the callback may ask for, which every trial
+// checks (trial_coder.h) so that an encode stops within a trial.
+#pragma once
+#include <atomic>
+#include <functional>
+#include <mutex>
+
+namespace gtri {
+
+class ProgressMeter {
+public:
+    explicit ProgressMeter(std::function<bool(float)> callback) : callback_(std::move(callback)) {}
+    // The whole encode's units; reports 0.
+    void start(int units);
+    void add_units(int n);   // more units than planned (the lattice escalation)
+    void unit_done();
+    void trial_done();
+    void finish();           // reports 1 (unless stopped)
+    bool stopped() const { return stopped_.load(std::memory_order_relaxed); }
+
+private:
+    void report_locked();
+    std::function<bool(float)> callback_;
+    std::mutex mutex_;
+    int units_ = 1, done_ = 0, trials_ = 0;
+    float last_ = -1.0f;
+    std::atomic<bool> stopped_{false};
+};
+
+}  // namespace gtri
