@@ -34,6 +34,7 @@ gtri_stage(gtri_format
   src/format/container.cpp
   src/format/flip_coder.cpp
   src/format/line_edges.cpp
+  src/format/metadata.cpp
   src/format/payload.cpp
   src/format/position_coder.cpp
   src/format/range_coder.cpp

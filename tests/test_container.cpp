@@ -2,6 +2,7 @@
 
 #include "format/container.h"
 #include "common/crc32.h"
+#include "format/metadata.h"
 
 using namespace gtri;
 
@@ -135,10 +136,72 @@ TEST(Container, SmallFilesCannotDeclareHugeImages) {
 }
 
 TEST(Container, HostileMetadataCountsAreRejectedBeforeAllocation) {
-    std::vector<uint8_t> body = {0xFF, 0xFF, 0xFF, 0xFF, 0x0F};  // 2^32-1 items
+    for (int version : {7, 8}) {
+        std::vector<uint8_t> body = {0xFF, 0xFF, 0xFF, 0xFF, 0x0F};  // 2^32-1 items
+        std::vector<MetaItem> items;
+        EXPECT_FALSE(parse_metadata(body.data(), body.size(), version, items));
+    }
+    // One item claiming a 2^40-element byte array (verbose, then compact form).
     std::vector<MetaItem> items;
-    EXPECT_FALSE(parse_metadata(body.data(), body.size(), items));
-    // One item claiming a 2^40-element byte array.
-    std::vector<uint8_t> body2 = {1, 1, 'a', 0, 4, 0x80, 0x80, 0x80, 0x80, 0x80, 0x20};
-    EXPECT_FALSE(parse_metadata(body2.data(), body2.size(), items));
+    std::vector<uint8_t> body7 = {1, 1, 'a', 0, 4, 0x80, 0x80, 0x80, 0x80, 0x80, 0x20};
+    EXPECT_FALSE(parse_metadata(body7.data(), body7.size(), 7, items));
+    std::vector<uint8_t> body8 = {1, 0, 1, 'a', 4, 0x80, 0x80, 0x80, 0x80, 0x80, 0x20, 0, 0};
+    EXPECT_FALSE(parse_metadata(body8.data(), body8.size(), 8, items));
+}
+
+// The compact form (version 8) gives back exactly the items of the verbose
+// one, in fewer bytes: well-known names as indices, implied hints left out,
+// small integers as varints, a string that ends like an earlier one as a reference.
+TEST(Container, CompactMetadataRoundTripsExactlyAndIsSmaller) {
+    std::vector<MetaItem> items = sample_metadata();
+    const std::string software = "OpenImageIO 2.4.7.1 : oiiotool in.png --attrib gtri:bpp 0.05 -o out.gtri";
+    items[0].strings = {software};
+    items.push_back({"Exif:ImageHistory", "string", MetaType::String, {}, {}, {software.substr(22)}, {}});
+    // (And the other way round: a longer string after the one it ends with.)
+    items.push_back({"my:longer", "string", MetaType::String, {}, {}, {"more: " + software}, {}});
+    items.push_back({"XResolution", "float", MetaType::Float32, {}, {72.0f}, {}, {}});
+    items.push_back({"ResolutionUnit", "string", MetaType::String, {}, {}, {"inch"}, {}});
+    items.push_back({"my:ints", "int[3]", MetaType::Int32, {-1, 0, 2147483647}, {}, {}, {}});
+    items.push_back({"my:uint", "uint", MetaType::Int32, {7}, {}, {}, {}});  // a hint of its own
+    items.push_back({"my:empty", "", MetaType::String, {}, {}, {""}, {}});
+    items.push_back({"my:pair", "string[2]", MetaType::String, {}, {}, {"inch", "ch"}, {}});
+    std::vector<uint8_t> verbose, compact;
+    write_metadata(items, 7, verbose);
+    write_metadata(items, 8, compact);
+    for (auto [version, body] : {std::make_pair(7, verbose), std::make_pair(8, compact)}) {
+        std::vector<MetaItem> back;
+        Status s = parse_metadata(body.data(), body.size(), version, back);
+        ASSERT_TRUE(s) << s.message;
+        EXPECT_EQ(back, items) << "version " << version;
+    }
+    EXPECT_LT(compact.size() + 200, verbose.size()) << compact.size() << " against " << verbose.size();
+    // Every cut and every flipped byte is an error or a different set of
+    // items, never a crash (the container's CRC catches the rest).
+    for (size_t n = 0; n < compact.size(); ++n) {
+        std::vector<MetaItem> back;
+        EXPECT_FALSE(parse_metadata(compact.data(), n, 8, back)) << "cut at " << n;
+    }
+    for (size_t i = 0; i < compact.size(); ++i)
+        for (uint8_t bit : {0x01, 0x10, 0x80}) {
+            std::vector<uint8_t> bad = compact;
+            bad[i] ^= bit;
+            std::vector<MetaItem> back;
+            if (parse_metadata(bad.data(), bad.size(), 8, back)) {
+                EXPECT_NE(back, items) << "byte " << i;
+            }
+        }
+}
+
+// A string reference must name an earlier string item and an offset inside it.
+TEST(Container, CompactMetadataRejectsBadStringReferences) {
+    std::vector<MetaItem> back;
+    // Item 0 refers to itself; then an item that refers to item 0 past its end.
+    const std::vector<uint8_t> self = {1, 0, 1, 'a', 0x13, 0, 0, 0};
+    EXPECT_FALSE(parse_metadata(self.data(), self.size(), 8, back));
+    const std::vector<uint8_t> past = {2, 0, 1, 'a', 3, 1, 2, 'x', 'y', 0, 1, 'b', 0x13, 0, 3, 0};
+    EXPECT_FALSE(parse_metadata(past.data(), past.size(), 8, back));
+    const std::vector<uint8_t> fine = {2, 0, 1, 'a', 3, 1, 2, 'x', 'y', 0, 1, 'b', 0x13, 0, 1, 2, 'z', 'z'};
+    ASSERT_TRUE(parse_metadata(fine.data(), fine.size(), 8, back));
+    EXPECT_EQ(back[1].strings, std::vector<std::string>{"zzy"});
+    EXPECT_EQ(back[1].type_hint, "string");
 }

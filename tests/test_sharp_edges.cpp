@@ -6,6 +6,7 @@
 #include <set>
 
 #include "format/container.h"
+#include "format/metadata.h"
 #include "common/delaunay.h"
 #include "format/payload.h"
 #include "format/position_coder.h"
@@ -403,4 +404,38 @@ TEST(SharpEdges, VersionSevenFilesDecodeAsRecorded) {
     std::vector<Point> sorted = p.vertices;
     sort_canonical(sorted);
     EXPECT_EQ(sorted, p.vertices);  // canonical order
+}
+
+TEST(SharpEdges, VersionEightFilesDecodeAsRecorded) {
+    // Written by the first version 8 encoder through oiiotool (the v7 file's
+    // crop and settings, with an Artist, XResolution, ResolutionUnit, a
+    // matrix and oiiotool's own Software and Exif:ImageHistory): guards the
+    // compact metadata chunk, whose items must come back exactly.
+    expect_decodes_as_recorded("v8_pic5crop64.gtri", "v8_pic5crop64_decoded.pgm", 8);
+    const std::vector<uint8_t> file = read_testimage("v8_pic5crop64.gtri");
+    ASSERT_FALSE(file.empty());
+    FileInfo info;
+    ASSERT_TRUE(read_info(file.data(), file.size(), info));
+    auto item = [&](const std::string& name) -> const MetaItem* {
+        for (const MetaItem& m : info.metadata)
+            if (m.name == name) return &m;
+        return nullptr;
+    };
+    const MetaItem* software = item("Software");
+    const MetaItem* history = item("Exif:ImageHistory");
+    const MetaItem* matrix = item("worldtocamera");
+    ASSERT_TRUE(software && history && matrix && item("Artist") && item("XResolution") && item("ResolutionUnit"));
+    EXPECT_EQ(item("Artist")->strings, std::vector<std::string>{"gtri golden file"});
+    EXPECT_EQ(item("ResolutionUnit")->strings, std::vector<std::string>{"inch"});
+    ASSERT_EQ(item("XResolution")->floats.size(), 1u);
+    EXPECT_EQ(item("XResolution")->floats[0], 72.0f);
+    EXPECT_EQ(software->strings[0], "OpenImageIO 2.4.7.1 : " + history->strings[0]);
+    EXPECT_EQ(matrix->type_hint, "matrix");
+    EXPECT_EQ(matrix->floats.size(), 16u);
+    // The metadata chunk is the compact one: the same items take far more
+    // bytes in the verbose form.
+    std::vector<uint8_t> verbose, compact;
+    write_metadata(info.metadata, 7, verbose);
+    write_metadata(info.metadata, 8, compact);
+    EXPECT_LT(compact.size() + 300, verbose.size());
 }

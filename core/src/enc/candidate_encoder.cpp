@@ -5,6 +5,7 @@
 #include <limits>
 
 #include "enc/encode_config.h"
+#include "format/metadata.h"
 
 namespace gtri {
 
@@ -89,7 +90,7 @@ Status CandidateEncoder::encode(std::vector<uint8_t>& out, EncodeStats* stats, b
         size_t budget = size_t(std::floor(bits / 8.0));
         if (by_default) {
             std::vector<uint8_t> meta;
-            write_metadata(setup_.in.metadata, meta);
+            write_metadata(setup_.in.metadata, kVersion, meta);
             budget += meta.size();
         }
         // No file spends fewer than ~8 bits a vertex (position, value, flips):

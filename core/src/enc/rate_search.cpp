@@ -7,6 +7,7 @@
 
 #include "enc/candidate_search.h"
 #include "enc/encode_config.h"
+#include "format/metadata.h"
 #include "enc/step_search.h"
 
 namespace gtri {
@@ -93,11 +94,14 @@ Status CandidateSearch::encode_to_budget(size_t budget, Trial& best) {
         Trial smallest;
         size_t min_bytes = trials_.run(4, 255, false, smallest, FitKind::SamplesDelaunay) ? smallest.file.size() : 0;
         std::vector<uint8_t> meta;
-        write_metadata(s_.in.metadata, meta);
+        write_metadata(s_.in.metadata, kVersion, meta);
         return Status::failure("gtri: the requested rate (" + std::to_string(budget) +
                                " bytes) is below the smallest file this image can have (" +
                                std::to_string(min_bytes) + " bytes, " + std::to_string(meta.size()) +
-                               " of them metadata)");
+                               " of them metadata)" +
+                               (meta.empty() ? std::string()
+                                             : std::string("; oiiotool's --nosoftwareattrib or --eraseattrib drops "
+                                                           "metadata")));
     }
     cur = climb_steps(q, cur, {16, 8, 4}, eval, [](const Trial* a, const Trial* b) { return a->sse < b->sse; },
                       [] { return false; });

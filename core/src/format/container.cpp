@@ -4,6 +4,7 @@
 
 #include "common/byte_io.h"
 #include "common/crc32.h"
+#include "format/metadata.h"
 
 namespace gtri {
 
@@ -35,88 +36,6 @@ static void write_chunk(std::vector<uint8_t>& out, uint8_t tag, const std::vecto
     w.u32le(crc);
 }
 
-void write_metadata(const std::vector<MetaItem>& items, std::vector<uint8_t>& out) {
-    ByteWriter w(out);
-    w.varint(items.size());
-    for (const MetaItem& m : items) {
-        w.str(m.name);
-        w.str(m.type_hint);
-        w.u8(uint8_t(m.type));
-        switch (m.type) {
-        case MetaType::Int32:
-            w.varint(m.ints.size());
-            for (int32_t v : m.ints) w.u32le(uint32_t(v));
-            break;
-        case MetaType::Float32:
-            w.varint(m.floats.size());
-            for (float f : m.floats) {
-                uint32_t u;
-                std::memcpy(&u, &f, 4);
-                w.u32le(u);
-            }
-            break;
-        case MetaType::String:
-            w.varint(m.strings.size());
-            for (const std::string& s : m.strings) w.str(s);
-            break;
-        case MetaType::Bytes:
-            w.varint(m.bytes.size());
-            w.bytes(m.bytes.data(), m.bytes.size());
-            break;
-        }
-    }
-}
-
-Status parse_metadata(const uint8_t* data, size_t size, std::vector<MetaItem>& items) {
-    ByteReader r(data, size);
-    uint64_t n = r.varint();
-    // Every item takes at least 4 bytes: a bound before reserving anything.
-    if (!r.ok || n > kMaxMetaItems || n * 4 > r.remaining())
-        return Status::failure("corrupt metadata chunk (item count)");
-    items.clear();
-    items.reserve(size_t(n));
-    for (uint64_t i = 0; i < n; ++i) {
-        MetaItem m;
-        m.name = r.str(kMaxNameLength);
-        m.type_hint = r.str(kMaxNameLength);
-        uint8_t type = uint8_t(r.u8());
-        uint64_t count = r.varint();
-        if (!r.ok || m.name.empty()) return Status::failure("corrupt metadata chunk (item header)");
-        switch (type) {
-        case uint8_t(MetaType::Int32):
-        case uint8_t(MetaType::Float32):
-            if (count > r.remaining() / 4) return Status::failure("corrupt metadata chunk (array length)");
-            for (uint64_t k = 0; k < count; ++k) {
-                uint32_t u = r.u32le();
-                if (type == uint8_t(MetaType::Int32)) {
-                    m.ints.push_back(int32_t(u));
-                } else {
-                    float f;
-                    std::memcpy(&f, &u, 4);
-                    m.floats.push_back(f);
-                }
-            }
-            break;
-        case uint8_t(MetaType::String):
-            if (count > r.remaining()) return Status::failure("corrupt metadata chunk (string count)");
-            for (uint64_t k = 0; k < count && r.ok; ++k) m.strings.push_back(r.str(r.remaining()));
-            break;
-        case uint8_t(MetaType::Bytes):
-            if (count > r.remaining()) return Status::failure("corrupt metadata chunk (byte length)");
-            m.bytes.resize(size_t(count));
-            r.bytes(m.bytes.data(), m.bytes.size());
-            break;
-        default:
-            return Status::failure("corrupt metadata chunk (unknown type)");
-        }
-        if (!r.ok) return Status::failure("corrupt metadata chunk (truncated item)");
-        m.type = MetaType(type);
-        items.push_back(std::move(m));
-    }
-    if (r.remaining() != 0) return Status::failure("corrupt metadata chunk (trailing bytes)");
-    return Status::success();
-}
-
 void write_container(const Header& h, const std::vector<std::string>& names,
                      const std::vector<MetaItem>& metadata,
                      const std::vector<uint8_t>& payload, std::vector<uint8_t>& out) {
@@ -137,7 +56,7 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     }
     if (!metadata.empty()) {
         std::vector<uint8_t> body;
-        write_metadata(metadata, body);
+        write_metadata(metadata, h.version, body);
         write_chunk(out, 'M', body);
     }
     const size_t payload_chunk = 1 + varint_size(payload.size()) + payload.size() + 4;
@@ -220,7 +139,7 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
             have_names = true;
         } else if (tag == 'M') {
             if (have_meta) return Status::failure("corrupt gtri file: two metadata chunks");
-            Status s = parse_metadata(body, size_t(len), c.metadata);
+            Status s = parse_metadata(body, size_t(len), h.version, c.metadata);
             if (!s) return s;
             have_meta = true;
         } else if (tag == 'P') {

@@ -1,4 +1,4 @@
-// The .gtri container: header, chunks, CRCs and the metadata chunk.
+// The .gtri container: header, chunks and CRCs (the metadata chunk's body: metadata.h).
 // docs/FORMAT.md is the byte-by-byte description; keep the two in step.
 #pragma once
 #include <cstdint>
@@ -18,9 +18,9 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // Version 5 adds line edges after the coefficients (line_edges.h). Version 6
 // adds snapped quantiser levels to the payload prefix (value_snaps.h).
 // Version 7 puts the vertices on a lattice of its choosing (position_grid.h,
-// 2 bits before the positions); it is what the encoder writes. Readers read
-// all seven.
-constexpr uint8_t kVersion = 7;
+// 2 bits before the positions). Version 8 codes the metadata chunk compactly
+// (metadata.h); it is what the encoder writes. Readers read all eight.
+constexpr uint8_t kVersion = 8;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.
@@ -70,9 +70,5 @@ void write_container(const Header& h, const std::vector<std::string>& names,
 // Parses and checks (magic, version, limits, every CRC). On failure the
 // message says what is wrong.
 Status parse_container(const uint8_t* data, size_t size, Container& c);
-
-// The metadata chunk body alone (exposed for tests).
-void write_metadata(const std::vector<MetaItem>& items, std::vector<uint8_t>& out);
-Status parse_metadata(const uint8_t* data, size_t size, std::vector<MetaItem>& items);
 
 }  // namespace gtri
