@@ -8,6 +8,7 @@
 #include <vector>
 
 #include "gtri/codec.h"
+#include "writer_options.h"
 
 OIIO_NAMESPACE_BEGIN
 
@@ -62,7 +63,7 @@ private:
     bool encode_and_write();
     bool fail();  // the image will not be written: drop the buffer
     std::string m_filename;
-    gtri::EncodeParams m_params;
+    gtri_plugin::WriterOptions m_options;  // checked at open()
     std::vector<uint8_t> m_pixels;  // native interleaved, whole image
     std::vector<uint8_t> m_scratch;
     std::vector<bool> m_received;   // per scanline, or per tile of a tiled spec

@@ -7,7 +7,6 @@
 #include "gtri_imageio.h"
 #include "metadata_bridge.h"
 #include "pixel_convert.h"
-#include "writer_options.h"
 
 OIIO_NAMESPACE_BEGIN
 
@@ -42,7 +41,7 @@ bool GtriOutput::open(const std::string& name, const ImageSpec& userspec, OpenMo
         return false;
     }
     std::string problem;
-    if (!gtri_plugin::encode_params_from_spec(m_spec, m_params, problem)) {
+    if (!gtri_plugin::writer_options_from_spec(m_spec, m_options, problem)) {
         errorfmt("{}", problem);
         return false;
     }
@@ -151,9 +150,9 @@ bool GtriOutput::encode_and_write() {
     in.pixel_type = gtri_plugin::pixel_type_of(m_spec.format);
     in.channel_names = m_spec.channelnames;
     in.alpha_channel = m_spec.alpha_channel;
-    in.metadata = gtri_plugin::metadata_from_spec(m_spec);
+    in.metadata = gtri_plugin::metadata_from_spec(m_spec, m_options.metadata);
 
-    gtri::EncodeParams params = m_params;
+    gtri::EncodeParams params = m_options.params;
     if (m_progress) {
         ProgressCallback callback = m_progress;
         void* data = m_progress_data;

@@ -38,10 +38,16 @@ static gtri::MetaItem int_item(const char* name, std::vector<int32_t> values) {
     return m;
 }
 
-std::vector<gtri::MetaItem> metadata_from_spec(const ImageSpec& spec) {
+static bool provenance(string_view name) {
+    return Strutil::iequals(name, "Software") || Strutil::iequals(name, "Exif:ImageHistory") ||
+           Strutil::iequals(name, "HostComputer");
+}
+
+std::vector<gtri::MetaItem> metadata_from_spec(const ImageSpec& spec, MetadataKept kept) {
     std::vector<gtri::MetaItem> out;
     for (const ParamValue& p : spec.extra_attribs) {
-        if (skipped(p.name())) continue;
+        if (skipped(p.name()) || kept == MetadataKept::None || (kept == MetadataKept::Image && provenance(p.name())))
+            continue;
         const TypeDesc t = p.type();
         const size_t n = size_t(p.nvalues()) * t.basevalues();
         gtri::MetaItem m;

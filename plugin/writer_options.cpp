@@ -22,7 +22,7 @@ bool is_reader_attribute(string_view name) {
 
 bool is_option(string_view name) {
     for (const char* o : {"gtri:bpp", "gtri:vertices", "gtri:anisotropy", "gtri:mesh", "gtri:edges", "gtri:lines",
-                          "gtri:snaps", "gtri:lattice", "gtri:effort"})
+                          "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata"})
         if (Strutil::iequals(name, o)) return true;
     return false;
 }
@@ -110,15 +110,16 @@ struct Reader {
 
 }  // namespace
 
-bool encode_params_from_spec(const ImageSpec& spec, gtri::EncodeParams& params, std::string& error) {
+bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std::string& error) {
     Reader r{spec, error};
-    params = gtri::EncodeParams();
+    options = WriterOptions();
+    gtri::EncodeParams& params = options.params;
     // A misspelt option would otherwise be ignored without a word.
     for (const ParamValue& p : spec.extra_attribs)
         if (Strutil::istarts_with(p.name(), "gtri:") && !is_option(p.name()) && !is_reader_attribute(p.name()))
             return r.fail(Strutil::fmt::format(
                 "unknown option {} (the options are gtri:bpp, gtri:vertices, gtri:anisotropy, gtri:mesh, "
-                "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort and compression gtri:Q)",
+                "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort, gtri:metadata and compression gtri:Q)",
                 p.name()));
 
     // compression "gtri:Q" is the quality; "gtri" alone or another format's
@@ -131,10 +132,9 @@ bool encode_params_from_spec(const ImageSpec& spec, gtri::EncodeParams& params, 
                 "the quality in compression \"{}\" must be a whole number from 1 to 100 (higher is better)", comp));
         params.quality = int(q);
     }
+    // (A rate of a millionth of a bit a pixel stands for "above 0".)
     if (!r.number("gtri:bpp", 1e-6, 256, false, params.target_bpp, "a rate in bits per pixel above 0 and at most 256"))
         return false;
-    if (r.find("gtri:bpp") && params.target_bpp <= 0)
-        return r.fail("gtri:bpp must be a rate in bits per pixel above 0 and at most 256");
     if (params.quality > 0 && params.target_bpp > 0)
         return r.fail("give either a quality (compression gtri:Q) or a rate (gtri:bpp), not both");
 
@@ -172,6 +172,12 @@ bool encode_params_from_spec(const ImageSpec& spec, gtri::EncodeParams& params, 
                   "2 up to 2^23, 1 above)"))
         return false;
     params.effort = effort == "auto" ? 0 : effort[0] - '0';
+
+    std::string metadata = "all";
+    if (!r.choice("gtri:metadata", {"all", "image", "none"}, metadata,
+                  "\"all\", \"image\" (all but Software, Exif:ImageHistory and HostComputer) or \"none\""))
+        return false;
+    options.metadata = metadata == "none" ? MetadataKept::None : metadata == "image" ? MetadataKept::Image : MetadataKept::All;
 
     double threads = 0;
     if (!r.number("oiio:threads", 0, 1024, true, threads, "a whole number from 0 (one per core) to 1024"))

@@ -9,12 +9,18 @@
 #include <string>
 
 #include "gtri/codec.h"
+#include "metadata_bridge.h"
 
 namespace gtri_plugin {
 
-// Reads the options of `spec` (whose width and height are the image's) into
-// `params`. False, with `error` set, if any is malformed or out of range, or
-// if two cannot hold together.
-bool encode_params_from_spec(const OIIO::ImageSpec& spec, gtri::EncodeParams& params, std::string& error);
+struct WriterOptions {
+    gtri::EncodeParams params;
+    MetadataKept metadata = MetadataKept::All;  // gtri:metadata
+};
+
+// Reads the options of `spec` (whose width and height are the image's).
+// False, with `error` set, if any is malformed or out of range, or if two
+// cannot hold together.
+bool writer_options_from_spec(const OIIO::ImageSpec& spec, WriterOptions& options, std::string& error);
 
 }  // namespace gtri_plugin

@@ -1,6 +1,7 @@
 find_package(GTest REQUIRED)
 
 add_executable(gtri_unit_tests
+  test_candidate_search.cpp
   test_cgal_arena.cpp
   test_codec.cpp
   test_container.cpp

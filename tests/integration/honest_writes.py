@@ -147,7 +147,7 @@ bad = [
     ("gtri:anisotropy", 9.0, "gtri:anisotropy"), ("gtri:effort", 0, "gtri:effort"),
     ("gtri:effort", "fast", "gtri:effort"), ("gtri:mesh", "square", "gtri:mesh"),
     ("gtri:lattice", 3, "gtri:lattice"), ("gtri:edges", "maybe", "gtri:edges"),
-    ("gtri:bbp", 0.1, "gtri:bbp"), ("oiio:threads", -2, "oiio:threads"),
+    ("gtri:bbp", 0.1, "gtri:bbp"), ("oiio:threads", -2, "oiio:threads"), ("gtri:metadata", "some", "gtri:metadata"),
 ]
 for name, value, says in bad:
     b = copy_of(crop)
@@ -174,6 +174,20 @@ b = copy_of(crop)
 b.specmod().attribute("compression", "zip")
 b.specmod().attribute("gtri:bpp", 0.5)
 check("compression zip (from an EXR input) is ignored", b.write("zip.gtri"), b.geterror())
+
+# gtri:metadata: "image" drops the tool's record of how the file was made,
+# "none" every attribute; the default keeps them all.
+for kept, expect in (("all", {"Artist", "Software"}), ("image", {"Artist"}), ("none", set())):
+    b = copy_of(crop)
+    b.specmod().attribute("gtri:bpp", 0.5)
+    b.specmod().attribute("Artist", "tester")
+    b.specmod().attribute("Software", "some tool 1.0")
+    if kept != "all":
+        b.specmod().attribute("gtri:metadata", kept)
+    b.write("meta.gtri")
+    s = oiio.ImageInput.open("meta.gtri").spec()
+    found = {n for n in ("Artist", "Software") if s.getattribute(n) is not None}
+    check("gtri:metadata %s keeps %s" % (kept, sorted(expect)), found == expect, found)
 
 # 4. The default serves any size: a small crop and thin strips.
 for label, px in [("128x128 crop", crop_px), ("1x1000 strip", None), ("3000x1 strip", None)]:
