@@ -29,6 +29,7 @@ private:
     bool decode_once();  // called with the lock held
     std::vector<uint8_t> m_file;
     gtri::FileInfo m_info;
+    gtri::ParsedFilePtr m_parsed;  // a large claim, checked in open(): rendered from here
     std::vector<uint8_t> m_pixels;  // native interleaved, filled on first read
     bool m_decoded = false;
     bool m_decode_failed = false;

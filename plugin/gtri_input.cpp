@@ -71,7 +71,7 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     // against the payload (positions, connectivity, coefficients), so that
     // a damaged or hostile header cannot make it allocate gigabytes.
     const uint64_t samples = uint64_t(m_info.width) * uint64_t(m_info.height) * uint64_t(m_info.channels);
-    if (samples >= kCheckedClaimSamples && !(s = gtri::check_file(m_file.data(), m_file.size()))) {
+    if (samples >= kCheckedClaimSamples && !(s = gtri::parse(m_file.data(), m_file.size(), m_parsed))) {
         errorfmt("\"{}\": {}", name, s.message);
         close();
         return false;
@@ -100,6 +100,7 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
 }
 
 bool GtriInput::close() {
+    m_parsed.reset();  // (it refers to m_file)
     m_file.clear();
     m_file.shrink_to_fit();
     m_pixels.clear();
@@ -122,7 +123,9 @@ bool GtriInput::decode_once() {
     // too: the decoder's own choice).
     int nthreads = threads();
     if (nthreads <= 0) OIIO::getattribute("threads", nthreads);
-    gtri::Status s = gtri::decode(m_file.data(), m_file.size(), img, info, m_wireframe ? &mesh : nullptr, nthreads);
+    gtri::Status s = m_parsed ? gtri::render(*m_parsed, img, m_wireframe ? &mesh : nullptr, nthreads)
+                              : gtri::decode(m_file.data(), m_file.size(), img, info, m_wireframe ? &mesh : nullptr, nthreads);
+    m_parsed.reset();  // (rendered once: its memory goes)
     if (!s) {
         m_decode_failed = true;
         errorfmt("{}", s.message);

@@ -531,3 +531,40 @@ TEST(Codec, CheckFileAgreesWithDecodeAndCatchesSizeClaims) {
     EXPECT_FALSE(s);
     EXPECT_NE(s.message.find("corrupt"), std::string::npos) << s.message;
 }
+
+// parse() then render() gives exactly decode()'s pixels and mesh (the
+// plugin reads large files that way, parsing in open()).
+TEST(Codec, ParseThenRenderIsDecode) {
+    const Image disc = gtri_test::disc_image(90, 70);
+    Image colour;
+    colour.resize(60, 50, 3);
+    for (int c = 0; c < 3; ++c)
+        for (int i = 0; i < 60 * 50; ++i) colour.plane(c)[size_t(i)] = float((i * (c + 3)) % 97) / 97.0f;
+    for (const Image* img : {static_cast<const Image*>(&disc), static_cast<const Image*>(&colour)}) {
+        EncodeParams p;
+        p.vertices = 150;
+        const std::vector<uint8_t> file = encode_ok(*img, p);
+        Image decoded, rendered;
+        FileInfo info;
+        Mesh decoded_mesh, rendered_mesh;
+        ASSERT_TRUE(decode(file.data(), file.size(), decoded, info, &decoded_mesh));
+        ParsedFilePtr parsed;
+        ASSERT_TRUE(parse(file.data(), file.size(), parsed));
+        ASSERT_TRUE(parsed);
+        EXPECT_EQ(parsed_info(*parsed).vertices, info.vertices);
+        ASSERT_TRUE(render(*parsed, rendered, &rendered_mesh, 2));
+        EXPECT_EQ(rendered.width, decoded.width);
+        EXPECT_EQ(rendered.channels, decoded.channels);
+        EXPECT_TRUE(rendered.data == decoded.data);
+        EXPECT_EQ(rendered_mesh.triangles, decoded_mesh.triangles);
+        EXPECT_EQ(rendered_mesh.sharp_edges, decoded_mesh.sharp_edges);
+    }
+    // A damaged file does not parse, and leaves nothing behind.
+    EncodeParams p;
+    p.vertices = 100;
+    std::vector<uint8_t> file = encode_ok(disc, p);
+    file.resize(file.size() / 2);
+    ParsedFilePtr parsed;
+    EXPECT_FALSE(parse(file.data(), file.size(), parsed));
+    EXPECT_FALSE(parsed);
+}

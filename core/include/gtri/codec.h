@@ -9,6 +9,7 @@
 #include <cstddef>
 #include <cstdint>
 #include <functional>
+#include <memory>
 #include <string>
 #include <vector>
 
@@ -173,10 +174,22 @@ Status encode(const EncodeInput& in, const EncodeParams& params,
 // Parses the header and the chunk directory only (cheap).
 Status read_info(const uint8_t* data, size_t size, FileInfo& info);
 
-// Parses the whole file (positions, connectivity, coefficients) without
-// rendering: success exactly when decode() would succeed, in memory that
-// grows with the vertex count, not with the claimed image size. A reader
-// runs it before it allocates for a large claimed size.
+// A file parsed in full (positions, connectivity, coefficients) but not
+// rendered: what decode() reads before it renders, kept. It refers to the
+// file's bytes, which must outlive it.
+struct ParsedFile;
+struct ParsedFileDeleter {
+    void operator()(ParsedFile* f) const;
+};
+using ParsedFilePtr = std::unique_ptr<ParsedFile, ParsedFileDeleter>;
+// Success exactly when decode() would succeed, in memory that grows with
+// the vertex count, not with the claimed image size: a reader runs it
+// before it allocates for a large claimed size, then renders from it.
+Status parse(const uint8_t* data, size_t size, ParsedFilePtr& out);
+const FileInfo& parsed_info(const ParsedFile& f);
+// The pixels (and mesh) decode() gives, from a parsed file.
+Status render(const ParsedFile& f, Image& out, Mesh* mesh = nullptr, int threads = 0);
+// parse() without keeping the result.
 Status check_file(const uint8_t* data, size_t size);
 
 // Full decode. `mesh` (optional) receives the rebuilt triangulation.

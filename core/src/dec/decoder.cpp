@@ -63,21 +63,82 @@ Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
     }
 }
 
-Status check_file(const uint8_t* data, size_t size) {
+// The rendering of a parsed payload into `out` (allocated here unless
+// `allocated`), and the mesh for the caller if asked for.
+static void render_into(const PlaneLayout& L, const TriMesh& mesh, const Payload& p, const Wedges& wedges,
+                        int threads, bool allocated, Image& out, Mesh* mesh_out) {
+    // Rendering is the one stage of the decoder that splits between cores.
+    if (renders_in_place(L)) {
+        // (Here when it was not allocated aside, or that failed: out of
+        // memory again is reported as such.)
+        if (!allocated) allocate_image(out, L.width, L.height, L.channels);
+        render_payload(mesh, p, &wedges, threads, out.data.data());
+        finish_in_place(L, out);
+    } else {
+        from_coded_planes(render_payload(mesh, p, &wedges, threads), L, out);
+    }
+    if (mesh_out) {
+        *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
+        if (!p.line.empty()) {
+            const std::vector<Edge> edges = interior_edges(mesh);
+            for (size_t i = 0; i < edges.size(); ++i)
+                if (p.line[i]) mesh_out->line_edges.push_back(edges[i]);
+        }
+    }
+}
+
+static int render_threads(int threads) {
+    return threads > 0 ? threads : int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+}
+
+struct ParsedFile {
+    Container container;  // (its payload points into the caller's bytes)
+    FileInfo info;
+    PlaneLayout layout;
+    Payload payload;
+    TriMesh mesh;
+    Wedges wedges;
+};
+
+void ParsedFileDeleter::operator()(ParsedFile* f) const { delete f; }
+
+Status parse(const uint8_t* data, size_t size, ParsedFilePtr& out) {
+    out.reset();
     try {
-        Container c;
-        FileInfo info;
-        Status s = parse_file(data, size, c, info);
+        ParsedFilePtr f(new ParsedFile);
+        Status s = parse_file(data, size, f->container, f->info);
         if (!s) return s;
-        const PlaneLayout L = layout_of(c);
-        Payload p;
-        TriMesh mesh;
-        return read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh);
+        f->layout = layout_of(f->container);
+        const Container& c = f->container;
+        const PlaneLayout& L = f->layout;
+        s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, f->payload,
+                         f->mesh, &f->wedges, render_threads(0));
+        if (!s) return s;
+        out = std::move(f);
+        return Status::success();
     } catch (const std::bad_alloc&) {
-        return Status::failure("gtri: out of memory while checking the file");
+        return Status::failure("gtri: out of memory while reading the file");
     } catch (const std::exception& e) {
         return Status::failure(std::string("gtri: decoder error: ") + e.what());
     }
+}
+
+const FileInfo& parsed_info(const ParsedFile& f) { return f.info; }
+
+Status render(const ParsedFile& f, Image& out, Mesh* mesh, int threads) {
+    try {
+        render_into(f.layout, f.mesh, f.payload, f.wedges, render_threads(threads), false, out, mesh);
+        return Status::success();
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while decoding");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: decoder error: ") + e.what());
+    }
+}
+
+Status check_file(const uint8_t* data, size_t size) {
+    ParsedFilePtr f;
+    return parse(data, size, f);
 }
 
 Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh* mesh_out, int threads) {
@@ -86,7 +147,7 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         Status s = parse_file(data, size, c, info);
         if (!s) return s;
         PlaneLayout L = layout_of(c);
-        if (threads <= 0) threads = int(std::min(4u, std::max(1u, std::thread::hardware_concurrency())));
+        threads = render_threads(threads);
         // A large output image is allocated (its pages faulted in and zeroed,
         // a tenth of a 2048² decode) on a second thread while the payload is
         // read, which is serial, once read_payload leaves that core idle.
@@ -119,24 +180,7 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         }
         if (allocator.joinable()) allocator.join();
         if (!s) return s;
-        // Rendering is the one stage of the decoder that splits between cores.
-        if (in_place) {
-            // (Here when it was not allocated aside, or that failed: out of
-            // memory again is reported as such.)
-            if (!allocated) allocate_image(out, L.width, L.height, L.channels);
-            render_payload(mesh, p, &wedges, threads, out.data.data());
-            finish_in_place(L, out);
-        } else {
-            from_coded_planes(render_payload(mesh, p, &wedges, threads), L, out);
-        }
-        if (mesh_out) {
-            *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
-            if (!p.line.empty()) {
-                const std::vector<Edge> edges = interior_edges(mesh);
-                for (size_t i = 0; i < edges.size(); ++i)
-                    if (p.line[i]) mesh_out->line_edges.push_back(edges[i]);
-            }
-        }
+        render_into(L, mesh, p, wedges, threads, allocated, out, mesh_out);
         return Status::success();
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while decoding");
