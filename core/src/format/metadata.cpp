@@ -54,34 +54,43 @@ size_t well_known_index(const std::string& name) {
 uint32_t zigzag(int32_t v) { return (uint32_t(v) << 1) ^ uint32_t(v >> 31); }
 int32_t unzigzag(uint32_t u) { return int32_t((u >> 1) ^ (0u - (u & 1u))); }
 
+// An item's count and values: int32 as 4 bytes (verbose) or a zigzag varint
+// (compact); float32 as 4 bytes, strings as `str`, bytes as they are.
+void write_values(const MetaItem& m, bool compact, ByteWriter& w) {
+    switch (m.type) {
+    case MetaType::Int32:
+        w.varint(m.ints.size());
+        for (int32_t v : m.ints) {
+            if (compact) w.varint(zigzag(v));
+            else w.u32le(uint32_t(v));
+        }
+        break;
+    case MetaType::Float32:
+        w.varint(m.floats.size());
+        for (float f : m.floats) {
+            uint32_t u;
+            std::memcpy(&u, &f, 4);
+            w.u32le(u);
+        }
+        break;
+    case MetaType::String:
+        w.varint(m.strings.size());
+        for (const std::string& str : m.strings) w.str(str);
+        break;
+    case MetaType::Bytes:
+        w.varint(m.bytes.size());
+        w.bytes(m.bytes.data(), m.bytes.size());
+        break;
+    }
+}
+
 void write_verbose(const std::vector<MetaItem>& items, ByteWriter& w) {
     w.varint(items.size());
     for (const MetaItem& m : items) {
         w.str(m.name);
         w.str(m.type_hint);
         w.u8(uint8_t(m.type));
-        switch (m.type) {
-        case MetaType::Int32:
-            w.varint(m.ints.size());
-            for (int32_t v : m.ints) w.u32le(uint32_t(v));
-            break;
-        case MetaType::Float32:
-            w.varint(m.floats.size());
-            for (float f : m.floats) {
-                uint32_t u;
-                std::memcpy(&u, &f, 4);
-                w.u32le(u);
-            }
-            break;
-        case MetaType::String:
-            w.varint(m.strings.size());
-            for (const std::string& s : m.strings) w.str(s);
-            break;
-        case MetaType::Bytes:
-            w.varint(m.bytes.size());
-            w.bytes(m.bytes.data(), m.bytes.size());
-            break;
-        }
+        write_values(m, false, w);
     }
 }
 
@@ -119,28 +128,7 @@ void write_compact(const std::vector<MetaItem>& items, ByteWriter& w) {
             w.str(m.strings[0].substr(0, m.strings[0].size() - shared));
             continue;
         }
-        switch (m.type) {
-        case MetaType::Int32:
-            w.varint(m.ints.size());
-            for (int32_t v : m.ints) w.varint(zigzag(v));
-            break;
-        case MetaType::Float32:
-            w.varint(m.floats.size());
-            for (float f : m.floats) {
-                uint32_t u;
-                std::memcpy(&u, &f, 4);
-                w.u32le(u);
-            }
-            break;
-        case MetaType::String:
-            w.varint(m.strings.size());
-            for (const std::string& s : m.strings) w.str(s);
-            break;
-        case MetaType::Bytes:
-            w.varint(m.bytes.size());
-            w.bytes(m.bytes.data(), m.bytes.size());
-            break;
-        }
+        write_values(m, true, w);
     }
 }
 
