@@ -91,10 +91,9 @@ bool GtriOutput::mark_received(size_t part) {
         --m_missing;
     }
     if (m_missing > 0) return true;
+    // (encode_and_write lets the pixels go once it has them planar.)
     if (!encode_and_write()) return fail();
     m_state = State::Written;
-    m_pixels.clear();
-    m_pixels.shrink_to_fit();
     return true;
 }
 

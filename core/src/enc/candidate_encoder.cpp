@@ -48,8 +48,8 @@ bool CandidateEncoder::samples_independent_of_edges() const {
 void CandidateEncoder::set_inner_threads(int threads) { setup_.inner_threads = std::max(1, threads); }
 
 Status CandidateEncoder::encode(std::vector<uint8_t>& out, EncodeStats* stats, bool defer_lines) {
-    const PlaneLayout& L_ = setup_.layout();
-    const int64_t pixels = int64_t(L_.grid_w) * L_.grid_h;
+    const PlaneLayout& L = setup_.layout();
+    const int64_t pixels = int64_t(L.grid_w) * L.grid_h;
     Trial best;
     // Line edges: in the one trial of an exact vertex count, after the
     // search under a rate, not under a quality (its search for the
@@ -85,8 +85,8 @@ Status CandidateEncoder::encode(std::vector<uint8_t>& out, EncodeStats* stats, b
         }
     } else {
         const bool by_default = setup_.params.target_bpp <= 0;
-        double bpp = by_default ? default_bpp(int64_t(L_.width) * L_.height) : setup_.params.target_bpp;
-        double bits = bpp * double(L_.width) * double(L_.height);
+        double bpp = by_default ? default_bpp(int64_t(L.width) * L.height) : setup_.params.target_bpp;
+        double bits = bpp * double(L.width) * double(L.height);
         size_t budget = size_t(std::floor(bits / 8.0));
         if (by_default) {
             std::vector<uint8_t> meta;
@@ -144,8 +144,8 @@ Status CandidateEncoder::report(const Trial& best, std::vector<uint8_t>& out, En
         const auto& coefficients = spline ? spline->coefficients : fit->coefficients;
         stats->unknowns = uint32_t(coefficients.empty() ? 0 : coefficients[0].size());
         stats->coefficient_bits = best.bits.coefficients;
-        const PlaneLayout& L_ = setup_.layout();
-        double n = double(L_.width) * L_.height * L_.channels;
+        const PlaneLayout& L = setup_.layout();
+        double n = double(L.width) * L.height * L.channels;
         double mse = best.sse / n;
         stats->psnr = mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
         stats->mesh = to_mesh_with_sharp_edges(fit->mesh, spline ? spline->sharp : fit->sharp);

@@ -36,7 +36,7 @@ private:
     int relocation_cycles() const;
 
     CandidateSetup& s_;
-    EncodeParams& params_;
+    const EncodeParams& params_;  // (set_edges changes them between encodes)
     const PlaneLayout& L_;
     const std::vector<const float*>& planes_;  // the coded planes
     const PlaneMoments* moments_;              // their row prefix sums (the fits' pixel sums)
