@@ -34,7 +34,22 @@ psnr_of() {  # psnr_of A B -> prints PSNR from idiff
     idiff "$1" "$2" 2>&1 | awk '/Peak SNR/ {print $4}'
 }
 
-check "gtri is in the format list" bash -c "oiiotool --help | grep -E '^Input formats.*gtri' && oiiotool --help | grep -E '^Output formats.*gtri'"
+# (The listing is taken to a file first, and once more if gtri is missing
+# from it: once in three sanitizer runs on a loaded machine it came back
+# without gtri, and the retry shows whether that is a flake or a plugin that
+# does not load; the file's head is printed on failure.)
+format_list_has_gtri() {
+    for attempt in 1 2; do
+        oiiotool --help > formats.txt 2>&1
+        if grep -qE '^Input formats.*gtri' formats.txt && grep -qE '^Output formats.*gtri' formats.txt; then
+            [ "$attempt" -eq 1 ] || echo "gtri was missing from the first listing"
+            return 0
+        fi
+    done
+    grep -E 'formats' formats.txt; head -5 formats.txt
+    return 1
+}
+check "gtri is in the format list" format_list_has_gtri
 check "python sees gtri in format_list" py -c 'import OpenImageIO as o; assert "gtri" in o.get_string_attribute("format_list").split(",")'
 check "python example writes and reads .gtri" py "$SCRIPT_DIR/python_example.py" "$IMAGES/camera.png" py.gtri
 
