@@ -30,6 +30,7 @@ gtri_stage(gtri_common
 target_link_libraries(gtri_common PUBLIC CGAL::CGAL Threads::Threads)
 
 gtri_stage(gtri_format
+  src/format/antialias.cpp
   src/format/coefficient_coder.cpp
   src/format/container.cpp
   src/format/flip_coder.cpp
@@ -39,6 +40,7 @@ gtri_stage(gtri_format
   src/format/position_coder.cpp
   src/format/range_coder.cpp
   src/format/sharp_edge_coder.cpp
+  src/format/subpixel_coder.cpp
   src/format/value_snaps.cpp
   src/format/wedges.cpp
 )
@@ -76,6 +78,7 @@ gtri_stage(gtri_enc
   src/enc/sharp_edges.cpp
   src/enc/spd_solver.cpp
   src/enc/spline_fit.cpp
+  src/enc/subpixel_placement.cpp
   src/enc/trial_coder.cpp
   src/enc/vertex_relocation.cpp
 )

@@ -7,6 +7,7 @@ add_executable(gtri_unit_tests
   test_container.cpp
   test_delaunay.cpp
   test_encoder_hashes.cpp
+  test_antialias.cpp
   test_line_edges.cpp
   test_geodesic.cpp
   test_meshing.cpp

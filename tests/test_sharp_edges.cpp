@@ -284,16 +284,7 @@ TEST(SharpEdges, VersionOneFilesStillDecode) {
 }
 
 namespace {
-// A file of testimages/ (up to 64 KiB; empty if missing).
-std::vector<uint8_t> read_testimage(const char* name) {
-    std::vector<uint8_t> bytes;
-    FILE* f = std::fopen((std::string(GTRI_TESTIMAGES "/") + name).c_str(), "rb");
-    if (!f) return bytes;
-    bytes.resize(1 << 16);
-    bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f));
-    std::fclose(f);
-    return bytes;
-}
+using gtri_test::read_testimage;
 
 // A file kept from an earlier encoder and that decoder's 8-bit output: the
 // decoder of today must give the same pixels.

@@ -1,5 +1,7 @@
 #include "test_util.h"
 
+#include <cstdio>
+
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
@@ -77,6 +79,16 @@ gtri::TriMesh random_delaunay_mesh(int w, int h, int n, unsigned seed) {
     gtri::TriMesh m;
     if (!gtri::delaunay_triangulate(pts, m)) m = gtri::TriMesh();
     return m;
+}
+
+std::vector<uint8_t> read_testimage(const char* name) {
+    std::vector<uint8_t> bytes;
+    FILE* f = std::fopen((std::string(GTRI_TESTIMAGES "/") + name).c_str(), "rb");
+    if (!f) return bytes;
+    bytes.resize(1 << 16);
+    bytes.resize(std::fread(bytes.data(), 1, bytes.size(), f));
+    std::fclose(f);
+    return bytes;
 }
 
 }  // namespace gtri_test

@@ -4,6 +4,7 @@
 #include <functional>
 #include <random>
 #include <string>
+#include <vector>
 
 #include "gtri/codec.h"
 #include "common/mesh.h"
@@ -20,6 +21,8 @@ inline gtri::Image make_image(int w, int h, int c, const std::function<float(int
 }
 
 double psnr(const gtri::Image& a, const gtri::Image& b);  // peak 1
+// A file of testimages/ (up to 64 KiB; empty if missing).
+std::vector<uint8_t> read_testimage(const char* name);
 // Loads testimages/`name` as planar float, all channels (OIIO's reader).
 bool load_test_image(const std::string& name, gtri::Image& img);
 // PSNR of `decoded` as an 8-bit reader gets it (clamped to [0, 1] and

@@ -20,14 +20,15 @@ std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<ui
     return owner;
 }
 
-void for_each_triangle_run(const TriMesh& m, int threads, const std::function<void(size_t, size_t)>& run) {
+void for_each_triangle_run(const TriMesh& m, int threads, const std::function<void(size_t, size_t)>& run,
+                           int scale) {
     const size_t nt = m.tris.size();
     if (threads <= 1 || nt < 2) return run(0, nt);
     // Cut the list into runs of about equal area (the work is per pixel).
     int64_t total = 0;
     for (const auto& T : m.tris) total += orient(m.vertices[size_t(T[0])], m.vertices[size_t(T[1])], m.vertices[size_t(T[2])]);
     // Below 2^15 pixels (twice the area) a thread costs more than it saves.
-    if (total < (int64_t(1) << 16)) return run(0, nt);
+    if (total < (int64_t(1) << 16) * scale * scale) return run(0, nt);
     std::vector<size_t> cut(1, 0);
     int64_t acc = 0;
     for (size_t t = 0; t < nt && cut.size() < size_t(threads); ++t) {
@@ -44,7 +45,7 @@ void render_plane(const TriMesh& m, const float* values, int w, int h, float* pl
 }
 
 void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
-                  int w, int h, float* plane, int threads) {
+                  int w, int h, float* plane, int threads, int scale) {
     auto render_range = [&](size_t first, size_t last) {
         for (size_t t = first; t < last; ++t) {
             const auto& T = corner[t];
@@ -58,15 +59,18 @@ void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& c
                     const double b0 = (w0 + double(k) * a0) * inv, b1 = (w1 + double(k) * a1) * inv;
                     out[k] = float(b0 * v0 + b1 * v1 + (1.0 - b0 - b1) * v2);
                 }
-            });
+            }, scale);
         }
     };
     // Every pixel belongs to one triangle, so runs of triangles write
     // disjoint pixels.
     const bool small = uint64_t(w) * uint64_t(h) < (uint64_t(1) << 18);
-    for_each_triangle_run(m, small ? 1 : threads, render_range);
-    for (size_t v = 0; v < m.vertices.size(); ++v)
-        plane[size_t(m.vertices[v][1]) * size_t(w) + size_t(m.vertices[v][0])] = values[v];
+    for_each_triangle_run(m, small ? 1 : threads, render_range, scale);
+    for (size_t v = 0; v < m.vertices.size(); ++v) {
+        const Point& p = m.vertices[v];
+        if (on_pixel_centre(p, scale))
+            plane[size_t(p[1] / scale) * size_t(w) + size_t(p[0] / scale)] = values[v];
+    }
 }
 
 }  // namespace gtri

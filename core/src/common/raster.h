@@ -19,14 +19,19 @@ namespace gtri {
 // Calls span(y, lo, hi) for every row y of triangle A, B, C (counter-
 // clockwise, positive area) with the pixel centres lo..hi inside it; edge k
 // (opposite vertex k: B->C, C->A, A->B) counts its own pixels when
-// inclusive[k]. Exact integer arithmetic.
+// inclusive[k]. Exact integer arithmetic. `scale` > 1: the corners are in
+// units of 1/scale pixel (sub-pixel vertices, antialias.h); the spans are
+// still of whole pixels.
 template <class Span>
-void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span);
+void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span,
+                    int scale = 1);
 
 // Calls visit(pixel_index, w0, w1, w2) for every non-vertex pixel centre inside
 // triangle t, with barycentric weights of the triangle's vertices 0, 1, 2.
+// (`scale` in all of these: m's vertices are in 1/scale pixel units; a
+// vertex off the pixel centres is no vertex pixel, its pixel is rastered.)
 template <class Visit>
-void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit);
+void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit, int scale = 1);
 
 // The same pixels as raster_triangle, as runs along a row: run(p, n, e0, e1,
 // a0, a1, inv) for pixels p .. p + n - 1 (n >= 1), whose weights of vertices
@@ -34,13 +39,14 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit);
 // a0, a1 integers held exactly in doubles). For sums over a triangle that
 // have a closed form along a run.
 template <class Run>
-void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run);
+void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run, int scale = 1);
 
 // Calls run(first, last) on runs of m's triangles of about equal area, on up
 // to `threads` threads (one run on the caller's). For per-triangle work whose
 // results depend only on the triangle: the same results for any count.
 // Meshes under 2^15 pixels run on the caller's thread alone.
-void for_each_triangle_run(const TriMesh& m, int threads, const std::function<void(size_t, size_t)>& run);
+void for_each_triangle_run(const TriMesh& m, int threads, const std::function<void(size_t, size_t)>& run,
+                           int scale = 1);
 
 // Every pixel of a w x h image -> its triangle (for tests and diagnostics).
 std::vector<int32_t> pixel_owners(const TriMesh& m, int w, int h, std::vector<uint8_t>* hits = nullptr);
@@ -52,7 +58,9 @@ void render_plane(const TriMesh& m, const float* values, int w, int h, float* pl
 // (wedges.h); a vertex's own pixel takes values[vertex] (its primary value).
 // `threads` > 1 splits a large image between threads (the same pixels).
 void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
-                  int w, int h, float* plane, int threads = 1);
+                  int w, int h, float* plane, int threads = 1, int scale = 1);
+// Whether vertex coordinate p (in 1/scale pixel units) is a pixel centre.
+inline bool on_pixel_centre(const Point& p, int scale) { return p[0] % scale == 0 && p[1] % scale == 0; }
 
 // ---- implementation ----
 namespace detail {
@@ -91,15 +99,22 @@ inline AffineInterpolant affine_interpolant(const EdgeFunction E[3], double va, 
 }  // namespace detail
 
 template <class Span>
-void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span) {
+void triangle_spans(const Point& A, const Point& B, const Point& C, const bool inclusive[3], Span&& span, int scale) {
     // E_k(x, y) = a x + b y + c, positive inside. Each edge with a != 0
     // bounds x on a row by floor or ceil of N(y) / D (D = |a| > 0), N affine
     // in y: its quotient and remainder are stepped from row to row (exact,
     // and no division per row; the triangles are small, so rows are short).
-    const detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
-                                       detail::edge_function(A, B)};
-    const int ymin = std::min({A[1], B[1], C[1]}), ymax = std::max({A[1], B[1], C[1]});
-    const int xmin = std::min({A[0], B[0], C[0]}), xmax = std::max({A[0], B[0], C[0]});
+    // (At scale s the edge function of pixel (x, y) is a s x + b s y + c.)
+    detail::EdgeFunction E[3] = {detail::edge_function(B, C), detail::edge_function(C, A),
+                                 detail::edge_function(A, B)};
+    for (auto& e : E) {
+        e.a *= scale;
+        e.b *= scale;
+    }
+    const int ymin = int(detail::ceil_div(std::min({A[1], B[1], C[1]}), scale));
+    const int ymax = int(detail::floor_div(std::max({A[1], B[1], C[1]}), scale));
+    const int xmin = int(detail::ceil_div(std::min({A[0], B[0], C[0]}), scale));
+    const int xmax = int(detail::floor_div(std::max({A[0], B[0], C[0]}), scale));
     struct Bound {
         int kind = 0;                     // 0: a == 0 (a row test), 1: lower bound (a > 0), 2: upper bound (a < 0)
         bool inclusive = false;
@@ -150,7 +165,7 @@ void triangle_spans(const Point& A, const Point& B, const Point& C, const bool i
 }
 
 template <class Run>
-void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run) {
+void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run, int scale) {
     const auto& T = m.tris[size_t(t)];
     const Point& A = m.vertices[size_t(T[0])];
     const Point& B = m.vertices[size_t(T[1])];
@@ -161,28 +176,36 @@ void raster_triangle_runs(const TriMesh& m, int t, int width, Run&& run) {
     // barycentric weight of vertex k is E_k / area2.
     const Point* P[3] = {&B, &C, &A};
     const Point* Q[3] = {&C, &A, &B};
-    const detail::EdgeFunction E0 = detail::edge_function(B, C), E1 = detail::edge_function(C, A);
+    detail::EdgeFunction E0 = detail::edge_function(B, C), E1 = detail::edge_function(C, A);
+    E0.a *= scale;
+    E0.b *= scale;
+    E1.a *= scale;
+    E1.b *= scale;
     bool inclusive[3];
     for (int k = 0; k < 3; ++k) inclusive[k] = m.nbr[size_t(t)][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
     const double inv = 1.0 / double(area2);
     const double a0 = double(E0.a), a1 = double(E1.a);
-    triangle_spans(A, B, C, inclusive, [&](int y, int lo, int hi) {
+    triangle_spans(
+        A, B, C, inclusive,
+        [&](int y, int lo, int hi) {
         // The triangle's own vertices on this row are skipped. A vertex is
         // an extreme point of the triangle, so on its row it can only be an
         // end of the span: trimming the ends leaves one run a row.
         for (const Point* V : {&A, &B, &C}) {
-            if ((*V)[1] != y) continue;
-            if ((*V)[0] == lo) ++lo;
-            else if ((*V)[0] == hi) --hi;
+            if ((*V)[1] != y * scale || (*V)[0] % scale != 0) continue;
+            if ((*V)[0] == lo * scale) ++lo;
+            else if ((*V)[0] == hi * scale) --hi;
         }
         // (Edge functions below 2^53: exact in double.)
         if (lo <= hi) run(size_t(y) * size_t(width) + size_t(lo), hi - lo + 1, double(E0(lo, y)), double(E1(lo, y)), a0, a1, inv);
-    });
+        },
+        scale);
 }
 
 template <class Visit>
-void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
-    raster_triangle_runs(m, t, width, [&](size_t p, int n, double w0, double w1, double a0, double a1, double inv) {
+void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit, int scale) {
+    raster_triangle_runs(
+        m, t, width, [&](size_t p, int n, double w0, double w1, double a0, double a1, double inv) {
         // The edge functions stepped in double: integers below 2^53, so the
         // same values as converting the exact int64 ones, and a loop without
         // branches.
@@ -192,7 +215,8 @@ void raster_triangle(const TriMesh& m, int t, int width, Visit&& visit) {
             w0 += a0;
             w1 += a1;
         }
-    });
+        },
+        scale);
 }
 
 }  // namespace gtri

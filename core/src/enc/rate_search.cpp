@@ -163,13 +163,42 @@ void CandidateSearch::shrink_if_exact(Trial& best) {
 bool CandidateSearch::refill_lines(size_t budget, Trial& best) {
     const double samples_n = double(L_.width) * L_.height * L_.channels;
     if (!params_.lines || best.sse <= kExactMse * samples_n) return false;  // (an exact fit needs none)
+    bool changed_by_subpixel = false;
+    // Sub-pixel vertices first (format version 9): the fill again with
+    // them, kept if better; the lines then on whichever won.
+    TrialOptions base;
+    {
+        TrialOptions options;
+        options.subpixel = true;
+        Trial with;
+        // One trial on the chosen mesh, fewer samples only if the offsets'
+        // bits overflow the budget (each trial places every vertex anew).
+        bool ok = false;
+        int m = best.samples;
+        const double overhead = double(s_.fixed_bytes) + 16.0;
+        for (int attempt = 0; attempt < 3 && m >= 4; ++attempt) {
+            if (!trials_.run(m, best.q, false, with, best.kind, options)) break;
+            if (with.file.size() <= budget) {
+                ok = trials_.run(m, best.q, true, with, best.kind, options);
+                break;
+            }
+            const int next = int(double(m) * (double(budget) - overhead) / std::max(1.0, double(with.file.size()) - overhead));
+            m = std::min(m - 1, next);
+        }
+        if (ok && with.sse < best.sse &&
+            double(with.file.size()) >= std::min(double(best.file.size()), TrialCoder::kLineRateFloor * double(budget))) {
+            best = std::move(with);
+            base = options;
+            changed_by_subpixel = true;
+        }
+    }
     const Trial without = best;
     // Each price is a fill of its own (new fits): the two that win most
     // often, and none at effort 1, for its time.
     const int levels = params_.effort >= 2 ? int(std::size(TrialCoder::kLinePriceScale)) : 0;
-    bool changed = false;
+    bool changed = changed_by_subpixel;
     for (int level = 1; level <= levels; ++level) {
-        TrialOptions options;
+        TrialOptions options = base;
         options.lines_level = level;
         Trial with;
         const bool ok = fill_budget(budget, without.q, with, without.kind, without.samples, false, options);

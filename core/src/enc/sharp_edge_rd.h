@@ -45,6 +45,9 @@ struct SharpSpline {
     std::vector<std::vector<double>> coefficients;  // [channel][unknown]
     Eigen::SparseMatrix<double> gram;
     VertexGraph graph;
+    // Format version 9: the sharp edges drawn anti-aliased (antialias.h),
+    // coefficients and gram then those of that rendering's fit.
+    bool antialias = false;
 };
 
 // `sharp`, `coefficients` and `gram` are a sharp-edge L2 fit on `mesh`

@@ -26,7 +26,7 @@ namespace {
 constexpr int kAt[3][3] = {{0, 1, 2}, {1, 3, 4}, {2, 4, 5}};
 
 template <bool kSquares>
-SplineSums spline_sums_impl(const TriMesh& mesh, const PlaneMoments& moments, int threads) {
+SplineSums spline_sums_impl(const TriMesh& mesh, const PlaneMoments& moments, int threads, int scale) {
     SplineSums S;
     const int nc = int(moments.channels());
     const int w = moments.width();
@@ -62,19 +62,20 @@ SplineSums spline_sums_impl(const TriMesh& mesh, const PlaneMoments& moments, in
                     L[2 * nc + c] += r.f;  // minus the other two, below
                     if (kSquares) F2[c] += r.ff;
                 }
-            });
+            }, scale);
             for (int c = 0; c < nc; ++c) L[2 * nc + c] -= L[0 * nc + c] + L[1 * nc + c];
             const double s2 = count - s0 - s1;
             const double s02 = s0 - s00 - s01, s12 = s1 - s01 - s11;
             S.M[t] = {s00, s01, s02, s11, s12, s2 - s02 - s12};
         }
-    });
+    }, scale);
     return S;
 }
 }  // namespace
 
-SplineSums spline_sums(const TriMesh& mesh, const PlaneMoments& moments, int threads, bool squares) {
-    return squares ? spline_sums_impl<true>(mesh, moments, threads) : spline_sums_impl<false>(mesh, moments, threads);
+SplineSums spline_sums(const TriMesh& mesh, const PlaneMoments& moments, int threads, bool squares, int scale) {
+    return squares ? spline_sums_impl<true>(mesh, moments, threads, scale)
+                   : spline_sums_impl<false>(mesh, moments, threads, scale);
 }
 
 bool carry_sums(const TriMesh& from, const SplineSums& sums, const TriMesh& to, SplineSums& out) {
@@ -138,7 +139,7 @@ double triangle_sse(const SplineSums& sums, size_t t, const std::array<int32_t, 
 
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sums, int w, int /*h*/,
                 const std::vector<const float*>& planes, std::vector<std::vector<double>>& coefficients,
-                Eigen::SparseMatrix<double>* gram) {
+                Eigen::SparseMatrix<double>* gram, int scale, const RowSwap* swap, double* explained) {
     const int nv = wedges.unknowns;
     const int nc = int(planes.size());
     if (sums.channels != nc || sums.M.size() != mesh.tris.size()) return false;
@@ -162,10 +163,28 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sum
         }
     }
     // Each vertex pixel: its own hat function is 1 there, the others 0.
+    // (A vertex off the pixel centres has none: its pixel is rastered.)
     for (int i = 0; i < int(mesh.vertices.size()); ++i) {
-        size_t p = size_t(mesh.vertices[size_t(i)][1]) * size_t(w) + size_t(mesh.vertices[size_t(i)][0]);
+        const Point& v = mesh.vertices[size_t(i)];
+        if (!on_pixel_centre(v, scale)) continue;
+        size_t p = size_t(v[1] / scale) * size_t(w) + size_t(v[0] / scale);
         trip.emplace_back(i, i, 1.0);
         for (int c = 0; c < nc; ++c) F(i, c) += planes[size_t(c)][p];
+    }
+    // Swapped pixels: their point rows out, their own rows in.
+    if (swap && swap->with && swap->without) {
+        for (int side = 0; side < 2; ++side) {
+            const PixelRows& r = side == 0 ? *swap->without : *swap->with;
+            const double sign = side == 0 ? -1.0 : 1.0;
+            for (size_t k = 0; k < r.pixel.size(); ++k) {
+                for (uint32_t i = r.start[k]; i < r.start[k + 1]; ++i) {
+                    for (uint32_t j = r.start[k]; j < r.start[k + 1]; ++j)
+                        trip.emplace_back(r.unknown[i], r.unknown[j], sign * r.weight[i] * r.weight[j]);
+                    for (int c = 0; c < nc; ++c)
+                        F(r.unknown[i], c) += sign * r.weight[i] * double(planes[size_t(c)][r.pixel[k]]);
+                }
+            }
+        }
     }
     // A whisper of ridge keeps the factorisation safe on vertices whose hat
     // function only touches their own pixel.
@@ -194,10 +213,63 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sum
         if (!solver.solve(F.col(c), x)) return false;
         a.col(c) = x;
     }
+    if (explained) {
+        *explained = 0;
+        for (int c = 0; c < nc; ++c) *explained += a.col(c).dot(F.col(c));
+    }
     coefficients.assign(size_t(nc), std::vector<double>(size_t(nv)));
     for (int c = 0; c < nc; ++c)
         for (int i = 0; i < nv; ++i) coefficients[size_t(c)][size_t(i)] = a(i, c);
     if (gram) *gram = std::move(Phi);
+    return true;
+}
+
+}  // namespace gtri
+
+namespace gtri {
+
+bool refit_with_swap(const Eigen::SparseMatrix<double>& gram, const std::vector<std::vector<double>>& coefficients,
+                     const RowSwap& swap, const std::vector<const float*>& planes,
+                     std::vector<std::vector<double>>& out, Eigen::SparseMatrix<double>& out_gram, double& gain) {
+    const int nv = int(gram.rows());
+    const int nc = int(planes.size());
+    if (!swap.with || !swap.without || int(coefficients.size()) != nc) return false;
+    Eigen::MatrixXd A(nv, nc);
+    for (int c = 0; c < nc; ++c) {
+        if (int(coefficients[size_t(c)].size()) != nv) return false;
+        for (int i = 0; i < nv; ++i) A(i, c) = coefficients[size_t(c)][size_t(i)];
+    }
+    Eigen::MatrixXd F = gram * A;
+    double before = 0;
+    for (int c = 0; c < nc; ++c) before += A.col(c).dot(F.col(c));
+    std::vector<Eigen::Triplet<double>> trip;
+    for (int side = 0; side < 2; ++side) {
+        const PixelRows& r = side == 0 ? *swap.without : *swap.with;
+        const double sign = side == 0 ? -1.0 : 1.0;
+        for (size_t k = 0; k < r.pixel.size(); ++k)
+            for (uint32_t i = r.start[k]; i < r.start[k + 1]; ++i) {
+                for (uint32_t j = r.start[k]; j < r.start[k + 1]; ++j)
+                    trip.emplace_back(r.unknown[i], r.unknown[j], sign * r.weight[i] * r.weight[j]);
+                for (int c = 0; c < nc; ++c)
+                    F(r.unknown[i], c) += sign * r.weight[i] * double(planes[size_t(c)][r.pixel[k]]);
+            }
+    }
+    Eigen::SparseMatrix<double> delta(nv, nv);
+    delta.setFromTriplets(trip.begin(), trip.end());
+    out_gram = gram + delta;
+    out_gram.prune(0.0);
+    SpdSolver solver(out_gram, 1e-10, 500);
+    out.assign(size_t(nc), std::vector<double>(size_t(nv)));
+    double after = 0;
+    for (int c = 0; c < nc; ++c) {
+        // (From the fit: the swap moves few values.)
+        Eigen::VectorXd x;
+        const Eigen::VectorXd guess = A.col(c);
+        if (!solver.solve(F.col(c), x, &guess)) return false;
+        after += x.dot(F.col(c));
+        for (int i = 0; i < nv; ++i) out[size_t(c)][size_t(i)] = x(i);
+    }
+    gain = after - before;
     return true;
 }
 

@@ -12,6 +12,7 @@
 
 #include "common/mesh.h"
 #include "enc/plane_moments.h"
+#include "format/antialias.h"
 #include "format/wedges.h"
 
 namespace gtri {
@@ -41,7 +42,9 @@ struct SplineSums {
 };
 // (threads > 1: runs of triangles on that many threads, the same sums.)
 // squares: also the sums of f^2, for triangle_sse.
-SplineSums spline_sums(const TriMesh& mesh, const PlaneMoments& moments, int threads = 1, bool squares = false);
+// (scale: the mesh's vertices in 1/scale pixel units, raster.h.)
+SplineSums spline_sums(const TriMesh& mesh, const PlaneMoments& moments, int threads = 1, bool squares = false,
+                       int scale = 1);
 // The sums of mesh `from` for mesh `to` when both hold the same triangles
 // (in any order, corners rotated): a flip planner's result, for instance.
 // false if some triangle of `to` is not one of `from`'s.
@@ -52,8 +55,30 @@ bool carry_sums(const TriMesh& from, const SplineSums& sums, const TriMesh& to, 
 // (Rounding of the larger terms remains: ~1e-16 of sum f^2.)
 double triangle_sse(const SplineSums& sums, size_t t, const std::array<int32_t, 3>& corner,
                     const std::vector<std::vector<double>>& coefficients);
+// Pixels whose rendering is not the point sample (format version 9): the
+// fit takes pixel `without.pixel[k]` as row k of `with` instead of row k of
+// `without` (the same pixels, in the same order).
+struct RowSwap {
+    const PixelRows* without = nullptr;
+    const PixelRows* with = nullptr;
+};
+// `sums` of the mesh at `scale` (its vertex pixels are those on pixel
+// centres); `explained`, if given, receives sum over channels of a.F, the
+// squared norm the fit removes (sum f^2 - explained is its squared error).
 bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sums, int w, int h,
                 const std::vector<const float*>& planes, std::vector<std::vector<double>>& coefficients,
-                Eigen::SparseMatrix<double>* gram = nullptr);
+                Eigen::SparseMatrix<double>* gram = nullptr, int scale = 1, const RowSwap* swap = nullptr,
+                double* explained = nullptr);
 
+}  // namespace gtri
+
+namespace gtri {
+// The fit (coefficients a*, Gram Phi) refitted with `swap`'s pixels taken
+// as its rows: Phi' = Phi - sum b b^T + sum c c^T, F' = Phi a* - sum b f +
+// sum c f (b the point rows, c the new ones), solved again. `gain`: how
+// much more squared norm the refit explains (its error is that much lower
+// than the fit's, before quantisation). False if the solve fails.
+bool refit_with_swap(const Eigen::SparseMatrix<double>& gram, const std::vector<std::vector<double>>& coefficients,
+                     const RowSwap& swap, const std::vector<const float*>& planes,
+                     std::vector<std::vector<double>>& out, Eigen::SparseMatrix<double>& out_gram, double& gain);
 }  // namespace gtri

@@ -4,6 +4,9 @@
 
 #include "enc/encode_config.h"
 #include "enc/quantizer.h"
+#include "enc/spline_fit.h"
+#include "format/antialias.h"
+#include "enc/subpixel_placement.h"
 #include "enc/encoder_testing.h"
 #include "format/line_edges.h"
 #include "format/value_snaps.h"
@@ -69,9 +72,58 @@ std::shared_ptr<const SharpSpline> TrialCoder::sharp_spline(Fit& f, uint8_t qy) 
     price.flag_cost = kSharpFlagBits * price.lambda[0] * price.weight[0];
     auto s = std::make_shared<SharpSpline>();
     if (!prune_sharp_edges(f.mesh, f.sharp, f.coefficients, f.gram, price, *s)) return nullptr;
+    if (!antialias_sharp_spline(f, *s)) return nullptr;
     f.pruned = s;
     f.pruned_step = qy;
     return s;
+}
+
+bool TrialCoder::antialias_sharp_spline(const Fit& f, SharpSpline& s) const {
+    if (kVersion < 9 || std::none_of(s.sharp.begin(), s.sharp.end(), [](uint8_t b) { return b != 0; })) return true;
+    // The pixels the sharp edges cross, fitted as the decoder would draw
+    // them anti-aliased; kept if that fit is closer to the image.
+    const Wedges wedges = build_wedges(f.mesh, s.sharp);
+    const TriMesh fine = fine_mesh(f.mesh, {});
+    const std::vector<uint32_t> pixels =
+        antialiased_pixels(fine, interior_edges(f.mesh), s.sharp, L_.grid_w, L_.grid_h);
+    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h);
+    const PixelRows without = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, true);
+    std::vector<std::vector<double>> coefficients;
+    Eigen::SparseMatrix<double> gram;
+    double gain = 0;
+    if (!refit_with_swap(s.gram, s.coefficients, RowSwap{&without, &with}, planes_, coefficients, gram, gain))
+        return false;
+    if (gain <= 0) return true;
+    s.antialias = true;
+    s.coefficients = std::move(coefficients);
+    s.gram = std::move(gram);
+    return true;
+}
+
+bool TrialCoder::place_subpixel(const Fit& f, const SharpSpline& s, Payload& p,
+                                std::vector<std::vector<double>>& coefficients,
+                                Eigen::SparseMatrix<double>& gram) const {
+    const Wedges wedges = build_wedges(f.mesh, s.sharp);
+    const std::vector<Edge> edges = interior_edges(f.mesh);
+    OffsetPrice price;
+    const double mean_weight = s.gram.rows() > 0 ? s.gram.diagonal().mean() : 0.0;
+    for (int c = 0; c < L_.channels; ++c) price.weight.push_back(channel_weight(c));
+    price.bit_price = rd_lambda(step_from_index(p.step_index[0]), mean_weight, price.weight[0]) * price.weight[0];
+    std::vector<Offset> offsets =
+        choose_offsets(f.mesh, wedges, edges, s.sharp, s.coefficients, planes_, L_.grid_w, L_.grid_h, price);
+    if (std::all_of(offsets.begin(), offsets.end(), [](const Offset& o) { return o[0] == 0 && o[1] == 0; }))
+        return true;
+    const TriMesh fine = fine_mesh(f.mesh, offsets);
+    if (!fine_mesh_is_positive(fine)) return true;  // (placement keeps every star positive)
+    const SplineSums sums = spline_sums(fine, *s_.image->moments, inner_threads_, false, kFineScale);
+    const std::vector<uint32_t> pixels = antialiased_pixels(fine, edges, s.sharp, L_.grid_w, L_.grid_h);
+    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h);
+    const PixelRows without = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, true);
+    const RowSwap swap{&without, &with};
+    if (!fit_spline(fine, wedges, sums, L_.grid_w, L_.grid_h, planes_, coefficients, &gram, kFineScale, &swap))
+        return false;
+    p.offsets = std::move(offsets);
+    return true;
 }
 
 bool TrialCoder::choose_lines(const Fit& f, double mean_weight, const VertexGraph& graph, int lines_level, Payload& p,
@@ -135,7 +187,7 @@ std::vector<uint8_t> TrialCoder::step_indices(uint8_t qy) const {
 bool TrialCoder::run(int m, uint8_t qy, bool measure, Trial& t, FitKind kind, const TrialOptions& options) {
     // (A stopped encode fails here, within a trial of the stop.)
     if (s_.progress && s_.progress->stopped()) return false;
-    const TrialKey key{m, kind, options.lines_level, options.free_snaps, qy};
+    const TrialKey key{m, kind, options.lines_level, options.free_snaps, options.subpixel, qy};
     auto it = runs_.find(key);
     if (it == runs_.end()) {
         TrialMemo r;
@@ -181,6 +233,17 @@ bool TrialCoder::code_trial(int m, uint8_t qy, Trial& t, Payload& p, std::shared
         gram = &spline->gram;
         graph = &spline->graph;
         p.sharp = spline->sharp;
+        p.antialias = spline->antialias;
+    }
+    std::vector<std::vector<double>> moved_coefficients;
+    Eigen::SparseMatrix<double> moved_gram;
+    p.offsets.clear();
+    if (options.subpixel && spline && spline->antialias) {
+        if (!place_subpixel(*f, *spline, p, moved_coefficients, moved_gram)) return false;
+        if (!p.offsets.empty()) {
+            coefficients = &moved_coefficients;
+            gram = &moved_gram;
+        }
     }
     p.values.resize(size_t(L_.channels));
     const double mean_weight = gram->rows() > 0 ? gram->diagonal().mean() : 0.0;

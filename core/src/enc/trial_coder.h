@@ -40,6 +40,9 @@ struct TrialOptions {
     // Snaps taken wherever they lower the error, without their bit price
     // (the small meshes of an exact image).
     bool free_snaps = false;
+    // Format version 9: the vertices that end anti-aliased sharp edges
+    // placed off their pixels where that pays (subpixel_placement.h).
+    bool subpixel = false;
 };
 
 class TrialCoder {
@@ -81,6 +84,14 @@ private:
     // set is kept only if its coded bits pay for it (else no line at all).
     bool choose_lines(const Fit& f, double mean_weight, const VertexGraph& graph, int lines_level, Payload& p,
                       Trial& t) const;
+    // Format version 9: s refitted for anti-aliased sharp edges where that
+    // fits the image better (s.antialias then). False if the refit fails.
+    bool antialias_sharp_spline(const Fit& f, SharpSpline& s) const;
+    // The sub-pixel offsets for spline s of fit f at step indices `steps`
+    // (into p.offsets), and the fit on the moved mesh (into coefficients and
+    // gram). False if the fit fails; p.offsets empty if none pays.
+    bool place_subpixel(const Fit& f, const SharpSpline& s, Payload& p, std::vector<std::vector<double>>& coefficients,
+                        Eigen::SparseMatrix<double>& gram) const;
     std::vector<uint8_t> step_indices(uint8_t qy) const;
     // How much a coded channel's squared error weighs in the image's: the
     // inverse YCoCg transform sums Y three times, Co twice, Cg three times.
@@ -92,10 +103,11 @@ private:
         FitKind kind;
         int lines_level;
         bool free_snaps;
+        bool subpixel;
         uint8_t step;
         bool operator<(const TrialKey& o) const {
-            return std::make_tuple(count, int(kind), lines_level, free_snaps, step) <
-                   std::make_tuple(o.count, int(o.kind), o.lines_level, o.free_snaps, o.step);
+            return std::make_tuple(count, int(kind), lines_level, free_snaps, subpixel, step) <
+                   std::make_tuple(o.count, int(o.kind), o.lines_level, o.free_snaps, o.subpixel, o.step);
         }
     };
     struct TrialMemo {

@@ -20,7 +20,7 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // Version 7 puts the vertices on a lattice of its choosing (position_grid.h,
 // 2 bits before the positions). Version 8 codes the metadata chunk compactly
 // (metadata.h); it is what the encoder writes. Readers read all eight.
-constexpr uint8_t kVersion = 8;
+constexpr uint8_t kVersion = 9;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.

@@ -12,6 +12,7 @@
 #include "format/position_coder.h"
 #include "common/raster.h"
 #include "format/sharp_edge_coder.h"
+#include "format/subpixel_coder.h"
 #include "format/wedges.h"
 
 namespace gtri {
@@ -81,6 +82,14 @@ bool write_payload_tail(const Payload& p, int version, const TriMesh& coded, con
         if (p.sharp.size() != edges.size()) return false;
         encode_sharp_flags(rc, edges, coded.vertices.size(), p.sharp);
         sharp = p.sharp;
+    }
+    if ((p.antialias || !p.offsets.empty()) && (version < 9 || !any_sharp)) return false;
+    if (version >= 9 && any_sharp) {
+        rc.encode_direct(p.antialias ? 1u : 0u, 1);
+        if (p.antialias && !encode_offsets(rc, coded.vertices,
+                                           offset_candidates(coded.vertices, edges, p.sharp, p.grid_w, p.grid_h),
+                                           p.grid_w, p.grid_h, p.offsets))
+            return false;
     }
     const size_t after_sharp = rc.bytes_so_far();
     VertexGraph built;
@@ -238,6 +247,18 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         if (!decode_sharp_flags(rc, edges, mesh.vertices.size(), p.sharp))
             return Status::failure("corrupt gtri payload: sharp edges");
     }
+    p.antialias = false;
+    p.offsets.clear();
+    if (version >= 9 && any_sharp && rc.decode_direct(1) != 0) {
+        p.antialias = true;
+        if (!decode_offsets(rc, mesh.vertices, offset_candidates(mesh.vertices, edges, p.sharp, grid_w, grid_h),
+                            grid_w, grid_h, p.offsets))
+            return Status::failure("corrupt gtri payload: sub-pixel offsets");
+        if (std::all_of(p.offsets.begin(), p.offsets.end(), [](const Offset& o) { return o[0] == 0 && o[1] == 0; }))
+            p.offsets.clear();
+        else if (!fine_mesh_is_positive(fine_mesh(mesh, p.offsets)))
+            return Status::failure("corrupt gtri payload: sub-pixel offsets fold the mesh");
+    }
     Wedges wedges = build_wedges(mesh, p.sharp);
     const VertexGraph g = earlier_neighbour_graph(wedges);
     p.values.resize(size_t(channels));
@@ -269,9 +290,22 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
     if (!known) built = build_wedges(mesh, p.sharp);
     const Wedges& wedges = known ? *known : built;
     std::vector<float> vals(size_t(wedges.unknowns));
+    // Version 9: the triangles on the moved vertices, then the pixels the
+    // sharp edges cross from their rows.
+    TriMesh fine;
+    PixelRows rows;
+    if (p.antialias) {
+        fine = fine_mesh(mesh, p.offsets);
+        rows = antialias_rows(fine, wedges.corner,
+                              antialiased_pixels(fine, interior_edges(mesh), p.sharp, p.grid_w, p.grid_h), p.grid_w,
+                              p.grid_h);
+    }
+    const bool moved = !p.offsets.empty();
     for (size_t c = 0; c < p.values.size(); ++c) {
         for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(payload_value(p, c, p.values[c][i]));
-        render_plane(mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes + c * gn, threads);
+        render_plane(moved ? fine : mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes + c * gn, threads,
+                     moved ? kFineScale : 1);
+        if (p.antialias) apply_rows(rows, vals.data(), planes + c * gn);
     }
     if (!p.line.empty()) {
         std::vector<std::vector<float>> line_values(p.line_values.size());

@@ -10,6 +10,7 @@
 #include <vector>
 
 #include "gtri/codec.h"
+#include "format/antialias.h"
 #include "format/flip_coder.h"
 #include "common/mesh.h"
 #include "format/range_coder.h"
@@ -34,6 +35,11 @@ struct Payload {
     // Version 2: one flag per interior edge of the coded mesh (wedges.h);
     // empty in version 1, where every unknown is a vertex.
     std::vector<uint8_t> sharp;
+    // Version 9, with sharp edges: the sharp edges anti-aliased and the
+    // vertices that end them off their pixels by `offsets` (antialias.h;
+    // one per vertex, or empty for none).
+    bool antialias = false;
+    std::vector<Offset> offsets;
     // Version 5: one flag per interior edge, the line edges (line_edges.h);
     // empty: none. line_values[channel][line], lines in flag order.
     std::vector<uint8_t> line;

@@ -1,0 +1,252 @@
+#include "format/antialias.h"
+
+#include <algorithm>
+
+#include "common/raster.h"
+
+namespace gtri {
+
+TriMesh fine_mesh(const TriMesh& m, const std::vector<Offset>& offsets) {
+    TriMesh f = m;
+    for (size_t v = 0; v < f.vertices.size(); ++v) {
+        Point& p = f.vertices[v];
+        p[0] *= kFineScale;
+        p[1] *= kFineScale;
+        if (v < offsets.size()) {
+            p[0] += kOffsetUnit * offsets[v][0];
+            p[1] += kOffsetUnit * offsets[v][1];
+        }
+    }
+    return f;
+}
+
+bool fine_mesh_is_positive(const TriMesh& fine) {
+    for (const auto& T : fine.tris)
+        if (orient(fine.vertices[size_t(T[0])], fine.vertices[size_t(T[1])], fine.vertices[size_t(T[2])]) <= 0)
+            return false;
+    return true;
+}
+
+namespace {
+constexpr int64_t kHalf = kFineScale / 2;  // half a pixel, fine
+}  // namespace
+
+bool segment_meets_pixel(const Point& p, const Point& q, int64_t x, int64_t y) {
+    const int64_t x0 = x * kFineScale - kHalf, x1 = x * kFineScale + kHalf;
+    const int64_t y0 = y * kFineScale - kHalf, y1 = y * kFineScale + kHalf;
+    if (std::max(p[0], q[0]) < x0 || std::min(p[0], q[0]) > x1) return false;
+    if (std::max(p[1], q[1]) < y0 || std::min(p[1], q[1]) > y1) return false;
+    // The square's corners all strictly on one side of the line: apart.
+    const int64_t dx = int64_t(q[0]) - p[0], dy = int64_t(q[1]) - p[1];
+    int pos = 0, neg = 0;
+    for (int64_t cx : {x0, x1})
+        for (int64_t cy : {y0, y1}) {
+            const int64_t o = dx * (cy - p[1]) - dy * (cx - p[0]);
+            pos += o > 0;
+            neg += o < 0;
+        }
+    return !(pos == 4 || neg == 4);
+}
+
+namespace {
+void add_segment_pixels(const Point& p, const Point& q, int w, int h, std::vector<uint32_t>& out) {
+    // Pixels whose square meets the segment's bounding box, column by
+    // column; the column's rows narrowed to the segment's span over the
+    // column's strip (rounded outwards), then the exact test.
+    const int64_t xa = std::max<int64_t>(0, detail::ceil_div(std::min(p[0], q[0]) - kHalf, kFineScale));
+    const int64_t xb = std::min<int64_t>(w - 1, detail::floor_div(std::max(p[0], q[0]) + kHalf, kFineScale));
+    const int64_t dx = int64_t(q[0]) - p[0], dy = int64_t(q[1]) - p[1];
+    for (int64_t x = xa; x <= xb; ++x) {
+        int64_t lo = std::min(p[1], q[1]), hi = std::max(p[1], q[1]);
+        if (dx != 0) {
+            // y at the strip's ends, clamped to the segment.
+            const int64_t s0 = std::max<int64_t>(x * kFineScale - kHalf, std::min(p[0], q[0]));
+            const int64_t s1 = std::min<int64_t>(x * kFineScale + kHalf, std::max(p[0], q[0]));
+            const int64_t D = dx > 0 ? dx : -dx;
+            const int64_t n0 = (s0 - p[0]) * dy * (dx > 0 ? 1 : -1), n1 = (s1 - p[0]) * dy * (dx > 0 ? 1 : -1);
+            lo = p[1] + detail::floor_div(std::min(n0, n1), D);
+            hi = p[1] + detail::ceil_div(std::max(n0, n1), D);
+        }
+        const int64_t ya = std::max<int64_t>(0, detail::ceil_div(lo - kHalf, kFineScale));
+        const int64_t yb = std::min<int64_t>(h - 1, detail::floor_div(hi + kHalf, kFineScale));
+        for (int64_t y = ya; y <= yb; ++y)
+            if (segment_meets_pixel(p, q, x, y)) out.push_back(uint32_t(y * w + x));
+    }
+}
+}  // namespace
+
+std::vector<uint32_t> antialiased_pixels_of_segment(const Point& p, const Point& q, int w, int h) {
+    std::vector<uint32_t> out;
+    add_segment_pixels(p, q, w, h, out);
+    return out;
+}
+
+std::vector<uint32_t> antialiased_pixels(const TriMesh& fine, const std::vector<Edge>& edges,
+                                         const std::vector<uint8_t>& sharp, int w, int h) {
+    std::vector<uint32_t> out;
+    for (size_t i = 0; i < edges.size() && i < sharp.size(); ++i)
+        if (sharp[i]) add_segment_pixels(fine.vertices[size_t(edges[i][0])], fine.vertices[size_t(edges[i][1])], w, h, out);
+    std::sort(out.begin(), out.end());
+    out.erase(std::unique(out.begin(), out.end()), out.end());
+    return out;
+}
+
+namespace {
+constexpr int kSamples = kSubsamples * kSubsamples;
+// Sub-sample s of a pixel at fine offset (kSubOffset[s % 4], kSubOffset[s / 4]).
+constexpr int kSubOffset[kSubsamples] = {-3, -1, 1, 3};
+
+struct TriangleTest {
+    detail::EdgeFunction E[3];
+    bool inclusive[3];
+    int64_t area2;
+    bool inside(int64_t x, int64_t y) const {
+        for (int k = 0; k < 3; ++k) {
+            const int64_t e = E[k](x, y);
+            if (e < 0 || (e == 0 && !inclusive[k])) return false;
+        }
+        return true;
+    }
+};
+
+TriangleTest triangle_test(const TriMesh& m, size_t t) {
+    const auto& T = m.tris[t];
+    const Point& A = m.vertices[size_t(T[0])];
+    const Point& B = m.vertices[size_t(T[1])];
+    const Point& C = m.vertices[size_t(T[2])];
+    TriangleTest r;
+    r.E[0] = detail::edge_function(B, C);
+    r.E[1] = detail::edge_function(C, A);
+    r.E[2] = detail::edge_function(A, B);
+    const Point* P[3] = {&B, &C, &A};
+    const Point* Q[3] = {&C, &A, &B};
+    for (int k = 0; k < 3; ++k) r.inclusive[k] = m.nbr[t][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
+    r.area2 = orient(A, B, C);
+    return r;
+}
+}  // namespace
+
+int subsample_dx(int s) { return kSubOffset[s % kSubsamples]; }
+int subsample_dy(int s) { return kSubOffset[s / kSubsamples]; }
+
+FineTriangle::FineTriangle(const TriMesh& fine, size_t t) {
+    const TriangleTest tt = triangle_test(fine, t);
+    for (int k = 0; k < 3; ++k) {
+        a[k] = tt.E[k].a;
+        b[k] = tt.E[k].b;
+        c[k] = tt.E[k].c;
+        inclusive[k] = tt.inclusive[k];
+    }
+    area2 = tt.area2;
+    const auto& T = fine.tris[t];
+    x0 = y0 = INT64_MAX;
+    x1 = y1 = INT64_MIN;
+    for (int32_t v : T) {
+        const Point& p = fine.vertices[size_t(v)];
+        x0 = std::min<int64_t>(x0, p[0]);
+        x1 = std::max<int64_t>(x1, p[0]);
+        y0 = std::min<int64_t>(y0, p[1]);
+        y1 = std::max<int64_t>(y1, p[1]);
+    }
+}
+
+bool triangle_holds(const TriMesh& fine, size_t t, int64_t x, int64_t y, double& b0, double& b1) {
+    return FineTriangle(fine, t).holds(x, y, b0, b1);
+}
+
+PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
+                         const std::vector<uint32_t>& pixels, int w, int /*h*/, bool centres) {
+    const int samples = centres ? 1 : kSamples;
+    // Per pixel of the list and sub-sample, the triangle holding it (-1:
+    // outside the image). Every triangle visits the listed pixels its
+    // bounding box meets, a row at a time (the list is sorted by row).
+    std::vector<int32_t> owner(pixels.size() * size_t(samples), -1);
+    std::vector<uint32_t> vertex_at;  // centres: pixel -> vertex on its centre
+    for (size_t t = 0; t < fine.tris.size(); ++t) {
+        const auto& T = fine.tris[t];
+        int64_t bx0 = INT64_MAX, bx1 = INT64_MIN, by0 = INT64_MAX, by1 = INT64_MIN;
+        for (int k = 0; k < 3; ++k) {
+            const Point& v = fine.vertices[size_t(T[size_t(k)])];
+            bx0 = std::min<int64_t>(bx0, v[0]);
+            bx1 = std::max<int64_t>(bx1, v[0]);
+            by0 = std::min<int64_t>(by0, v[1]);
+            by1 = std::max<int64_t>(by1, v[1]);
+        }
+        const int64_t ya = std::max<int64_t>(0, detail::ceil_div(by0 - kHalf, kFineScale));
+        const int64_t yb = detail::floor_div(by1 + kHalf, kFineScale);
+        const int64_t xa = std::max<int64_t>(0, detail::ceil_div(bx0 - kHalf, kFineScale));
+        const int64_t xb = std::min<int64_t>(w - 1, detail::floor_div(bx1 + kHalf, kFineScale));
+        const TriangleTest tt = triangle_test(fine, t);
+        for (int64_t y = ya; y <= yb; ++y) {
+            auto it = std::lower_bound(pixels.begin(), pixels.end(), uint32_t(y * w + xa));
+            const auto end = std::upper_bound(it, pixels.end(), uint32_t(y * w + xb));
+            for (; it != end; ++it) {
+                const size_t slot = size_t(it - pixels.begin());
+                const int64_t x = int64_t(*it) - y * w;
+                for (int s = 0; s < samples; ++s) {
+                    const int64_t sx = x * kFineScale + (centres ? 0 : kSubOffset[s % kSubsamples]);
+                    const int64_t sy = y * kFineScale + (centres ? 0 : kSubOffset[s / kSubsamples]);
+                    if (tt.inside(sx, sy)) owner[slot * size_t(samples) + size_t(s)] = int32_t(t);
+                }
+            }
+        }
+    }
+    PixelRows rows;
+    rows.pixel = pixels;
+    rows.start.reserve(pixels.size() + 1);
+    // A centre on a vertex: the rasteriser leaves it to the vertex's value.
+    std::vector<std::pair<uint32_t, int32_t>> at_vertex;
+    if (centres)
+        for (size_t v = 0; v < fine.vertices.size(); ++v) {
+            const Point& p = fine.vertices[v];
+            if (on_pixel_centre(p, kFineScale))
+                at_vertex.push_back({uint32_t(int64_t(p[1] / kFineScale) * w + p[0] / kFineScale), int32_t(v)});
+        }
+    std::sort(at_vertex.begin(), at_vertex.end());
+    for (size_t k = 0; k < pixels.size(); ++k) {
+        const size_t first = rows.unknown.size();
+        auto add = [&](int32_t u, double wgt) {
+            for (size_t j = first; j < rows.unknown.size(); ++j)
+                if (rows.unknown[j] == u) {
+                    rows.weight[j] += wgt;
+                    return;
+                }
+            rows.unknown.push_back(u);
+            rows.weight.push_back(wgt);
+        };
+        const auto va = std::lower_bound(at_vertex.begin(), at_vertex.end(), std::make_pair(pixels[k], int32_t(-1)));
+        if (centres && va != at_vertex.end() && va->first == pixels[k]) {
+            add(va->second, 1.0);
+        } else {
+            const int64_t y = int64_t(pixels[k]) / w, x = int64_t(pixels[k]) - y * w;
+            int count = 0;
+            for (int s = 0; s < samples; ++s) count += owner[k * size_t(samples) + size_t(s)] >= 0;
+            const double share = count > 0 ? 1.0 / double(count) : 0.0;
+            for (int s = 0; s < samples; ++s) {
+                const int32_t t = owner[k * size_t(samples) + size_t(s)];
+                if (t < 0) continue;
+                const TriangleTest tt = triangle_test(fine, size_t(t));
+                const int64_t sx = x * kFineScale + (centres ? 0 : kSubOffset[s % kSubsamples]);
+                const int64_t sy = y * kFineScale + (centres ? 0 : kSubOffset[s / kSubsamples]);
+                const double inv = 1.0 / double(tt.area2);
+                const double b0 = double(tt.E[0](sx, sy)) * inv, b1 = double(tt.E[1](sx, sy)) * inv;
+                const auto& C = corner[size_t(t)];
+                add(C[0], b0 * share);
+                add(C[1], b1 * share);
+                add(C[2], (1.0 - b0 - b1) * share);
+            }
+        }
+        rows.start.push_back(uint32_t(rows.unknown.size()));
+    }
+    return rows;
+}
+
+void apply_rows(const PixelRows& rows, const float* values, float* plane) {
+    for (size_t k = 0; k < rows.pixel.size(); ++k) {
+        double v = 0;
+        for (uint32_t j = rows.start[k]; j < rows.start[k + 1]; ++j) v += rows.weight[j] * double(values[rows.unknown[j]]);
+        plane[rows.pixel[k]] = float(v);
+    }
+}
+
+}  // namespace gtri
