@@ -243,6 +243,10 @@ bool refit_with_swap(const Eigen::SparseMatrix<double>& gram, const std::vector<
     double before = 0;
     for (int c = 0; c < nc; ++c) before += A.col(c).dot(F.col(c));
     std::vector<Eigen::Triplet<double>> trip;
+    size_t entries = 0;
+    for (const PixelRows* r : {swap.without, swap.with})
+        for (size_t k = 0; k < r->pixel.size(); ++k) entries += size_t(r->start[k + 1] - r->start[k]) * (r->start[k + 1] - r->start[k]);
+    trip.reserve(entries);
     for (int side = 0; side < 2; ++side) {
         const PixelRows& r = side == 0 ? *swap.without : *swap.with;
         const double sign = side == 0 ? -1.0 : 1.0;

@@ -12,7 +12,7 @@ namespace {
 // The bits an offset is taken to cost: its flag and two bits an axis,
 // against a flag that mostly says "stays".
 constexpr double kMovedBitsPerAxis = 2.0, kMovedFlagBits = 2.0, kStayFlagBits = 0.3;
-constexpr int kPasses = 2;
+constexpr int kPasses = 1;
 
 struct Local {
     std::vector<int32_t> star;   // triangles at v

@@ -86,8 +86,8 @@ bool TrialCoder::antialias_sharp_spline(const Fit& f, SharpSpline& s) const {
     const TriMesh fine = fine_mesh(f.mesh, {});
     const std::vector<uint32_t> pixels =
         antialiased_pixels(fine, interior_edges(f.mesh), s.sharp, L_.grid_w, L_.grid_h);
-    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h);
-    const PixelRows without = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, true);
+    PixelRows without;
+    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, &without);
     std::vector<std::vector<double>> coefficients;
     Eigen::SparseMatrix<double> gram;
     double gain = 0;
@@ -117,8 +117,8 @@ bool TrialCoder::place_subpixel(const Fit& f, const SharpSpline& s, Payload& p,
     if (!fine_mesh_is_positive(fine)) return true;  // (placement keeps every star positive)
     const SplineSums sums = spline_sums(fine, *s_.image->moments, inner_threads_, false, kFineScale);
     const std::vector<uint32_t> pixels = antialiased_pixels(fine, edges, s.sharp, L_.grid_w, L_.grid_h);
-    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h);
-    const PixelRows without = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, true);
+    PixelRows without;
+    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, &without);
     const RowSwap swap{&without, &with};
     if (!fit_spline(fine, wedges, sums, L_.grid_w, L_.grid_h, planes_, coefficients, &gram, kFineScale, &swap))
         return false;

@@ -1,6 +1,7 @@
 #include "format/antialias.h"
 
 #include <algorithm>
+#include <cstdlib>
 
 #include "common/raster.h"
 
@@ -155,13 +156,22 @@ bool triangle_holds(const TriMesh& fine, size_t t, int64_t x, int64_t y, double&
 }
 
 PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
-                         const std::vector<uint32_t>& pixels, int w, int /*h*/, bool centres) {
-    const int samples = centres ? 1 : kSamples;
-    // Per pixel of the list and sub-sample, the triangle holding it (-1:
-    // outside the image). Every triangle visits the listed pixels its
-    // bounding box meets, a row at a time (the list is sorted by row).
+                         const std::vector<uint32_t>& pixels, int w, int /*h*/, PixelRows* centres) {
+    // Per pixel of the list and sample (the sub-samples, then with
+    // `centres` the centre), the triangle holding it (-1: outside the
+    // image). Every triangle visits the listed pixels its bounding box
+    // meets, a row at a time (the list is sorted by row).
+    const int samples = kSamples + (centres ? 1 : 0);
+    auto sample_at = [&](int64_t x, int64_t y, int s, int64_t& sx, int64_t& sy) {
+        sx = x * kFineScale + (s < kSamples ? kSubOffset[s % kSubsamples] : 0);
+        sy = y * kFineScale + (s < kSamples ? kSubOffset[s / kSubsamples] : 0);
+    };
     std::vector<int32_t> owner(pixels.size() * size_t(samples), -1);
-    std::vector<uint32_t> vertex_at;  // centres: pixel -> vertex on its centre
+    // Where each row's pixels start in the list (rows up to the last listed).
+    const size_t rows_listed = pixels.empty() ? 0 : size_t(pixels.back() / uint32_t(w)) + 1;
+    std::vector<uint32_t> row_begin(rows_listed + 1, 0);
+    for (uint32_t p : pixels) ++row_begin[size_t(p / uint32_t(w)) + 1];
+    for (size_t y = 0; y < rows_listed; ++y) row_begin[y + 1] += row_begin[y];
     for (size_t t = 0; t < fine.tris.size(); ++t) {
         const auto& T = fine.tris[t];
         int64_t bx0 = INT64_MAX, bx1 = INT64_MIN, by0 = INT64_MAX, by1 = INT64_MIN;
@@ -177,68 +187,92 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
         const int64_t xa = std::max<int64_t>(0, detail::ceil_div(bx0 - kHalf, kFineScale));
         const int64_t xb = std::min<int64_t>(w - 1, detail::floor_div(bx1 + kHalf, kFineScale));
         const TriangleTest tt = triangle_test(fine, t);
-        for (int64_t y = ya; y <= yb; ++y) {
-            auto it = std::lower_bound(pixels.begin(), pixels.end(), uint32_t(y * w + xa));
-            const auto end = std::upper_bound(it, pixels.end(), uint32_t(y * w + xb));
+        for (int64_t y = ya; y <= std::min<int64_t>(yb, int64_t(rows_listed) - 1); ++y) {
+            const auto row = pixels.begin() + row_begin[size_t(y)], row_end = pixels.begin() + row_begin[size_t(y) + 1];
+            if (row == row_end) continue;
+            auto it = std::lower_bound(row, row_end, uint32_t(y * w + xa));
+            const auto end = std::upper_bound(it, row_end, uint32_t(y * w + xb));
             for (; it != end; ++it) {
                 const size_t slot = size_t(it - pixels.begin());
                 const int64_t x = int64_t(*it) - y * w;
+                // A square wholly outside one edge holds none of its samples.
+                bool apart = false;
+                for (int k = 0; k < 3 && !apart; ++k) {
+                    const detail::EdgeFunction& E = tt.E[k];
+                    apart = E(x * kFineScale, y * kFineScale) + kHalf * (std::abs(E.a) + std::abs(E.b)) < 0;
+                }
+                if (apart) continue;
                 for (int s = 0; s < samples; ++s) {
-                    const int64_t sx = x * kFineScale + (centres ? 0 : kSubOffset[s % kSubsamples]);
-                    const int64_t sy = y * kFineScale + (centres ? 0 : kSubOffset[s / kSubsamples]);
+                    int64_t sx, sy;
+                    sample_at(x, y, s, sx, sy);
                     if (tt.inside(sx, sy)) owner[slot * size_t(samples) + size_t(s)] = int32_t(t);
                 }
             }
         }
     }
-    PixelRows rows;
-    rows.pixel = pixels;
-    rows.start.reserve(pixels.size() + 1);
     // A centre on a vertex: the rasteriser leaves it to the vertex's value.
     std::vector<std::pair<uint32_t, int32_t>> at_vertex;
-    if (centres)
+    if (centres) {
         for (size_t v = 0; v < fine.vertices.size(); ++v) {
             const Point& p = fine.vertices[v];
             if (on_pixel_centre(p, kFineScale))
                 at_vertex.push_back({uint32_t(int64_t(p[1] / kFineScale) * w + p[0] / kFineScale), int32_t(v)});
         }
-    std::sort(at_vertex.begin(), at_vertex.end());
-    for (size_t k = 0; k < pixels.size(); ++k) {
-        const size_t first = rows.unknown.size();
-        auto add = [&](int32_t u, double wgt) {
-            for (size_t j = first; j < rows.unknown.size(); ++j)
-                if (rows.unknown[j] == u) {
-                    rows.weight[j] += wgt;
-                    return;
-                }
-            rows.unknown.push_back(u);
-            rows.weight.push_back(wgt);
-        };
-        const auto va = std::lower_bound(at_vertex.begin(), at_vertex.end(), std::make_pair(pixels[k], int32_t(-1)));
-        if (centres && va != at_vertex.end() && va->first == pixels[k]) {
-            add(va->second, 1.0);
-        } else {
-            const int64_t y = int64_t(pixels[k]) / w, x = int64_t(pixels[k]) - y * w;
-            int count = 0;
-            for (int s = 0; s < samples; ++s) count += owner[k * size_t(samples) + size_t(s)] >= 0;
-            const double share = count > 0 ? 1.0 / double(count) : 0.0;
-            for (int s = 0; s < samples; ++s) {
-                const int32_t t = owner[k * size_t(samples) + size_t(s)];
-                if (t < 0) continue;
-                const TriangleTest tt = triangle_test(fine, size_t(t));
-                const int64_t sx = x * kFineScale + (centres ? 0 : kSubOffset[s % kSubsamples]);
-                const int64_t sy = y * kFineScale + (centres ? 0 : kSubOffset[s / kSubsamples]);
-                const double inv = 1.0 / double(tt.area2);
-                const double b0 = double(tt.E[0](sx, sy)) * inv, b1 = double(tt.E[1](sx, sy)) * inv;
-                const auto& C = corner[size_t(t)];
-                add(C[0], b0 * share);
-                add(C[1], b1 * share);
-                add(C[2], (1.0 - b0 - b1) * share);
-            }
-        }
-        rows.start.push_back(uint32_t(rows.unknown.size()));
+        std::sort(at_vertex.begin(), at_vertex.end());
     }
-    return rows;
+    auto build = [&](bool centre_rows) {
+        PixelRows rows;
+        rows.pixel = pixels;
+        rows.start.reserve(pixels.size() + 1);
+        rows.unknown.reserve(pixels.size() * 6);
+        rows.weight.reserve(pixels.size() * 6);
+        const int first_sample = centre_rows ? kSamples : 0, last_sample = centre_rows ? kSamples + 1 : kSamples;
+        for (size_t k = 0; k < pixels.size(); ++k) {
+            const size_t first = rows.unknown.size();
+            auto add = [&](int32_t u, double wgt) {
+                for (size_t j = first; j < rows.unknown.size(); ++j)
+                    if (rows.unknown[j] == u) {
+                        rows.weight[j] += wgt;
+                        return;
+                    }
+                rows.unknown.push_back(u);
+                rows.weight.push_back(wgt);
+            };
+            const auto va =
+                centre_rows ? std::lower_bound(at_vertex.begin(), at_vertex.end(), std::make_pair(pixels[k], int32_t(-1)))
+                            : at_vertex.end();
+            if (va != at_vertex.end() && va->first == pixels[k]) {
+                add(va->second, 1.0);
+            } else {
+                const int64_t y = int64_t(pixels[k]) / w, x = int64_t(pixels[k]) - y * w;
+                int count = 0;
+                for (int s = first_sample; s < last_sample; ++s) count += owner[k * size_t(samples) + size_t(s)] >= 0;
+                const double share = count > 0 ? 1.0 / double(count) : 0.0;
+                int32_t tested = -1;  // (a pixel's samples mostly share a triangle)
+                TriangleTest tt{};
+                for (int s = first_sample; s < last_sample; ++s) {
+                    const int32_t t = owner[k * size_t(samples) + size_t(s)];
+                    if (t < 0) continue;
+                    if (t != tested) {
+                        tt = triangle_test(fine, size_t(t));
+                        tested = t;
+                    }
+                    int64_t sx, sy;
+                    sample_at(x, y, s, sx, sy);
+                    const double inv = 1.0 / double(tt.area2);
+                    const double b0 = double(tt.E[0](sx, sy)) * inv, b1 = double(tt.E[1](sx, sy)) * inv;
+                    const auto& C = corner[size_t(t)];
+                    add(C[0], b0 * share);
+                    add(C[1], b1 * share);
+                    add(C[2], (1.0 - b0 - b1) * share);
+                }
+            }
+            rows.start.push_back(uint32_t(rows.unknown.size()));
+        }
+        return rows;
+    };
+    if (centres) *centres = build(true);
+    return build(false);
 }
 
 void apply_rows(const PixelRows& rows, const float* values, float* plane) {

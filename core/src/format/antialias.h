@@ -62,11 +62,11 @@ struct PixelRows {
 // The anti-aliased rows of `pixels` (sorted, from antialiased_pixels):
 // the mean of the sub-samples' barycentric weights, accumulated in
 // sub-sample order (row by row, left to right). `corner`: each triangle's
-// unknowns (Wedges::corner). With `centres`, the rows of the same pixels
-// sampled at their centres instead (a vertex's pixel: its primary unknown),
-// which is what the spline without anti-aliasing gives them.
+// unknowns (Wedges::corner). `centres`, if given, receives the rows of the
+// same pixels sampled at their centres (a vertex's pixel: its primary
+// unknown), which is what the spline without anti-aliasing gives them.
 PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
-                         const std::vector<uint32_t>& pixels, int w, int h, bool centres = false);
+                         const std::vector<uint32_t>& pixels, int w, int h, PixelRows* centres = nullptr);
 
 // Whether the closed segment p q (fine) meets the closed square of pixel
 // (x, y).
