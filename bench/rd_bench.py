@@ -7,7 +7,7 @@ its gtri:bpp rate control). Writes a CSV, a Markdown section and one plot per
 image.
 
 usage: rd_bench.py [--images a.png,b.png] [--rates 0.05,0.1,0.2,0.4]
-                   [--codecs gtri,gtri-noedges,gtri-nolines,gtri-e1,gtri-e2,j2k,webp,avif,jxl,jpeg] [--out DIR]
+                   [--codecs gtri,gtri-noedges,gtri-nolines,gtri-e1,gtri-e2,j2k,webp,avif,avif2,jxl,jpeg] [--out DIR]
 """
 import argparse
 import os
@@ -16,7 +16,7 @@ import time
 
 from common import REPO, image_size, psnr, read_u8, run, tmpdir
 
-GEOMETRIC = ["phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png"]
+GEOMETRIC = ["phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png", "plot.png"]
 NATURAL = ["camera.png", "astronaut.png", "coffee.png", "moon.png", "ml.png"]
 
 
@@ -56,6 +56,13 @@ CODECS = {
                                    "--minalpha", str(q), "--maxalpha", str(q)] +
                                   (["--yuv", "400"] if gray(s) else []) + [s, d],
                   lambda s, d: ["avifdec", s, d], larger_is_bigger=False),
+    # AVIF at its strongest for graphics (../shared/anchors' "avif2"):
+    # slowest useful speed, tuned for PSNR, the screen-content tools on.
+    "avif2": Codec("avif2", "avif", 0, 63, True,
+                   lambda s, d, q: ["avifenc", "-j", "1", "-s", "2", "-a", "tune=psnr", "-a", "tune-content=screen",
+                                    "--min", str(q), "--max", str(q), "--minalpha", str(q), "--maxalpha", str(q)] +
+                                   (["--yuv", "400"] if gray(s) else []) + [s, d],
+                   lambda s, d: ["avifdec", s, d], larger_is_bigger=False),
     "jxl": Codec("jxl", "jxl", 0.05, 25.0, False,
                  lambda s, d, q: ["cjxl", "--quiet", "-d", "%.4f" % q, s, d],
                  lambda s, d: ["djxl", s, d], larger_is_bigger=False),
@@ -130,7 +137,7 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--images", default=",".join(NATURAL[:3] + GEOMETRIC + NATURAL[3:]))
     ap.add_argument("--rates", default="0.05,0.1,0.2,0.4")
-    ap.add_argument("--codecs", default="gtri,gtri-noedges,j2k,webp,avif,jxl,jpeg")
+    ap.add_argument("--codecs", default="gtri,gtri-noedges,j2k,webp,avif,avif2,jxl,jpeg")
     ap.add_argument("--corpus", default=os.path.join(REPO, "testimages"))
     ap.add_argument("--out", default=os.path.join(REPO, "bench"))
     ap.add_argument("--merge", action="store_true", help="replace only the rows this run makes in an existing CSV")

@@ -12,7 +12,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
-GEOMETRIC = {"phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png"}
+GEOMETRIC = {"phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png", "plot.png"}
 PEER = {  # the authors' toolbox pipeline, approximation PSNR (issue: meshing)
     ("camera.png", 200): 19.70, ("camera.png", 500): 22.11, ("camera.png", 1000): 23.65, ("camera.png", 2000): 25.26,
     ("phantom.png", 200): 19.67, ("phantom.png", 500): 22.93, ("phantom.png", 1000): 24.63, ("phantom.png", 2000): 26.17,
@@ -60,9 +60,10 @@ def main(command):
         out += ["## Rate–distortion", "",
                 "PSNR in dB (peak 255, all channels of the 8-bit image, alpha composited over white), best "
                 "quality whose file is no larger than the target; gtri by its `gtri:bpp` rate control through "
-                "`oiiotool --nosoftwareattrib`. Δ columns: gtri minus OpenJPEG / AVIF.", ""]
-        head = "| image | bpp | " + " | ".join(codecs) + " | Δ j2k | Δ avif |"
-        out += [head, "|" + "---|" * (len(codecs) + 4)]
+                "`oiiotool --nosoftwareattrib`. avif2 is AVIF at its strongest for graphics (`avifenc -s 2 -a tune=psnr "
+                "-a tune-content=screen`). Δ columns: gtri minus OpenJPEG / AVIF / avif2.", ""]
+        head = "| image | bpp | " + " | ".join(codecs) + " | Δ j2k | Δ avif | Δ avif2 |"
+        out += [head, "|" + "---|" * (len(codecs) + 5)]
         for image in data:
             for rate in rates:
                 cells = []
@@ -72,10 +73,12 @@ def main(command):
                 g = data[image].get((rate, "gtri"), (None, None))[1]
                 j = data[image].get((rate, "j2k"), (None, None))[1]
                 a = data[image].get((rate, "avif"), (None, None))[1]
+                a2 = data[image].get((rate, "avif2"), (None, None))[1]
                 dj = fnum(float(g) - float(j), "%+.2f") if g and j else "—"
                 da = fnum(float(g) - float(a), "%+.2f") if g and a else "—"
+                da2 = fnum(float(g) - float(a2), "%+.2f") if g and a2 else "—"
                 tag = " (geometric)" if image in GEOMETRIC else ""
-                out.append("| %s%s | %g | %s | %s | %s |" % (image, tag, rate, " | ".join(cells), dj, da))
+                out.append("| %s%s | %g | %s | %s | %s | %s |" % (image, tag, rate, " | ".join(cells), dj, da, da2))
             # Plot
             plt.figure(figsize=(5, 3.6))
             for c in codecs:

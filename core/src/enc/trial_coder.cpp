@@ -78,16 +78,19 @@ std::shared_ptr<const SharpSpline> TrialCoder::sharp_spline(Fit& f, uint8_t qy) 
     return s;
 }
 
+void TrialCoder::crossed_pixel_rows(const TriMesh& fine, const Wedges& wedges, const std::vector<Edge>& edges,
+                                    const std::vector<uint8_t>& sharp, PixelRows& with, PixelRows& without) const {
+    const std::vector<uint32_t> pixels = antialiased_pixels(fine, edges, sharp, L_.grid_w, L_.grid_h);
+    with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, &without);
+}
+
 bool TrialCoder::antialias_sharp_spline(const Fit& f, SharpSpline& s) const {
     if (kVersion < 9 || std::none_of(s.sharp.begin(), s.sharp.end(), [](uint8_t b) { return b != 0; })) return true;
     // The pixels the sharp edges cross, fitted as the decoder would draw
     // them anti-aliased; kept if that fit is closer to the image.
     const Wedges wedges = build_wedges(f.mesh, s.sharp);
-    const TriMesh fine = fine_mesh(f.mesh, {});
-    const std::vector<uint32_t> pixels =
-        antialiased_pixels(fine, interior_edges(f.mesh), s.sharp, L_.grid_w, L_.grid_h);
-    PixelRows without;
-    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, &without);
+    PixelRows with, without;
+    crossed_pixel_rows(fine_mesh(f.mesh, {}), wedges, interior_edges(f.mesh), s.sharp, with, without);
     std::vector<std::vector<double>> coefficients;
     Eigen::SparseMatrix<double> gram;
     double gain = 0;
@@ -116,9 +119,8 @@ bool TrialCoder::place_subpixel(const Fit& f, const SharpSpline& s, Payload& p,
     const TriMesh fine = fine_mesh(f.mesh, offsets);
     if (!fine_mesh_is_positive(fine)) return true;  // (placement keeps every star positive)
     const SplineSums sums = spline_sums(fine, *s_.image->moments, inner_threads_, false, kFineScale);
-    const std::vector<uint32_t> pixels = antialiased_pixels(fine, edges, s.sharp, L_.grid_w, L_.grid_h);
-    PixelRows without;
-    const PixelRows with = antialias_rows(fine, wedges.corner, pixels, L_.grid_w, L_.grid_h, &without);
+    PixelRows with, without;
+    crossed_pixel_rows(fine, wedges, edges, s.sharp, with, without);
     const RowSwap swap{&without, &with};
     if (!fit_spline(fine, wedges, sums, L_.grid_w, L_.grid_h, planes_, coefficients, &gram, kFineScale, &swap))
         return false;

@@ -15,6 +15,7 @@
 #include "enc/candidate_setup.h"
 #include "enc/fit.h"
 #include "enc/fit_builder.h"
+#include "format/antialias.h"
 #include "format/payload.h"
 
 namespace gtri {
@@ -84,6 +85,10 @@ private:
     // set is kept only if its coded bits pay for it (else no line at all).
     bool choose_lines(const Fit& f, double mean_weight, const VertexGraph& graph, int lines_level, Payload& p,
                       Trial& t) const;
+    // The pixels `sharp` crosses on fine mesh `fine` (antialias.h): their
+    // rows anti-aliased and sampled at their centres.
+    void crossed_pixel_rows(const TriMesh& fine, const Wedges& wedges, const std::vector<Edge>& edges,
+                            const std::vector<uint8_t>& sharp, PixelRows& with, PixelRows& without) const;
     // Format version 9: s refitted for anti-aliased sharp edges where that
     // fits the image better (s.antialias then). False if the refit fails.
     bool antialias_sharp_spline(const Fit& f, SharpSpline& s) const;
