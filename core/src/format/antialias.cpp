@@ -245,26 +245,42 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
                 add(va->second, 1.0);
             } else {
                 const int64_t y = int64_t(pixels[k]) / w, x = int64_t(pixels[k]) - y * w;
-                int count = 0;
-                for (int s = first_sample; s < last_sample; ++s) count += owner[k * size_t(samples) + size_t(s)] >= 0;
-                const double share = count > 0 ? 1.0 / double(count) : 0.0;
-                int32_t tested = -1;  // (a pixel's samples mostly share a triangle)
-                TriangleTest tt{};
+                // The samples by triangle, in order of each triangle's first
+                // sample: their count and coordinate sums. Barycentric
+                // weights are affine, so a triangle's sum over its samples
+                // is its count times the weights at their mean, exactly
+                // E(sum x, sum y) = a sum x + b sum y + n c in integers.
+                struct Group {
+                    int32_t t;
+                    int n;
+                    int64_t sx, sy;
+                };
+                Group group[kSamples + 1];
+                int groups = 0, count = 0;
                 for (int s = first_sample; s < last_sample; ++s) {
                     const int32_t t = owner[k * size_t(samples) + size_t(s)];
                     if (t < 0) continue;
-                    if (t != tested) {
-                        tt = triangle_test(fine, size_t(t));
-                        tested = t;
-                    }
                     int64_t sx, sy;
                     sample_at(x, y, s, sx, sy);
-                    const double inv = 1.0 / double(tt.area2);
-                    const double b0 = double(tt.E[0](sx, sy)) * inv, b1 = double(tt.E[1](sx, sy)) * inv;
-                    const auto& C = corner[size_t(t)];
-                    add(C[0], b0 * share);
-                    add(C[1], b1 * share);
-                    add(C[2], (1.0 - b0 - b1) * share);
+                    int g = 0;
+                    while (g < groups && group[g].t != t) ++g;
+                    if (g == groups) group[groups++] = {t, 0, 0, 0};
+                    ++group[g].n;
+                    group[g].sx += sx;
+                    group[g].sy += sy;
+                    ++count;
+                }
+                for (int g = 0; g < groups; ++g) {
+                    const TriangleTest tt = triangle_test(fine, size_t(group[g].t));
+                    const double n = double(group[g].n);
+                    const double inv = 1.0 / (double(tt.area2) * double(count));
+                    const int64_t e0 = tt.E[0].a * group[g].sx + tt.E[0].b * group[g].sy + group[g].n * tt.E[0].c;
+                    const int64_t e1 = tt.E[1].a * group[g].sx + tt.E[1].b * group[g].sy + group[g].n * tt.E[1].c;
+                    const double b0 = double(e0) * inv, b1 = double(e1) * inv;
+                    const auto& C = corner[size_t(group[g].t)];
+                    add(C[0], b0);
+                    add(C[1], b1);
+                    add(C[2], n / double(count) - b0 - b1);
                 }
             }
             rows.start.push_back(uint32_t(rows.unknown.size()));
