@@ -96,6 +96,16 @@ def main(command):
             plt.close()
         out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (i, i.replace(".png", "_rd.png")) for i in data), ""]
         update_readme(data, rates)
+    wire_path = os.path.join(HERE, "wire_results.csv")
+    if os.path.exists(wire_path):
+        rows = list(csv.DictReader(open(wire_path)))
+        out += ["## Wireframes", "",
+                "Each file's triangles over its decoded pixels (`GTRI_PLUGIN_DIR=<plugin> python3 "
+                "bench/wireframe_bench.py`: oiiotool with metadata stripped, `--iconfig gtri:wireframe 1`; in a "
+                "colour image edges red, sharp edges yellow).", ""]
+        for r in rows:
+            out += ["%s at %s bpp: %s vertices, %s dB." % (r["image"], r["bpp"], r["vertices"], r["psnr"]), "",
+                    "![%s wireframe](%s)" % (r["image"], r["picture"]), ""]
     rate_path = os.path.join(HERE, "rate_results.csv")
     if os.path.exists(rate_path):
         rows = list(csv.DictReader(open(rate_path)))

@@ -12,4 +12,5 @@ if [ "${#need[@]}" -gt 0 ]; then $SUDO apt-get update -q && DEBIAN_FRONTEND=noni
 export GTRI_PLUGIN_DIR="$PWD/build/plugin"
 /usr/bin/python3 bench/rd_bench.py "$@"
 /usr/bin/python3 bench/fig_bench.py
+/usr/bin/python3 bench/wireframe_bench.py
 /usr/bin/python3 bench/report.py "bash bench/run_all.sh $*"
