@@ -215,29 +215,14 @@ TEST(AntiAlias, VersionNineFilesDecodeAsRecorded) {
     // Written by the first version 9 encoder through oiiotool (a 64 x 64
     // anti-aliased drawing, gtri:mesh geodesic, 0.5 bpp): guards the
     // anti-aliased drawing and the offsets' code.
+    gtri_test::expect_decodes_as_recorded("v9_drawing64.gtri", "v9_drawing64_decoded.pgm", 9);
     const std::vector<uint8_t> file = gtri_test::read_testimage("v9_drawing64.gtri");
-    const std::vector<uint8_t> pgm = gtri_test::read_testimage("v9_drawing64_decoded.pgm");
     ASSERT_FALSE(file.empty());
-    const std::string header = "P5\n64 64\n255\n";
-    ASSERT_EQ(pgm.size(), header.size() + 64 * 64);
-    ASSERT_EQ(std::string(pgm.begin(), pgm.begin() + long(header.size())), header);
     Container c;
     ASSERT_TRUE(parse_container(file.data(), file.size(), c));
-    EXPECT_EQ(c.header.version, 9);
     Payload p;
     TriMesh mesh;
     ASSERT_TRUE(read_payload(c.payload, c.payload_size, c.header.version, 64, 64, 1, p, mesh));
     EXPECT_TRUE(p.antialias);
     EXPECT_FALSE(p.offsets.empty());
-    Image out;
-    FileInfo info;
-    ASSERT_TRUE(decode(file.data(), file.size(), out, info));
-    int differ = 0;
-    for (size_t i = 0; i < out.data.size(); ++i) {
-        const double v = std::clamp(double(out.data[i]), 0.0, 1.0) * 255.0;
-        const double d = std::fabs(v - double(pgm[header.size() + i]));
-        EXPECT_LT(d, 0.75) << "pixel " << i;
-        differ += d > 0.5;
-    }
-    EXPECT_LE(differ, 4) << "the recorded decoder's pixels";
 }

@@ -284,40 +284,9 @@ TEST(SharpEdges, VersionOneFilesStillDecode) {
 }
 
 namespace {
+using gtri_test::expect_decodes_as_recorded;
 using gtri_test::read_testimage;
 
-// A file kept from an earlier encoder and that decoder's 8-bit output: the
-// decoder of today must give the same pixels.
-void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version) {
-    const std::vector<uint8_t> file = read_testimage(gtri_name);
-    const std::vector<uint8_t> pgm = read_testimage(pgm_name);
-    ASSERT_FALSE(file.empty());
-    const std::string header = "P5\n64 64\n255\n";
-    ASSERT_EQ(pgm.size(), header.size() + 64 * 64);
-    ASSERT_EQ(std::string(pgm.begin(), pgm.begin() + long(header.size())), header);
-    Image out;
-    FileInfo info;
-    Mesh mesh;
-    Status s = decode(file.data(), file.size(), out, info, &mesh);
-    ASSERT_TRUE(s) << s.message;
-    EXPECT_EQ(info.version, version);
-    EXPECT_FALSE(mesh.sharp_edges.empty());
-    if (version == 5) {
-        EXPECT_FALSE(mesh.line_edges.empty());
-    }
-    ASSERT_EQ(out.width, 64);
-    ASSERT_EQ(out.height, 64);
-    ASSERT_EQ(out.channels, 1);
-    // The same pixels up to the 8-bit conversion's rounding of halves.
-    int differ = 0;
-    for (size_t i = 0; i < out.data.size(); ++i) {
-        const double v = std::clamp(double(out.data[i]), 0.0, 1.0) * 255.0;
-        const double d = std::fabs(v - double(pgm[header.size() + i]));
-        EXPECT_LT(d, 0.75) << "pixel " << i;
-        differ += d > 0.5;
-    }
-    EXPECT_LE(differ, 4) << "the recorded decoder's pixels";
-}
 }  // namespace
 
 TEST(SharpEdges, VersionTwoFilesStillDecode) {

@@ -23,6 +23,10 @@ inline gtri::Image make_image(int w, int h, int c, const std::function<float(int
 double psnr(const gtri::Image& a, const gtri::Image& b);  // peak 1
 // A file of testimages/ (up to 64 KiB; empty if missing).
 std::vector<uint8_t> read_testimage(const char* name);
+// A 64 x 64 grey file kept from an earlier encoder and that decoder's 8-bit
+// output (testimages/): today's decoder gives the same pixels, version
+// `version`, with sharp edges (and line edges in version 5). Asserts.
+void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version);
 // Loads testimages/`name` as planar float, all channels (OIIO's reader).
 bool load_test_image(const std::string& name, gtri::Image& img);
 // PSNR of `decoded` as an 8-bit reader gets it (clamped to [0, 1] and
