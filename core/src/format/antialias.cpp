@@ -97,62 +97,30 @@ constexpr int kSamples = kSubsamples * kSubsamples;
 // Sub-sample s of a pixel at fine offset (kSubOffset[s % 4], kSubOffset[s / 4]).
 constexpr int kSubOffset[kSubsamples] = {-3, -1, 1, 3};
 
-struct TriangleTest {
-    detail::EdgeFunction E[3];
-    bool inclusive[3];
-    int64_t area2;
-    bool inside(int64_t x, int64_t y) const {
-        for (int k = 0; k < 3; ++k) {
-            const int64_t e = E[k](x, y);
-            if (e < 0 || (e == 0 && !inclusive[k])) return false;
-        }
-        return true;
-    }
-};
-
-TriangleTest triangle_test(const TriMesh& m, size_t t) {
-    const auto& T = m.tris[t];
-    const Point& A = m.vertices[size_t(T[0])];
-    const Point& B = m.vertices[size_t(T[1])];
-    const Point& C = m.vertices[size_t(T[2])];
-    TriangleTest r;
-    r.E[0] = detail::edge_function(B, C);
-    r.E[1] = detail::edge_function(C, A);
-    r.E[2] = detail::edge_function(A, B);
-    const Point* P[3] = {&B, &C, &A};
-    const Point* Q[3] = {&C, &A, &B};
-    for (int k = 0; k < 3; ++k) r.inclusive[k] = m.nbr[t][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
-    r.area2 = orient(A, B, C);
-    return r;
-}
 }  // namespace
 
 int subsample_dx(int s) { return kSubOffset[s % kSubsamples]; }
 int subsample_dy(int s) { return kSubOffset[s / kSubsamples]; }
 
 FineTriangle::FineTriangle(const TriMesh& fine, size_t t) {
-    const TriangleTest tt = triangle_test(fine, t);
-    for (int k = 0; k < 3; ++k) {
-        a[k] = tt.E[k].a;
-        b[k] = tt.E[k].b;
-        c[k] = tt.E[k].c;
-        inclusive[k] = tt.inclusive[k];
-    }
-    area2 = tt.area2;
     const auto& T = fine.tris[t];
-    x0 = y0 = INT64_MAX;
-    x1 = y1 = INT64_MIN;
-    for (int32_t v : T) {
-        const Point& p = fine.vertices[size_t(v)];
-        x0 = std::min<int64_t>(x0, p[0]);
-        x1 = std::max<int64_t>(x1, p[0]);
-        y0 = std::min<int64_t>(y0, p[1]);
-        y1 = std::max<int64_t>(y1, p[1]);
+    const Point& A = fine.vertices[size_t(T[0])];
+    const Point& B = fine.vertices[size_t(T[1])];
+    const Point& C = fine.vertices[size_t(T[2])];
+    const Point* P[3] = {&B, &C, &A};
+    const Point* Q[3] = {&C, &A, &B};
+    for (int k = 0; k < 3; ++k) {
+        const detail::EdgeFunction E = detail::edge_function(*P[k], *Q[k]);
+        a[k] = E.a;
+        b[k] = E.b;
+        c[k] = E.c;
+        inclusive[k] = fine.nbr[t][size_t(k)] < 0 || detail::owns_edge(*P[k], *Q[k]);
     }
-}
-
-bool triangle_holds(const TriMesh& fine, size_t t, int64_t x, int64_t y, double& b0, double& b1) {
-    return FineTriangle(fine, t).holds(x, y, b0, b1);
+    area2 = orient(A, B, C);
+    x0 = std::min({A[0], B[0], C[0]});
+    x1 = std::max({A[0], B[0], C[0]});
+    y0 = std::min({A[1], B[1], C[1]});
+    y1 = std::max({A[1], B[1], C[1]});
 }
 
 PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
@@ -186,7 +154,7 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
         const int64_t yb = detail::floor_div(by1 + kHalf, kFineScale);
         const int64_t xa = std::max<int64_t>(0, detail::ceil_div(bx0 - kHalf, kFineScale));
         const int64_t xb = std::min<int64_t>(w - 1, detail::floor_div(bx1 + kHalf, kFineScale));
-        const TriangleTest tt = triangle_test(fine, t);
+        const FineTriangle tt(fine, t);
         for (int64_t y = ya; y <= std::min<int64_t>(yb, int64_t(rows_listed) - 1); ++y) {
             const auto row = pixels.begin() + row_begin[size_t(y)], row_end = pixels.begin() + row_begin[size_t(y) + 1];
             if (row == row_end) continue;
@@ -197,10 +165,8 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
                 const int64_t x = int64_t(*it) - y * w;
                 // A square wholly outside one edge holds none of its samples.
                 bool apart = false;
-                for (int k = 0; k < 3 && !apart; ++k) {
-                    const detail::EdgeFunction& E = tt.E[k];
-                    apart = E(x * kFineScale, y * kFineScale) + kHalf * (std::abs(E.a) + std::abs(E.b)) < 0;
-                }
+                for (int k = 0; k < 3 && !apart; ++k)
+                    apart = tt.edge(k, x * kFineScale, y * kFineScale) + kHalf * (std::abs(tt.a[k]) + std::abs(tt.b[k])) < 0;
                 if (apart) continue;
                 for (int s = 0; s < samples; ++s) {
                     int64_t sx, sy;
@@ -271,11 +237,11 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
                     ++count;
                 }
                 for (int g = 0; g < groups; ++g) {
-                    const TriangleTest tt = triangle_test(fine, size_t(group[g].t));
+                    const FineTriangle tt(fine, size_t(group[g].t));
                     const double n = double(group[g].n);
                     const double inv = 1.0 / (double(tt.area2) * double(count));
-                    const int64_t e0 = tt.E[0].a * group[g].sx + tt.E[0].b * group[g].sy + group[g].n * tt.E[0].c;
-                    const int64_t e1 = tt.E[1].a * group[g].sx + tt.E[1].b * group[g].sy + group[g].n * tt.E[1].c;
+                    const int64_t e0 = tt.a[0] * group[g].sx + tt.b[0] * group[g].sy + group[g].n * tt.c[0];
+                    const int64_t e1 = tt.a[1] * group[g].sx + tt.b[1] * group[g].sy + group[g].n * tt.c[1];
                     const double b0 = double(e0) * inv, b1 = double(e1) * inv;
                     const auto& C = corner[size_t(group[g].t)];
                     add(C[0], b0);

@@ -80,21 +80,23 @@ struct FineTriangle {
     int64_t area2;
     int64_t x0, x1, y0, y1;  // bounding box
     FineTriangle(const TriMesh& fine, size_t t);
-    bool holds(int64_t x, int64_t y, double& b0, double& b1) const {
+    int64_t edge(int k, int64_t x, int64_t y) const { return a[k] * x + b[k] * y + c[k]; }
+    bool inside(int64_t x, int64_t y) const {
         if (x < x0 || x > x1 || y < y0 || y > y1) return false;
-        int64_t e[3];
         for (int k = 0; k < 3; ++k) {
-            e[k] = a[k] * x + b[k] * y + c[k];
-            if (e[k] < 0 || (e[k] == 0 && !inclusive[k])) return false;
+            const int64_t e = edge(k, x, y);
+            if (e < 0 || (e == 0 && !inclusive[k])) return false;
         }
+        return true;
+    }
+    bool holds(int64_t x, int64_t y, double& b0, double& b1) const {
+        if (!inside(x, y)) return false;
         const double inv = 1.0 / double(area2);
-        b0 = double(e[0]) * inv;
-        b1 = double(e[1]) * inv;
+        b0 = double(edge(0, x, y)) * inv;
+        b1 = double(edge(1, x, y)) * inv;
         return true;
     }
 };
-// FineTriangle(fine, t).holds(x, y, b0, b1).
-bool triangle_holds(const TriMesh& fine, size_t t, int64_t x, int64_t y, double& b0, double& b1);
 // Sub-sample s (0 ... kSubsamples^2 - 1) of a pixel: its fine offset from
 // the pixel's centre.
 int subsample_dx(int s);
