@@ -51,3 +51,12 @@ def run(cmd):
 
 def tmpdir():
     return tempfile.mkdtemp(prefix="gtri_bench_")
+
+
+def write_rows(path, rows):
+    """Writes a list of dicts (one key order) as a CSV file with a header."""
+    import csv
+    with open(path, "w", newline="") as f:
+        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
+        w.writeheader()
+        w.writerows(rows)

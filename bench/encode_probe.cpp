@@ -12,6 +12,7 @@
 #include <cstring>
 
 #include "gtri/codec.h"
+#include "probe_image.h"
 
 int main(int argc, char** argv) {
     if (argc < 3) {
@@ -19,20 +20,11 @@ int main(int argc, char** argv) {
         return 2;
     }
     OIIO::ImageBuf buf(argv[1]);
-    if (!buf.read(0, 0, true, OIIO::TypeDesc::FLOAT)) {
-        std::fprintf(stderr, "%s\n", buf.geterror().c_str());
-        return 1;
-    }
-    const OIIO::ImageSpec& spec = buf.spec();
     gtri::Image img;
-    img.resize(spec.width, spec.height, spec.nchannels);
-    std::vector<float> px(size_t(spec.width) * spec.height * spec.nchannels);
-    buf.get_pixels(buf.roi(), OIIO::TypeDesc::FLOAT, px.data());
-    for (int c = 0; c < spec.nchannels; ++c)
-        for (size_t i = 0; i < size_t(spec.width) * spec.height; ++i) img.plane(c)[i] = px[i * spec.nchannels + c];
     gtri::EncodeInput in;
+    if (!load_probe_image(buf, img, in.alpha_channel)) return 1;
+    const OIIO::ImageSpec& spec = buf.spec();
     in.image = &img;
-    in.alpha_channel = spec.alpha_channel;
     gtri::EncodeParams p;
     p.target_bpp = std::atof(argv[2]);
     if (argc > 3) {

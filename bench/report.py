@@ -106,6 +106,21 @@ def main(command):
         for r in rows:
             out += ["%s at %s bpp: %s vertices, %s dB." % (r["image"], r["bpp"], r["vertices"], r["psnr"]), "",
                     "![%s wireframe](%s)" % (r["image"], r["picture"]), ""]
+    structure_path = os.path.join(HERE, "structure_results.csv")
+    if os.path.exists(structure_path):
+        rows = list(csv.DictReader(open(structure_path)))
+        out += ["## Structure stage", "",
+                "The structure candidate's edges as segments (`python3 bench/structure_bench.py`: "
+                "`build/bench/gtri_structure_probe` on each image, one core, best of three runs; docs/ENCODER.md, "
+                "\"The structure candidate\").", "",
+                "| image | size | points | segments | time (s) |", "|---|---|---|---|---|"]
+        out += ["| %s | %s | %s | %s | %s |" % (r["image"], r["size"], r["points"], r["segments"], r["seconds"])
+                for r in rows]
+        out += [""]
+        for r in rows:
+            if r["picture"]:
+                out += ["%s: segments red, their ends green (2x)." % r["image"], "",
+                        "![%s structure](%s)" % (r["image"], r["picture"]), ""]
     rate_path = os.path.join(HERE, "rate_results.csv")
     if os.path.exists(rate_path):
         rows = list(csv.DictReader(open(rate_path)))

@@ -13,4 +13,5 @@ export GTRI_PLUGIN_DIR="$PWD/build/plugin"
 /usr/bin/python3 bench/rd_bench.py "$@"
 /usr/bin/python3 bench/fig_bench.py
 /usr/bin/python3 bench/wireframe_bench.py
+/usr/bin/python3 bench/structure_bench.py
 /usr/bin/python3 bench/report.py "bash bench/run_all.sh $*"

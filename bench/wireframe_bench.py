@@ -8,12 +8,11 @@ shows them in bench/RESULTS.md).
 Usage: GTRI_PLUGIN_DIR=<plugin dir> python3 bench/wireframe_bench.py [--images pic5.png,plot.png] [--bpp 0.1]
 """
 import argparse
-import csv
 import os
 import subprocess
 import tempfile
 
-from common import REPO, psnr, read_u8
+from common import REPO, psnr, read_u8, write_rows
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 
@@ -44,10 +43,7 @@ def main():
                          "psnr": "%.2f" % psnr(ref, read_u8(decoded)), "vertices": vertices,
                          "picture": os.path.relpath(out, HERE)})
             print("%s %.4f bpp %s dB %s vertices -> %s" % (image, bpp, rows[-1]["psnr"], vertices, out))
-    with open(os.path.join(HERE, "wire_results.csv"), "w", newline="") as f:
-        w = csv.DictWriter(f, fieldnames=list(rows[0].keys()))
-        w.writeheader()
-        w.writerows(rows)
+    write_rows(os.path.join(HERE, "wire_results.csv"), rows)
 
 
 if __name__ == "__main__":

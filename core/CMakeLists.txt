@@ -21,6 +21,7 @@ endfunction()
 
 gtri_stage(gtri_common
   src/common/crc32.cpp
+  src/common/constrained_delaunay.cpp
   src/common/delaunay.cpp
   src/common/mesh.cpp
   src/common/morton.cpp
@@ -78,6 +79,7 @@ gtri_stage(gtri_enc
   src/enc/sharp_edges.cpp
   src/enc/spd_solver.cpp
   src/enc/spline_fit.cpp
+  src/enc/structure.cpp
   src/enc/subpixel_placement.cpp
   src/enc/trial_coder.cpp
   src/enc/vertex_relocation.cpp

@@ -330,7 +330,7 @@ TEST(Codec, EffortChosenBySizeIsTwoAboveHalfAMegapixel) {
     std::vector<uint8_t> files[4];
     for (int effort : {0, 2, 3}) {
         EncodeParams p;
-        p.vertices = 150;
+        p.vertices = 300;
         p.effort = effort;
         files[effort] = encode_ok(img, p);
     }

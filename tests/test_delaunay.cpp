@@ -218,8 +218,8 @@ TEST(Mesh, BuildAdjacencyRejectsAnEdgeTwiceInOneDirection) {
 // triangles the previous round's flips made. The plan must still reach the
 // mesh the full rounds (versions 1-3) reach, with as many flips and fewer
 // flags, and the decoder must rebuild the very mesh from them. (Random
-// flips make targets the rounds cannot always reach: both stop at the same
-// nearest mesh.)
+// flips make targets that single flips onto target edges cannot always
+// reach; with the flips through other diagonals both reach every one.)
 TEST(FlipRounds, ChangedEdgeRoundsReachTheSameMeshWithFewerFlags) {
     size_t flags_full = 0, flags_changed = 0;
     int reached = 0;
@@ -262,8 +262,8 @@ TEST(FlipRounds, ChangedEdgeRoundsReachTheSameMeshWithFewerFlags) {
         const bool ok = decode_flip_rounds(rd_full, misread, n_full + 10, flips, FlipVisit::AllEdges);
         EXPECT_FALSE(ok && misread.tris == changed.tris);
     }
-    EXPECT_GE(reached, 3);
-    // Measured 2390 of 3578; on image meshes, where a round flips a few per
+    EXPECT_EQ(reached, 6);
+    // Measured 2277 of 3356; on image meshes, where a round flips a few per
     // cent of the edges, the later rounds shrink far more.
     EXPECT_LT(4 * flags_changed, 3 * flags_full) << flags_changed << " of " << flags_full;
 }

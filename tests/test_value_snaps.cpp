@@ -163,7 +163,10 @@ TEST(ValueSnaps, FlatColoursDecodeToTheirValueAtALowRate) {
     gtri::EncodeParams on;
     on.target_bpp = 0.1;
     on.threads = 1;
-    on.effort = 2;  // (with sharp edges: the regions' values are their own)
+    // The adaptive mesh with sharp edges alone (the regions' values are
+    // their own): auto's structure candidate draws these regions exactly
+    // with or without snaps.
+    on.mesh = gtri::MeshMode::Adaptive;
     gtri::EncodeParams off = on;
     off.snaps = false;
     std::vector<uint8_t> file_on, file_off;
@@ -176,7 +179,7 @@ TEST(ValueSnaps, FlatColoursDecodeToTheirValueAtALowRate) {
     ASSERT_TRUE(gtri::decode(file_off.data(), file_off.size(), dec_off, info));
     // Pixels deep inside each region (5 px from every boundary and the
     // border) read back as their colour in 8 bits with snaps (measured: all
-    // 13 881 of them, against 4 458 without; 72.5 against 49.5 dB).
+    // 13 881 of them, against 12 134 without; 60.4 against 52.6 dB).
     size_t inside = 0, exact_on = 0, exact_off = 0;
     for (int y = 5; y < h - 5; ++y)
         for (int x = 5; x < w - 5; ++x) {

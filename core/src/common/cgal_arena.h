@@ -8,9 +8,9 @@
 // blocks only with the triangulation, which must therefore end inside the
 // arena's lifetime (delaunay.cpp keeps both in one function).
 //
-// delaunay.cpp makes this CGAL's allocator (CGAL_ALLOCATOR, CGAL's own
-// customisation point) before it includes any CGAL header; it is the only
-// file of the project that includes CGAL.
+// delaunay.cpp (and constrained_delaunay.cpp, alike) makes this CGAL's allocator (CGAL_ALLOCATOR, CGAL's own
+// customisation point) before it includes any CGAL header; they are the only
+// files of the project that include CGAL.
 #pragma once
 #include <algorithm>
 #include <cstddef>

@@ -13,7 +13,7 @@ CandidateSetup::CandidateSetup(const EncodeInput& input, const EncodeParams& p, 
     : in(input), params(p),
       image(options.image ? options.image : std::make_shared<const CodedImage>(input, p.snaps)),
       seed_cache(options.seeds), seed_divisor(options.seed_divisor), inner_threads(std::max(1, options.inner_threads)),
-      corner_seeds(options.corner_seeds), progress(options.progress), position_shift(std::clamp(p.position_shift, 0, kMaxPositionShift)),
+      corner_seeds(options.corner_seeds), structure(options.structure), progress(options.progress), position_shift(std::clamp(p.position_shift, 0, kMaxPositionShift)),
       relocation_gain(p.mesh == MeshMode::Adaptive ? kAdaptiveRelocationGain
                       : options.relocate_geodesic  ? kGeodesicRelocationGain
                                                    : -1.0) {

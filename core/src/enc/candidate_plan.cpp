@@ -27,6 +27,14 @@ CandidatePlan plan_candidates(const EncodeParams& params, double target_bpp) {
     // rewards is chaotic, so both densities run and the better stays.
     all.push_back({MeshMode::Adaptive, false, 1, -1.0, 6});
     if (params.edges) all.push_back({MeshMode::Adaptive, true, 3, -1.0, 6});
+    // The adaptive mesh on the image's structure: its edges found as
+    // segments (structure.h), which the mesh keeps as edges: the best on
+    // most geometric images, and fast (few vertices in flat regions); one-
+    // pixel lines as lines or as steps (neither wins everywhere).
+    if (params.edges) {
+        all.push_back({MeshMode::Adaptive, true, 2, -1.0, 16, false, 0, StructureMode::Lines});
+        all.push_back({MeshMode::Adaptive, true, 3, -1.0, 16, false, 0, StructureMode::Steps});
+    }
     // At the lowest rates the geodesic mesh's standalone alpha 1.5 beats the
     // 1.0 of `auto` on some images and loses on others; files there are
     // small and fast to make, so both run.
@@ -45,7 +53,7 @@ CandidatePlan plan_candidates(const EncodeParams& params, double target_bpp) {
     if (plan.lattice_search) {
         const size_t n = all.size();
         for (size_t k = 0; k < n; ++k)
-            if (all[k].mode == MeshMode::Adaptive) {
+            if (all[k].mode == MeshMode::Adaptive && all[k].structure == StructureMode::Off) {
                 all.push_back(all[k]);
                 all.back().position_shift = 1;
                 all.back().effort = std::max(all[k].effort, 2);

@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "enc/structure.h"
 #include "gtri/codec.h"
 
 namespace gtri {
@@ -20,6 +21,7 @@ struct Candidate {
     int seed_divisor = 16;     // adaptive: count / seed_divisor geodesic seeds
     bool corners = false;      // geodesic: sampling starts from corner points
     int position_shift = 0;    // the vertex lattice (position_grid.h)
+    StructureMode structure = StructureMode::Off;  // adaptive: the structure stage's segments as edges
 };
 
 struct CandidatePlan {

@@ -10,6 +10,7 @@
 
 #include "enc/coded_image.h"
 #include "enc/progress.h"
+#include "enc/structure.h"
 #include "format/container.h"
 #include "gtri/codec.h"
 
@@ -23,6 +24,7 @@ struct CandidateOptions {
     int inner_threads = 1;           // threads for the per-triangle work
     bool corner_seeds = false;       // geodesic: sampling starts from corner points
     bool relocate_geodesic = false;  // geodesic: vertices relocated as the adaptive mesh's are
+    StructureMode structure = StructureMode::Off;  // adaptive: the structure stage's segments are the mesh's edges
     std::shared_ptr<const CodedImage> image;  // shared by the candidates; null: made here
     ProgressMeter* progress = nullptr;        // the encode's progress and stop, if reported
 };
@@ -35,6 +37,7 @@ struct CandidateSetup {
     int seed_divisor = 16;            // the adaptive mesh starts from count / seed_divisor geodesic points
     int inner_threads = 1;            // threads for the per-triangle work of this candidate
     bool corner_seeds = false;        // geodesic sampling starts from corner_points()
+    StructureMode structure = StructureMode::Off;  // adaptive: starts from the structure's points, its segments edges
     ProgressMeter* progress = nullptr;  // each trial counts, and checks for a stop
     int position_shift = 0;           // the vertex lattice (position_grid.h)
     double relocation_gain = -1.0;    // relocate_vertices' least gain; < 0: no relocation

@@ -44,7 +44,8 @@ double triangle_sse(const TriMesh& m, int32_t a, int32_t b, int32_t c, const Pla
 }  // namespace
 
 size_t optimize_edges_for_fit(TriMesh& mesh, const PlaneMoments& moments,
-                              const std::vector<std::vector<double>>& values, int passes) {
+                              const std::vector<std::vector<double>>& values, int passes,
+                              const LockedEdges* locked) {
     size_t flips = 0;
     // SSE of each current triangle, computed on first use; a flip rewrites
     // its two triangles and forgets theirs.
@@ -73,6 +74,7 @@ size_t optimize_edges_for_fit(TriMesh& mesh, const PlaneMoments& moments,
                 if (!mesh.can_flip(int(t), i)) continue;
                 const auto T = mesh.tris[t];
                 const int32_t a = T[size_t(i)], b = T[size_t((i + 1) % 3)], c = T[size_t((i + 2) % 3)];
+                if (locked && locked->contains(mesh.vertices[size_t(b)], mesh.vertices[size_t(c)])) continue;
                 int j = 0;
                 while (mesh.nbr[size_t(u)][size_t(j)] != int(t)) ++j;
                 const int32_t d = mesh.tris[size_t(u)][size_t(j)];

@@ -95,6 +95,7 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
         o.seed_divisor = candidates[k].seed_divisor;
         o.inner_threads = inner_threads;
         o.corner_seeds = candidates[k].corners;
+        o.structure = candidates[k].structure;
         o.relocate_geodesic = true;
         o.image = image;
         o.progress = progress;

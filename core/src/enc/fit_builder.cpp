@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "common/constrained_delaunay.h"
 #include "common/delaunay.h"
 #include "common/morton.h"
 #include "common/position_grid.h"
@@ -9,6 +10,7 @@
 #include "enc/encode_config.h"
 #include "enc/greedy_sampling.h"
 #include "enc/sharp_edges.h"
+#include "enc/structure.h"
 #include "enc/spline_fit.h"
 #include "enc/vertex_relocation.h"
 #include "format/position_coder.h"
@@ -86,8 +88,32 @@ void FitBuilder::sample(int count) {
         const std::vector<int32_t> seeds =
             s_.seed_cache ? s_.seed_cache->get(seed_count, seeds_for(s_.seed_cache->densest_divisor()), draw)
                         : draw(seed_count);
-        samples_ = error_driven_sampling(*moments_, seeds, count, params_.edges ? params_.edge_threshold : 0.0,
-                                         inner_threads_, position_shift_);
+        std::vector<int32_t> initial = seeds;
+        if (s_.structure != StructureMode::Off && position_shift_ == 0) {
+            // The image's corners, then the structure's points, most
+            // important first, then the seeds; the segments are edges as
+            // soon as both ends are vertices.
+            const int w = L_.grid_w, h = L_.grid_h;
+            StructureParams sp;
+            sp.min_step = params_.edge_threshold;
+            sp.merge_thin_lines = s_.structure == StructureMode::Lines;
+            const Structure st = find_structure(planes_, w, h, sp);
+            initial = {0, w - 1, (h - 1) * w, (h - 1) * w + w - 1};
+            for (const Point& p : st.points) initial.push_back(p[1] * w + p[0]);
+            initial.insert(initial.end(), seeds.begin(), seeds.end());
+            constraints_.clear();
+            for (const auto& seg : st.segments) {
+                const Point& a = st.points[size_t(seg[0])];
+                const Point& b = st.points[size_t(seg[1])];
+                constraints_.push_back({a[1] * w + a[0], b[1] * w + b[0]});
+            }
+        }
+        samples_ = error_driven_sampling(*moments_, initial, count, params_.edges ? params_.edge_threshold : 0.0,
+                                         inner_threads_, position_shift_, constraints_.empty() ? nullptr : &constraints_);
+        if (!constraints_.empty()) {
+            sample_index_.assign(size_t(L_.grid_w) * size_t(L_.grid_h), -1);
+            for (size_t i = 0; i < samples_.size(); ++i) sample_index_[size_t(samples_[i])] = int32_t(i);
+        }
         if (params_.vertices > 0 && int(samples_.size()) < count) {
             // The fit became exact before `count`; an exact vertex count
             // was asked for, so farthest points make up the rest.
@@ -133,6 +159,11 @@ std::shared_ptr<Fit> FitBuilder::build(int m, FitKind kind) {
     sort_canonical(pts);
     if (pts.size() != target.vertices.size() || !delaunay_triangulate(pts, f->dt)) return nullptr;
     f->mesh = f->dt;
+    if (kind == FitKind::SamplesDelaunay && !constraints_.empty()) {
+        SplineSums sums;
+        if (!build_structure_mesh(m, *f, sums)) return nullptr;
+        return finish_fit(f, sums) ? f : nullptr;
+    }
     if (!samples_kind(kind) && params_.mesh == MeshMode::Geodesic) {
         // Connectivity: rounds of flips from the Delaunay triangulation
         // towards the geodesic mesh; the mesh they reach is the one coded.
@@ -154,30 +185,13 @@ std::shared_ptr<Fit> FitBuilder::build(int m, FitKind kind) {
         }
         return true;
     };
-    // Moves m's vertices (relocate_vertices); on a move, f->dt becomes
-    // the Delaunay triangulation of the new positions and m is put on
-    // their canonical order (its coefficients are stale then).
-    // With sharp edges the stars are judged on the spline with the
-    // jumps choose_sharp_edges proposes for m: a vertex then moves onto
-    // the step its sharp edges are to follow, where the smooth spline
-    // would have it straddle the step (docs/ENCODER.md, "Fits").
+    // Moves m's vertices (move_vertices); on a move, f->dt becomes the
+    // Delaunay triangulation of the new positions and m is put on their
+    // canonical order (its coefficients are stale then).
     auto relocate = [&](TriMesh& m) {
         if (relocation_gain_ < 0) return 0;
-        std::vector<uint8_t> sharp;
-        if (params_.edges) sharp = choose_sharp_edges(m, *moments_, params_.edge_threshold, inner_threads_);
-        size_t moved;
-        if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
-            const Wedges w = build_wedges(m, sharp);
-            std::vector<std::vector<double>> coef;
-            if (!fit_spline(m, w, spline_sums(m, *moments_, inner_threads_), L_.grid_w, L_.grid_h, planes_, coef))
-                return -1;
-            moved = relocate_vertices(m, *moments_, coef, kRelocationPasses, kRelocationSteps, relocation_gain_,
-                                      position_shift_, &w);
-        } else {
-            moved = relocate_vertices(m, *moments_, f->coefficients, kRelocationPasses, kRelocationSteps,
-                                      relocation_gain_, position_shift_);
-        }
-        if (moved == 0) return 0;
+        const int moved = move_vertices(m, f->coefficients);
+        if (moved <= 0) return moved;
         m = to_canonical_order(m);
         std::vector<Point> pts = m.vertices;
         return delaunay_triangulate(pts, f->dt) ? 1 : -1;
@@ -229,6 +243,23 @@ std::shared_ptr<Fit> FitBuilder::build(int m, FitKind kind) {
                 return nullptr;
         }
     }
+    return finish_fit(f, sums) ? f : nullptr;
+}
+
+int FitBuilder::move_vertices(TriMesh& m, std::vector<std::vector<double>>& coefficients) {
+    std::vector<uint8_t> sharp;
+    if (params_.edges) sharp = choose_sharp_edges(m, *moments_, params_.edge_threshold, inner_threads_);
+    if (std::none_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; }))
+        return int(relocate_vertices(m, *moments_, coefficients, kRelocationPasses, kRelocationSteps,
+                                     relocation_gain_, position_shift_));
+    const Wedges w = build_wedges(m, sharp);
+    std::vector<std::vector<double>> coef;
+    if (!fit_spline(m, w, spline_sums(m, *moments_, inner_threads_), L_.grid_w, L_.grid_h, planes_, coef)) return -1;
+    return int(relocate_vertices(m, *moments_, coef, kRelocationPasses, kRelocationSteps, relocation_gain_,
+                                 position_shift_, &w));
+}
+
+bool FitBuilder::finish_fit(const std::shared_ptr<Fit>& f, const SplineSums& sums) {
     if (params_.edges) {
         // The proposed sharp edges; run() keeps those that pay at its step.
         std::vector<uint8_t> sharp =
@@ -236,14 +267,88 @@ std::shared_ptr<Fit> FitBuilder::build(int m, FitKind kind) {
         if (std::any_of(sharp.begin(), sharp.end(), [](uint8_t b) { return b != 0; })) {
             std::vector<std::vector<double>> coef;
             if (!fit_spline(f->mesh, build_wedges(f->mesh, sharp), sums, L_.grid_w, L_.grid_h, planes_, coef, &f->gram))
-                return nullptr;
+                return false;
             f->sharp = std::move(sharp);
             f->coefficients = std::move(coef);
         }
     }
     f->graph = unknown_graph(build_wedges(f->mesh, f->sharp));
     f->position_prior = choose_position_prior(f->dt.vertices, L_.grid_w, L_.grid_h, position_shift_);
-    return f;
+    return true;
+}
+
+bool FitBuilder::build_structure_mesh(int m, Fit& f, SplineSums& sums) {
+    const int w = L_.grid_w;
+    std::vector<Point> pts;
+    for (int i = 0; i < m; ++i) pts.push_back({samples_[size_t(i)] % w, samples_[size_t(i)] / w});
+    std::vector<std::array<int32_t, 2>> segments, constrained;
+    for (const auto& c : constraints_) {
+        const int32_t a = sample_index_[size_t(c[0])], b = sample_index_[size_t(c[1])];
+        if (a >= 0 && b >= 0 && a < m && b < m) segments.push_back({a, b});
+    }
+    TriMesh cdt;
+    // (The structure's segments never cross, but a triangulation without
+    // them is the fallback.)
+    if (!constrained_delaunay_triangulate(pts, segments, cdt, &constrained) &&
+        !constrained_delaunay_triangulate(pts, {}, cdt, &constrained))
+        return false;
+    // The segments, or their pieces where fill vertices landed on them.
+    LockedEdges locked;
+    locked.width = w;
+    for (const auto& e : constrained) locked.add(pts[size_t(e[0])], pts[size_t(e[1])]);
+    locked.finish();
+    TriMesh target = to_canonical_order(cdt);
+    SplineSums target_sums = spline_sums(target, *moments_, inner_threads_);
+    if (!fit_spline(target, build_wedges(target, {}), target_sums, L_.grid_w, L_.grid_h, planes_, f.coefficients,
+                    &f.gram))
+        return false;
+    // Towards the image, the segments kept (two rounds, each refitted).
+    auto flip_to_image = [&] {
+        for (int round = 0; round < 2; ++round) {
+            if (optimize_edges_for_fit(target, *moments_, f.coefficients, 2, &locked) == 0) break;
+            target_sums = spline_sums(target, *moments_, inner_threads_);
+            if (!fit_spline(target, build_wedges(target, {}), target_sums, L_.grid_w, L_.grid_h, planes_,
+                            f.coefficients, &f.gram))
+                return false;
+        }
+        return true;
+    };
+    if (!flip_to_image()) return false;
+    // The vertices relocated (the structure's too: a corner rounded to the
+    // wrong pixel moves onto the right one), the connectivity kept, so the
+    // segments move with their ends; then the flips again.
+    for (int cycle = 0; cycle < relocation_cycles() && relocation_gain_ >= 0; ++cycle) {
+        std::vector<std::array<int32_t, 2>> kept;  // the locked edges by their vertices
+        for (const auto& T : target.tris)
+            for (int i = 0; i < 3; ++i) {
+                const int32_t a = T[size_t(i)], b = T[size_t((i + 1) % 3)];
+                if (a < b && locked.contains(target.vertices[size_t(a)], target.vertices[size_t(b)]))
+                    kept.push_back({a, b});
+            }
+        const int moved = move_vertices(target, f.coefficients);
+        if (moved < 0) return false;
+        if (moved == 0) break;
+        locked.keys.clear();
+        for (const auto& e : kept) locked.add(target.vertices[size_t(e[0])], target.vertices[size_t(e[1])]);
+        locked.finish();
+        target = to_canonical_order(target);
+        if (!delaunay_triangulate(target.vertices, f.dt)) return false;
+        target_sums = spline_sums(target, *moments_, inner_threads_);
+        if (!fit_spline(target, build_wedges(target, {}), target_sums, L_.grid_w, L_.grid_h, planes_,
+                        f.coefficients, &f.gram))
+            return false;
+        if (!flip_to_image()) return false;
+    }
+    // The file codes it as flips from the Delaunay triangulation.
+    f.mesh = f.dt;
+    f.flips = plan_flip_rounds(f.mesh, target, f.flip_rounds, flip_visit_for_version(kVersion));
+    if (!carry_sums(target, target_sums, f.mesh, sums)) {
+        sums = spline_sums(f.mesh, *moments_, inner_threads_);
+        if (!fit_spline(f.mesh, build_wedges(f.mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f.coefficients,
+                        &f.gram))
+            return false;
+    }
+    return true;
 }
 
 }  // namespace gtri

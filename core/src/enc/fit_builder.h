@@ -10,6 +10,7 @@
 
 #include "enc/candidate_setup.h"
 #include "enc/fit.h"
+#include "enc/spline_fit.h"
 #include "geodesic/meshing.h"
 
 namespace gtri {
@@ -45,6 +46,24 @@ private:
     const double relocation_gain_;
     std::unique_ptr<FarthestPointMesher> mesher_;  // geodesic candidates: the meshing of their samples
     std::vector<int32_t> samples_;                 // vertex candidates in insertion order
+    // The structure candidate's (CandidateSetup::structure): its segments
+    // as pixel-index pairs, and each pixel's index among the samples (-1).
+    std::vector<std::array<int32_t, 2>> constraints_;
+    std::vector<int32_t> sample_index_;
+    // The structure candidate's mesh of the first m samples: their
+    // constrained Delaunay triangulation, flipped towards the image with
+    // the segments locked. False if it cannot be built.
+    bool build_structure_mesh(int m, Fit& f, SplineSums& sums);
+    // Relocates m's vertices (relocate_vertices), each star judged on the
+    // spline with the sharp edges choose_sharp_edges proposes, if any (a
+    // vertex then moves onto the step its sharp edges are to follow, where
+    // the smooth spline would have it straddle the step; docs/ENCODER.md,
+    // "Fits"), else on `coefficients`, the smooth fit's (moved vertices'
+    // values updated). The moves made, -1 if a fit failed.
+    int move_vertices(TriMesh& m, std::vector<std::vector<double>>& coefficients);
+    // The fit's last part on its mesh and sums: the proposed sharp edges,
+    // the coefficient coder's graph, the position prior.
+    bool finish_fit(const std::shared_ptr<Fit>& f, const SplineSums& sums);
     int requested_samples_ = 0;
 };
 

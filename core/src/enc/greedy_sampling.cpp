@@ -2,7 +2,9 @@
 
 #include <algorithm>
 
+#include "common/constrained_delaunay.h"
 #include "common/delaunay.h"
+#include "common/morton.h"
 #include "format/position_coder.h"
 #include "common/position_grid.h"
 #include "common/raster.h"
@@ -22,7 +24,8 @@ constexpr double kNegligibleError = 1.0 / (double(1 << 17) * double(1 << 17));
 }  // namespace
 
 std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const std::vector<int32_t>& initial,
-                                           int count, double edge_threshold, int threads, int shift) {
+                                           int count, double edge_threshold, int threads, int shift,
+                                           const std::vector<std::array<int32_t, 2>>* constraints) {
     const std::vector<const float*>& planes = moments.planes();
     const int w = moments.width(), h = moments.height();
     const size_t n = size_t(w) * size_t(h);
@@ -30,6 +33,7 @@ std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const st
     count = int(std::min<int64_t>(count, int64_t(grid.coarse_w()) * grid.coarse_h()));
     std::vector<int32_t> order;
     std::vector<char> is_vertex(n, 0);
+    std::vector<int32_t> slot(constraints && !constraints->empty() ? n : 0, -1);  // pixel -> vertex (constraints)
     for (int32_t p : initial) {
         p = grid.nearest(p);
         if (!is_vertex[size_t(p)] && int(order.size()) < count) {
@@ -95,10 +99,31 @@ std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const st
         // triangulation depends on the insertion order, and the file's is the
         // canonical order's. (Only then: the insertion order's meshes sample
         // better while there is error left.)
-        if (canonical) sort_canonical(pts);
         TriMesh mesh;
+        if (constraints && !constraints->empty()) {
+            // The segments both of whose ends are vertices, by the vertices'
+            // order (the canonical one once the fit is exact).
+            std::vector<int32_t> at(order.size());
+            for (size_t i = 0; i < at.size(); ++i) at[i] = int32_t(i);
+            if (canonical)
+                std::sort(at.begin(), at.end(),
+                          [&](int32_t a, int32_t b) { return morton_key(pts[size_t(a)]) < morton_key(pts[size_t(b)]); });
+            std::vector<Point> sorted(pts.size());
+            for (size_t i = 0; i < at.size(); ++i) {
+                sorted[i] = pts[size_t(at[i])];
+                slot[size_t(order[size_t(at[i])])] = int32_t(i);
+            }
+            pts.swap(sorted);
+            std::vector<std::array<int32_t, 2>> segments;
+            for (const auto& c : *constraints)
+                if (slot[size_t(c[0])] >= 0 && slot[size_t(c[1])] >= 0)
+                    segments.push_back({slot[size_t(c[0])], slot[size_t(c[1])]});
+            if (!constrained_delaunay_triangulate(pts, segments, mesh) && !delaunay_triangulate(pts, mesh)) break;
+        } else {
+            if (canonical) sort_canonical(pts);
+            if (!delaunay_triangulate(pts, mesh)) break;
+        }
         std::vector<std::vector<double>> coef;
-        if (!delaunay_triangulate(pts, mesh)) break;
         const Wedges wedges = build_wedges(mesh, edge_threshold > 0
                                                      ? choose_sharp_edges(mesh, moments, edge_threshold, threads)
                                                      : std::vector<uint8_t>());

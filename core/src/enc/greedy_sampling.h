@@ -5,6 +5,7 @@
 // vertices and adds, in the worst-fitted triangles, the pixel of largest
 // error. The insertion order is kept, so every prefix is a vertex set.
 #pragma once
+#include <array>
 #include <cstdint>
 #include <vector>
 
@@ -22,7 +23,12 @@ namespace gtri {
 // same samples).
 // `shift` > 0: every vertex on that position lattice (position_grid.h): the
 // initial points and each new vertex go to the nearest free lattice point.
+// `constraints` (pairs of pixel indices, shift 0 only): segments that are
+// edges of every round's mesh once both their ends are vertices (a
+// constrained Delaunay triangulation, constrained_delaunay.h), so the
+// vertices fill the regions between them.
 std::vector<int32_t> error_driven_sampling(const PlaneMoments& moments, const std::vector<int32_t>& initial,
-                                           int count, double edge_threshold = 0.0, int threads = 1, int shift = 0);
+                                           int count, double edge_threshold = 0.0, int threads = 1, int shift = 0,
+                                           const std::vector<std::array<int32_t, 2>>* constraints = nullptr);
 
 }  // namespace gtri

@@ -1,6 +1,7 @@
 #include "format/flip_coder.h"
 
 #include <algorithm>
+#include <memory>
 #include <vector>
 
 namespace gtri {
@@ -162,18 +163,106 @@ size_t run_round(TriMesh& cur, RoundState& st, Decide&& decide) {
 }
 }  // namespace
 
-size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds, FlipVisit visit) {
+namespace {
+// How many edges of `target` the segment (a, d) between two of its
+// vertices crosses (a vertex on it counts as one), by walking the
+// triangulation from a. Every segment that is not an edge of a
+// triangulation crosses one of its edges or meets a vertex, so this is 0
+// only for its edges; a flip that lowers it is a step towards the target.
+class TargetWalk {
+public:
+    explicit TargetWalk(const TriMesh& t) : t_(t), first_(t.vertices.size() + 1, 0) {
+        for (const auto& T : t.tris)
+            for (int32_t v : T) ++first_[size_t(v) + 1];
+        for (size_t v = 1; v < first_.size(); ++v) first_[v] += first_[v - 1];
+        around_.resize(first_.back());
+        std::vector<uint32_t> fill(first_.begin(), first_.end() - 1);
+        for (size_t k = 0; k < t.tris.size(); ++k)
+            for (int32_t v : t.tris[k]) around_[fill[size_t(v)]++] = int32_t(k);
+    }
+
+    int crossings(int32_t a, int32_t d) const {
+        const auto& P = t_.vertices;
+        int count = 0;
+        for (int guard = 0; guard < kMaxWalk; ++guard) {
+            if (a == d) return count;
+            // The triangle at a whose corner holds the direction to d.
+            int32_t tri = -1, right = -1, left = -1;
+            for (uint32_t k = first_[size_t(a)]; k < first_[size_t(a) + 1] && tri < 0; ++k) {
+                const auto& T = t_.tris[size_t(around_[k])];
+                int c = 0;
+                while (T[size_t(c)] != a) ++c;
+                const int32_t b = T[size_t((c + 1) % 3)], e = T[size_t((c + 2) % 3)];
+                const int64_t ob = orient(P[size_t(a)], P[size_t(d)], P[size_t(b)]);
+                const int64_t oe = orient(P[size_t(a)], P[size_t(d)], P[size_t(e)]);
+                if (ob == 0 && along(a, b, d)) { tri = -2; right = b; break; }
+                if (oe == 0 && along(a, e, d)) { tri = -2; right = e; break; }
+                if (ob < 0 && oe > 0) tri = around_[k], right = b, left = e;
+            }
+            if (tri == -2) {  // through vertex `right`, or ending there
+                if (right != d) ++count;
+                a = right;
+                continue;
+            }
+            if (tri < 0) return kMaxWalk;  // (not a triangulation of a convex domain)
+            // Across the edges the segment cuts, until it meets a vertex.
+            for (; guard < kMaxWalk; ++guard) {
+                ++count;
+                int i = 0;
+                const auto& T = t_.tris[size_t(tri)];
+                while (T[size_t(i)] == right || T[size_t(i)] == left) ++i;
+                const int32_t u = t_.nbr[size_t(tri)][size_t(i)];
+                if (u < 0) return kMaxWalk;
+                const auto& U = t_.tris[size_t(u)];
+                int j = 0;
+                while (U[size_t(j)] == right || U[size_t(j)] == left) ++j;
+                const int32_t e = U[size_t(j)];
+                if (e == d) return count;
+                const int64_t o = orient(P[size_t(a)], P[size_t(d)], P[size_t(e)]);
+                if (o == 0) { ++count; a = e; break; }
+                (o > 0 ? left : right) = e;
+                tri = u;
+            }
+        }
+        return kMaxWalk;
+    }
+
+private:
+    static constexpr int kMaxWalk = 1 << 20;
+    // Is b on the ray from a through d (given collinear)?
+    bool along(int32_t a, int32_t b, int32_t d) const {
+        const auto& P = t_.vertices;
+        return int64_t(P[size_t(b)][0] - P[size_t(a)][0]) * (P[size_t(d)][0] - P[size_t(a)][0]) +
+                   int64_t(P[size_t(b)][1] - P[size_t(a)][1]) * (P[size_t(d)][1] - P[size_t(a)][1]) > 0;
+    }
+    const TriMesh& t_;
+    std::vector<uint32_t> first_;  // CSR: the triangles at each vertex
+    std::vector<int32_t> around_;
+};
+}  // namespace
+
+size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds, FlipVisit visit, bool through) {
     EdgeSet want;  // (open addressing: a node-based set was most of the planning's time)
     for (const auto& T : target.tris)
         for (int k = 0; k < 3; ++k) want.insert(pair_key(T[size_t(k)], T[size_t((k + 1) % 3)]));
     rounds.clear();
     size_t total = 0;
     RoundState st(cur, visit);
+    std::unique_ptr<TargetWalk> walk;  // made when first needed
     for (int r = 0; r < kMaxRounds; ++r) {
         std::vector<uint8_t> flags;
         size_t n = run_round(cur, st, [&](const TriMesh::Quad& q, const RoundState&) {
-            const bool keep = want.count(pair_key(q.b, q.c)) != 0;
-            const int flag = !keep && want.count(pair_key(q.a, q.d)) ? 1 : 0;
+            int flag = 0;
+            if (want.count(pair_key(q.b, q.c)) == 0) {
+                // Onto a target edge; else onto a diagonal that crosses fewer
+                // of them (a target edge that a flip cannot make at once,
+                // as a constrained triangulation's segments need).
+                flag = want.count(pair_key(q.a, q.d)) != 0;
+                if (!flag && through) {
+                    if (!walk) walk = std::make_unique<TargetWalk>(target);
+                    flag = walk->crossings(q.a, q.d) < walk->crossings(q.b, q.c);
+                }
+            }
             flags.push_back(uint8_t(flag));
             return flag;
         });

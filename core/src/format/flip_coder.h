@@ -35,7 +35,14 @@ inline FlipVisit flip_visit_for_version(int version) {
 // target and its other diagonal is. `cur` ends as the mesh reached, which is
 // `target` unless some target edge needs a flip through a non-target edge
 // (then the nearest mesh the rounds reach). Returns the flip count.
-size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds, FlipVisit visit);
+// `through`: an edge whose other diagonal is not in the target is flipped
+// too when that diagonal crosses fewer target edges than it does (each such
+// flip lowers their sum, so the rounds end), so the rounds reach targets a
+// single flip cannot: a constrained triangulation's long segments, the
+// adaptive and geodesic meshes' far flips. false: only flips onto target
+// edges (the encoders before the structure candidate).
+size_t plan_flip_rounds(TriMesh& cur, const TriMesh& target, FlipRounds& rounds, FlipVisit visit,
+                        bool through = true);
 
 // Codes (and applies to `cur`) the planned rounds.
 bool encode_flip_rounds(RangeEncoder& rc, TriMesh& cur, const FlipRounds& rounds, FlipVisit visit);
