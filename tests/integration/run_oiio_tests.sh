@@ -156,8 +156,11 @@ check "re-encoding a .gtri file chooses its own vertex count" bash -c "
 head -c 60 cam_0.1.gtri > trunc.gtri
 check "truncated file: clear error, non-zero exit" bash -c "! iinfo -v trunc.gtri > t.txt 2>&1; grep -qi 'truncated\|corrupt' t.txt; ! oiiotool trunc.gtri -o x.png > t2.txt 2>&1"
 cp cam_0.1.gtri flip.gtri
-printf '\x55' | dd of=flip.gtri bs=1 seek=200 conv=notrunc 2>/dev/null
-check "flipped byte: CRC error" bash -c "! oiiotool flip.gtri -o y.png > f.txt 2>&1; grep -qi 'crc' f.txt"
+# (Every bit of byte 200 inverted: a fixed value was that byte by chance
+# once in 256 files, and then nothing was flipped.)
+byte=$(od -An -tu1 -j200 -N1 cam_0.1.gtri | tr -d ' ')
+printf "\\$(printf '%03o' $((byte ^ 255)))" | dd of=flip.gtri bs=1 seek=200 conv=notrunc 2>/dev/null
+check "flipped byte: CRC error" bash -c "! cmp -s cam_0.1.gtri flip.gtri && ! oiiotool flip.gtri -o y.png > f.txt 2>&1; grep -qi 'crc' f.txt"
 echo "not an image" > fake.gtri
 check "not a gtri file: clear error" bash -c "! iinfo fake.gtri > n.txt 2>&1; cat n.txt; grep -qi 'gtri\|format\|magic' n.txt"
 check "5 channels rejected clearly" bash -c "! oiiotool --pattern constant:color=0.5,0.5,0.5,0.5,0.5 8x8 5 -o five.gtri > c.txt 2>&1; grep -q '1 to 4 channels' c.txt; test ! -s five.gtri"
