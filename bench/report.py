@@ -106,6 +106,20 @@ def main(command):
         for r in rows:
             out += ["%s at %s bpp: %s vertices, %s dB." % (r["image"], r["bpp"], r["vertices"], r["psnr"]), "",
                     "![%s wireframe](%s)" % (r["image"], r["picture"]), ""]
+    heldout_path = os.path.join(HERE, "heldout_results.csv")
+    if os.path.exists(heldout_path):
+        psnr_of = defaultdict(dict)
+        for r in csv.DictReader(open(heldout_path)):
+            psnr_of[(r["image"], float(r["target_bpp"]))][r["codec"]] = r["psnr"]
+        out += ["## Held-out drawings", "",
+                "Drawings not in the corpus (`python3 bench/make_heldout.py DIR`, then `bench/rd_bench.py "
+                "--codecs gtri,j2k,avif,avif2 --corpus DIR --images chart2.png,pie.png,icon.png,lineart.png,"
+                "cartoon.png`), measured as above: whether what the corpus shows carries over.", "",
+                "| image | bpp | gtri | j2k | avif | avif2 |", "|---|---|---|---|---|---|"]
+        for (image, bpp), c in sorted(psnr_of.items()):
+            out.append("| %s | %g | %s |" % (image, bpp, " | ".join(c.get(k) or "—" for k in ("gtri", "j2k", "avif",
+                                                                                             "avif2"))))
+        out.append("")
     structure_path = os.path.join(HERE, "structure_results.csv")
     if os.path.exists(structure_path):
         rows = list(csv.DictReader(open(structure_path)))
