@@ -1,10 +1,13 @@
 // The codec's own decode time, without an image tool around it: reads a
 // .gtri file into memory and times gtri::decode (best of `repeats` runs).
 // speed_bench.py reports it beside the decode through oiiotool, whose
-// start-up and image writing dominate at small sizes.
-//   usage: gtri_decode_probe file.gtri [repeats]
+// start-up and image writing dominate at small sizes. With a MIP level k
+// > 0 it times parse + render_resampled at that level's size instead (what
+// the reader does for level k), beside the full decode.
+//   usage: gtri_decode_probe file.gtri [repeats] [level]
 #include <algorithm>
 #include <chrono>
+#include <cstdint>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
@@ -15,7 +18,7 @@
 
 int main(int argc, char** argv) {
     if (argc < 2) {
-        std::fprintf(stderr, "usage: %s file.gtri [repeats]\n", argv[0]);
+        std::fprintf(stderr, "usage: %s file.gtri [repeats] [level]\n", argv[0]);
         return 2;
     }
     std::ifstream f(argv[1], std::ios::binary);
@@ -40,7 +43,28 @@ int main(int argc, char** argv) {
         }
         best = std::min(best, t);
     }
-    std::printf("%s %dx%dx%d vertices %u decode %.4f s\n", argv[1], info.width, info.height, info.channels,
+    std::printf("%s %dx%dx%d vertices %u decode %.4f s", argv[1], info.width, info.height, info.channels,
                 info.vertices, best);
+    const int level = argc > 3 ? std::atoi(argv[3]) : 0;
+    if (level > 0 && level < 31) {
+        const int w = int((int64_t(info.width) + (int64_t(1) << level) - 1) >> level);
+        const int h = int((int64_t(info.height) + (int64_t(1) << level) - 1) >> level);
+        double best_level = 1e30;
+        for (int r = 0; r < repeats; ++r) {
+            gtri::Image img;
+            gtri::ParsedFilePtr parsed;
+            const auto t0 = std::chrono::steady_clock::now();
+            gtri::Status s = gtri::parse(file.data(), file.size(), parsed);
+            if (s) s = gtri::render_resampled(*parsed, w, h, img);
+            const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            if (!s) {
+                std::fprintf(stderr, "%s: %s\n", argv[1], s.message.c_str());
+                return 1;
+            }
+            best_level = std::min(best_level, t);
+        }
+        std::printf(" level %d %dx%d %.4f s", level, w, h, best_level);
+    }
+    std::printf("\n");
     return 0;
 }

@@ -1,5 +1,6 @@
 # libgtri, one object library a stage (docs/ENCODER.md, "Layout"):
-#   common/    geometry, mesh, raster, Delaunay (CGAL), byte I/O, CRC, the parallel loop
+#   common/    geometry, mesh, rasterisers (raster, area_raster, box_raster), Delaunay (CGAL),
+#              byte I/O, CRC, the parallel loop
 #   format/    container, payload and its coders              (uses common)
 #   dec/       the decoder                                     (uses format, common)
 #   geodesic/  metric, fast marching, sampling, seeds, meshing (uses common; Eigen)
@@ -20,6 +21,8 @@ function(gtri_stage name)
 endfunction()
 
 gtri_stage(gtri_common
+  src/common/area_raster.cpp
+  src/common/box_raster.cpp
   src/common/crc32.cpp
   src/common/constrained_delaunay.cpp
   src/common/delaunay.cpp

@@ -4,7 +4,9 @@ add_library(gtri_imageio MODULE
   gtri_plugin.cpp
   file_replace.cpp
   metadata_bridge.cpp
+  option_reader.cpp
   pixel_convert.cpp
+  reader_hints.cpp
   wireframe.cpp
   writer_options.cpp
 )

@@ -8,10 +8,17 @@
 #include <vector>
 
 #include "gtri/codec.h"
+#include "reader_hints.h"
 #include "writer_options.h"
 
 OIIO_NAMESPACE_BEGIN
 
+// The reader presents the file's image and, unless the hint gtri:mipmap 0
+// says otherwise, its MIP chain (reader_hints.h): level 0 is the decode
+// (or, with gtri:scale or gtri:resolution, the spline read at that size),
+// level k the spline's mean over each pixel's footprint at
+// ceil(w / 2^k) x ceil(h / 2^k), computed from the mesh. Each level is
+// rendered on its first read and kept until close().
 class GtriInput final : public ImageInput {
 public:
     GtriInput() = default;  // cheap: OIIO builds one of every format to catalogue them
@@ -22,18 +29,25 @@ public:
     bool open(const std::string& name, ImageSpec& newspec) override;
     bool open(const std::string& name, ImageSpec& newspec, const ImageSpec& config) override;
     bool close() override;
+    int current_subimage() const override { return 0; }
+    int current_miplevel() const override { return m_level; }
+    bool seek_subimage(int subimage, int miplevel) override;
     bool read_native_scanline(int subimage, int miplevel, int y, int z, void* data) override;
     bool read_native_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, void* data) override;
 
 private:
-    bool decode_once();  // called with the lock held
+    ImageSpec level_spec(int level) const;
+    bool decode_level(int level);  // called with the lock held
     std::vector<uint8_t> m_file;
     gtri::FileInfo m_info;
-    gtri::ParsedFilePtr m_parsed;  // a large claim, checked in open(): rendered from here
-    std::vector<uint8_t> m_pixels;  // native interleaved, filled on first read
-    bool m_decoded = false;
+    gtri_plugin::ReadHints m_hints;
+    gtri::ParsedFilePtr m_parsed;  // parsed in open() for a large claim, else on the first resampled read
+    ImageSpec m_file_spec;         // the file's own size and windows
+    int m_levels = 1;
+    int m_level = 0;
+    std::vector<std::vector<uint8_t>> m_pixels;  // per level: native interleaved, filled on its first read
+    std::vector<bool> m_ready;
     bool m_decode_failed = false;
-    bool m_wireframe = false;  // draw the triangulation over the pixels
 };
 
 // The writer buffers the image and encodes it when its last pixels arrive

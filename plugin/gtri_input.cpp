@@ -1,6 +1,8 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/strutil.h>
 
+#include <algorithm>
+#include <cmath>
 #include <cstring>
 
 #include "gtri_imageio.h"
@@ -76,6 +78,12 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
         close();
         return false;
     }
+    std::string error;
+    if (!gtri_plugin::reader_hints_from_config(config, m_info.width, m_info.height, m_hints, error)) {
+        errorfmt("\"{}\": {}", name, error);
+        close();
+        return false;
+    }
     TypeDesc native = gtri_plugin::typedesc_of(m_info.pixel_type);
     m_spec = ImageSpec(m_info.width, m_info.height, m_info.channels, native);
     m_spec.channelnames = m_info.channel_names;
@@ -92,10 +100,15 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     m_spec.attribute("gtri:flip_count", int(m_info.flips));
     m_spec.attribute("gtri:file_bpp", float(double(m_file.size()) * 8.0 / (double(m_info.width) * m_info.height)));
     m_spec.attribute("gtri:version", m_info.version);
-    m_wireframe = gtri_plugin::wireframe_requested(config.get_int_attribute("gtri:wireframe", -1));
-    if (m_wireframe) m_spec.attribute("gtri:wireframe", 1);
+    if (m_hints.wireframe) m_spec.attribute("gtri:wireframe", 1);
+    m_file_spec = m_spec;
+    m_spec = level_spec(0);
+    m_levels = gtri_plugin::mip_level_count(m_hints);
+    m_level = 0;
+    m_pixels.assign(size_t(m_levels), {});
+    m_ready.assign(size_t(m_levels), false);
+    m_decode_failed = false;
     newspec = m_spec;
-    m_decoded = m_decode_failed = false;
     return true;
 }
 
@@ -104,14 +117,49 @@ bool GtriInput::close() {
     m_file.clear();
     m_file.shrink_to_fit();
     m_pixels.clear();
-    m_pixels.shrink_to_fit();
-    m_decoded = m_decode_failed = false;
+    m_ready.clear();
+    m_levels = 1;
+    m_level = 0;
+    m_decode_failed = false;
     ioproxy_clear();
     return true;
 }
 
-bool GtriInput::decode_once() {
-    if (m_decoded) return true;
+ImageSpec GtriInput::level_spec(int level) const {
+    int w = 0, h = 0;
+    gtri_plugin::mip_level_size(m_hints, level, w, h);
+    ImageSpec spec = m_file_spec;
+    if (w == spec.width && h == spec.height) return spec;
+    // The same picture in other pixels: its windows and its resolution
+    // (pixels per inch) scaled with it.
+    const double fx = double(w) / spec.width, fy = double(h) / spec.height;
+    spec.x = int(std::floor(spec.x * fx));
+    spec.y = int(std::floor(spec.y * fy));
+    spec.full_x = int(std::floor(spec.full_x * fx));
+    spec.full_y = int(std::floor(spec.full_y * fy));
+    spec.full_width = std::max(1, int(std::lround(spec.full_width * fx)));
+    spec.full_height = std::max(1, int(std::lround(spec.full_height * fy)));
+    spec.width = w;
+    spec.height = h;
+    for (const char* res : {"XResolution", "YResolution"}) {
+        const float r = spec.get_float_attribute(res, 0.0f);
+        if (r > 0) spec.attribute(res, float(r * (res[0] == 'X' ? fx : fy)));
+    }
+    return spec;
+}
+
+bool GtriInput::seek_subimage(int subimage, int miplevel) {
+    lock_guard lock(*this);
+    if (subimage != 0 || miplevel < 0 || miplevel >= m_levels || m_file.empty()) return false;
+    if (miplevel != m_level) {
+        m_spec = level_spec(miplevel);
+        m_level = miplevel;
+    }
+    return true;
+}
+
+bool GtriInput::decode_level(int level) {
+    if (m_ready[size_t(level)]) return true;
     if (m_decode_failed || m_file.empty()) {
         errorfmt("gtri: no decodable image is open");
         return false;
@@ -119,21 +167,31 @@ bool GtriInput::decode_once() {
     gtri::Image img;
     gtri::FileInfo info;
     gtri::Mesh mesh;
+    gtri::Mesh* want_mesh = m_hints.wireframe ? &mesh : nullptr;
     // OIIO's thread setting: this input's, else the global "threads" (0 there
     // too: the decoder's own choice).
     int nthreads = threads();
     if (nthreads <= 0) OIIO::getattribute("threads", nthreads);
-    gtri::Status s = m_parsed ? gtri::render(*m_parsed, img, m_wireframe ? &mesh : nullptr, nthreads)
-                              : gtri::decode(m_file.data(), m_file.size(), img, info, m_wireframe ? &mesh : nullptr, nthreads);
-    m_parsed.reset();  // (rendered once: its memory goes)
+    gtri::Status s;
+    if (level == 0 && !m_hints.resampled) {
+        s = m_parsed ? gtri::render(*m_parsed, img, want_mesh, nthreads)
+                     : gtri::decode(m_file.data(), m_file.size(), img, info, want_mesh, nthreads);
+        if (m_levels == 1) m_parsed.reset();  // (nothing else to render from it: its memory goes)
+    } else {
+        // Another size: from the parsed file, kept for the other levels.
+        if (!m_parsed) s = gtri::parse(m_file.data(), m_file.size(), m_parsed);
+        int w = 0, h = 0;
+        gtri_plugin::mip_level_size(m_hints, level, w, h);
+        if (s) s = gtri::render_resampled(*m_parsed, w, h, img, want_mesh, nthreads);
+    }
     if (!s) {
         m_decode_failed = true;
         errorfmt("{}", s.message);
         return false;
     }
-    if (m_wireframe) gtri_plugin::draw_wireframe(mesh, img);
-    gtri_plugin::planar_to_native(img, m_spec.format, m_pixels, nthreads);
-    m_decoded = true;
+    if (m_hints.wireframe) gtri_plugin::draw_wireframe(mesh, img, m_info.width, m_info.height);
+    gtri_plugin::planar_to_native(img, m_file_spec.format, m_pixels[size_t(level)], nthreads);
+    m_ready[size_t(level)] = true;
     return true;
 }
 
@@ -143,18 +201,19 @@ bool GtriInput::read_native_scanline(int subimage, int miplevel, int y, int z, v
 
 bool GtriInput::read_native_scanlines(int subimage, int miplevel, int ybegin, int yend, int z, void* data) {
     lock_guard lock(*this);
-    if (subimage != 0 || miplevel != 0 || z != 0) {
+    if (subimage != 0 || miplevel < 0 || miplevel >= m_levels || z != 0) {
         errorfmt("gtri: no subimage {} / MIP level {}", subimage, miplevel);
         return false;
     }
+    const ImageSpec spec = miplevel == m_level ? m_spec : level_spec(miplevel);
     // Scanline numbers count from the data window's origin.
-    if (ybegin < m_spec.y || yend > m_spec.y + m_spec.height || ybegin > yend) {
+    if (ybegin < spec.y || yend > spec.y + spec.height || ybegin > yend) {
         errorfmt("gtri: scanlines {}..{} out of range", ybegin, yend);
         return false;
     }
-    if (!decode_once()) return false;
-    const size_t row = m_spec.scanline_bytes(true);
-    std::memcpy(data, m_pixels.data() + size_t(ybegin - m_spec.y) * row, size_t(yend - ybegin) * row);
+    if (!decode_level(miplevel)) return false;
+    const size_t row = spec.scanline_bytes(true);
+    std::memcpy(data, m_pixels[size_t(miplevel)].data() + size_t(ybegin - spec.y) * row, size_t(yend - ybegin) * row);
     return true;
 }
 

@@ -1,5 +1,6 @@
 #include "wireframe.h"
 
+#include <cmath>
 #include <cstdlib>
 #include <cstring>
 #include <vector>
@@ -23,8 +24,18 @@ void paint(gtri::Image& img, size_t at, bool sharp) {
 
 }  // namespace
 
-void draw_wireframe(const gtri::Mesh& mesh, gtri::Image& img) {
+void draw_wireframe(const gtri::Mesh& mesh, gtri::Image& img, int src_w, int src_h) {
     if (img.channels < 1 || img.data.size() < size_t(img.width) * img.height * img.channels) return;
+    if (src_w != img.width || src_h != img.height) {
+        gtri::Mesh scaled = mesh;
+        const double kx = double(img.width) / src_w, ky = double(img.height) / src_h;
+        for (auto& v : scaled.vertices) {
+            v[0] = int32_t(std::floor((v[0] + 0.5) * kx));
+            v[1] = int32_t(std::floor((v[1] + 0.5) * ky));
+        }
+        draw_wireframe(scaled, img, img.width, img.height);
+        return;
+    }
     // Shared edges are walked twice and the contrast colour would flip back:
     // paint each pixel once. Sharp edges first, so they keep their colour.
     std::vector<uint8_t> drawn(size_t(img.width) * img.height, 0);

@@ -1,10 +1,10 @@
 #include "writer_options.h"
 
+#include "option_reader.h"
+
 #include <OpenImageIO/strutil.h>
 
-#include <cerrno>
 #include <cmath>
-#include <cstdlib>
 
 namespace gtri_plugin {
 using namespace OIIO;
@@ -27,91 +27,10 @@ bool is_option(string_view name) {
     return false;
 }
 
-// A number written in full: "0.25", " 3 ", "1e3"; not "", "abc", "2x", "nan".
-bool parse_number(const std::string& text, double& value) {
-    const char* s = text.c_str();
-    char* end = nullptr;
-    errno = 0;
-    const double v = std::strtod(s, &end);
-    if (end == s || errno == ERANGE) return false;
-    while (*end == ' ' || *end == '\t') ++end;
-    if (*end != '\0' || !std::isfinite(v)) return false;
-    value = v;
-    return true;
-}
-
-// The attribute as a number, whatever type oiiotool or an application gave
-// it (--attrib makes ints, floats or strings from the text). False if it is
-// none of these or does not read as a finite number.
-bool number_of(const ParamValue& p, double& value) {
-    const TypeDesc t = p.type();
-    if (t.aggregate != TypeDesc::SCALAR || t.arraylen != 0) return false;
-    switch (t.basetype) {
-    case TypeDesc::STRING: return parse_number(p.get_string(), value);
-    case TypeDesc::INT32:
-    case TypeDesc::UINT32:
-    case TypeDesc::INT16:
-    case TypeDesc::UINT16:
-    case TypeDesc::INT8:
-    case TypeDesc::UINT8:
-    case TypeDesc::INT64: value = double(p.get_int()); return true;
-    case TypeDesc::FLOAT:
-    case TypeDesc::DOUBLE:
-    case TypeDesc::HALF: value = double(p.get_float()); return std::isfinite(value);
-    default: return false;
-    }
-}
-
-// The attribute's text: a string as it is, a number in its usual form.
-std::string text_of(const ParamValue& p) { return Strutil::strip(p.get_string()); }
-
-struct Reader {
-    const ImageSpec& spec;
-    std::string& error;
-
-    const ParamValue* find(const char* name) const { return spec.find_attribute(name); }
-
-    bool fail(std::string message) {
-        error = "gtri: " + std::move(message);
-        return false;
-    }
-
-    // A number in [lo, hi] (integer if `integral`); absent: `value` stays.
-    bool number(const char* name, double lo, double hi, bool integral, double& value, const char* range) {
-        const ParamValue* p = find(name);
-        if (!p) return true;
-        double v = 0;
-        if (!number_of(*p, v) || v < lo || v > hi || (integral && v != std::floor(v)))
-            return fail(Strutil::fmt::format("{} must be {}, not \"{}\"", name, range, text_of(*p)));
-        value = v;
-        return true;
-    }
-
-    // One of `choices` (any case; numbers as their text); absent: `value` stays.
-    bool choice(const char* name, std::initializer_list<const char*> choices, std::string& value, const char* what) {
-        const ParamValue* p = find(name);
-        if (!p) return true;
-        const std::string s = text_of(*p);
-        for (const char* c : choices)
-            if (Strutil::iequals(s, c)) {
-                value = c;
-                return true;
-            }
-        return fail(Strutil::fmt::format("{} must be {}, not \"{}\"", name, what, s));
-    }
-
-    bool on_off(const char* name, bool& value) {
-        std::string s;
-        if (!choice(name, {"on", "off", "1", "0"}, s, "\"on\" or \"off\" (or 1 / 0)")) return false;
-        if (!s.empty()) value = s == "on" || s == "1";
-        return true;
-    }
-};
-
 }  // namespace
 
 bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std::string& error) {
-    Reader r{spec, error};
+    OptionReader r{spec, error};
     options = WriterOptions();
     gtri::EncodeParams& params = options.params;
     // A misspelt option would otherwise be ignored without a word.

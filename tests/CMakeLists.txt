@@ -13,6 +13,7 @@ add_executable(gtri_unit_tests
   test_meshing.cpp
   test_range_coder.cpp
   test_sharp_edges.cpp
+  test_resample.cpp
   test_structure.cpp
   test_sharp_edge_rd.cpp
   test_spline.cpp

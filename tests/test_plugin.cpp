@@ -8,7 +8,9 @@
 
 #include <algorithm>
 #include <cmath>
+#include <memory>
 #include <thread>
+#include <tuple>
 #include <unistd.h>
 
 #include "gtri/codec.h"
@@ -41,7 +43,8 @@ ImageSpec proxy_config(Filesystem::IOProxy& proxy) {
 }
 
 std::vector<uint8_t> write_to_memory(const std::vector<uint8_t>& px, int w, int h, int nc,
-                                     const std::vector<std::pair<const char*, int>>& options = {}) {
+                                     const std::vector<std::pair<const char*, int>>& options = {},
+                                     const std::vector<std::pair<const char*, float>>& float_options = {}) {
     std::vector<uint8_t> bytes;
     Filesystem::IOVecOutput proxy(bytes);
     auto out = ImageOutput::create("mem.gtri");
@@ -51,6 +54,7 @@ std::vector<uint8_t> write_to_memory(const std::vector<uint8_t>& px, int w, int 
     ImageSpec spec(w, h, nc, TypeDesc::UINT8);
     spec.attribute("gtri:bpp", 3.0f);
     for (const auto& [name, value] : options) spec.attribute(name, value);
+    for (const auto& [name, value] : float_options) spec.attribute(name, value);
     void* p = &proxy;
     spec.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
     EXPECT_TRUE(out->open("mem.gtri", spec)) << out->geterror();
@@ -324,4 +328,136 @@ TEST(Plugin, WriteImageReportsProgressAndCanBeStopped) {
             EXPECT_FALSE(Filesystem::exists(name));
         }
     }
+}
+
+namespace {
+// Opens in-memory file `bytes` with reader hints; null (and the error in
+// `error`) if open() refuses.
+std::unique_ptr<ImageInput> open_with_hints(Filesystem::IOMemReader& reader,
+                                            const std::vector<std::pair<const char*, std::string>>& hints,
+                                            std::string* error = nullptr) {
+    ImageSpec config = proxy_config(reader);
+    for (const auto& [name, value] : hints) config.attribute(name, value);
+    auto in = ImageInput::create("gtri");
+    EXPECT_TRUE(in) << OIIO::geterror();
+    if (!in) return nullptr;
+    ImageSpec spec;
+    if (!in->open("mem.gtri", spec, config)) {
+        if (error) *error = in->geterror();
+        return nullptr;
+    }
+    return in;
+}
+}  // namespace
+
+// Reader hints out of range, malformed, unknown or clashing are refused at
+// open() with a message that names them; the read size is capped.
+TEST(Plugin, WrongReaderHintsAreRefusedAtOpen) {
+    use_plugin();
+    const int w = 40, h = 30;
+    const std::vector<uint8_t> bytes = write_to_memory(gradient(w, h, 1, 3), w, h, 1, {{"gtri:effort", 1}});
+    const std::vector<std::pair<std::vector<std::pair<const char*, std::string>>, const char*>> cases = {
+        {{{"gtri:scale", "0"}}, "gtri:scale must be a number from 1/16"},
+        {{{"gtri:scale", "-2"}}, "gtri:scale must be a number from 1/16"},
+        {{{"gtri:scale", "abc"}}, "gtri:scale must be a number from 1/16"},
+        {{{"gtri:scale", "17"}}, "gtri:scale must be a number from 1/16"},
+        {{{"gtri:scale", "nan"}}, "gtri:scale must be a number from 1/16"},
+        {{{"gtri:resolution", "0x5"}}, "gtri:resolution must be a size"},
+        {{{"gtri:resolution", "axb"}}, "gtri:resolution must be a size"},
+        {{{"gtri:resolution", "12.5x4"}}, "gtri:resolution must be a size"},
+        {{{"gtri:resolution", "70000x10"}}, "larger than gtri reads"},
+        {{{"gtri:resolution", "20000x20000"}}, "larger than gtri reads"},
+        {{{"gtri:scale", "2"}, {"gtri:resolution", "80x60"}}, "not both"},
+        {{{"gtri:mipmap", "maybe"}}, "gtri:mipmap must be"},
+        {{{"gtri:scael", "2"}}, "unknown reader hint gtri:scael"},
+    };
+    for (const auto& [hints, message] : cases) {
+        Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+        std::string error;
+        EXPECT_FALSE(open_with_hints(reader, hints, &error)) << hints[0].first << " " << hints[0].second;
+        EXPECT_NE(error.find(message), std::string::npos) << error;
+    }
+    // The largest scale of an image this size is within the cap.
+    Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+    auto in = open_with_hints(reader, {{"gtri:scale", "16"}});
+    ASSERT_TRUE(in);
+    EXPECT_EQ(in->spec().width, 16 * w);
+}
+
+// A scaled read reports its size, and its resolution (pixels per inch)
+// scaled with it; the file's own attributes stay.
+TEST(Plugin, ScaledReadsReportTheirSizeAndResolution) {
+    use_plugin();
+    const int w = 40, h = 30;
+    const std::vector<uint8_t> bytes =
+        write_to_memory(gradient(w, h, 3, 4), w, h, 3, {{"gtri:effort", 1}}, {{"XResolution", 72.0f}, {"YResolution", 72.0f}});
+    for (const auto& [name, value, ow, oh] : std::vector<std::tuple<const char*, std::string, int, int>>{
+             {"gtri:scale", "2.5", 100, 75}, {"gtri:scale", "0.25", 10, 8}, {"gtri:resolution", "80x15", 80, 15}}) {
+        Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+        auto in = open_with_hints(reader, {{name, value}});
+        ASSERT_TRUE(in) << name << " " << value;
+        const ImageSpec& spec = in->spec();
+        EXPECT_EQ(spec.width, ow);
+        EXPECT_EQ(spec.height, oh);
+        EXPECT_EQ(spec.full_width, ow);
+        EXPECT_EQ(spec.nchannels, 3);
+        EXPECT_NEAR(spec.get_float_attribute("XResolution"), 72.0 * ow / w, 1e-3);
+        EXPECT_NEAR(spec.get_float_attribute("YResolution"), 72.0 * oh / h, 1e-3);
+        EXPECT_EQ(spec.get_string_attribute("compression"), "gtri");
+        std::vector<uint8_t> px(size_t(ow) * oh * 3);
+        EXPECT_TRUE(in->read_image(0, 0, 0, 3, TypeDesc::UINT8, px.data())) << in->geterror();
+    }
+}
+
+// The MIP chain: floor(log2(max(w, h))) + 1 levels of ceil(w / 2^k) x
+// ceil(h / 2^k), none with gtri:mipmap 0; levels read in any order, from
+// several threads at once, give the pixels each gives alone.
+TEST(Plugin, MipLevelsReadInAnyOrderFromThreadsAgree) {
+    use_plugin();
+    const int w = 76, h = 40, nc = 3;
+    const std::vector<uint8_t> bytes = write_to_memory(gradient(w, h, nc, 6), w, h, nc, {{"gtri:effort", 1}});
+    const std::vector<std::pair<int, int>> sizes = {{76, 40}, {38, 20}, {19, 10}, {10, 5}, {5, 3}, {3, 2}, {2, 1}};
+    std::vector<std::vector<uint8_t>> alone;
+    for (size_t k = 0; k < sizes.size(); ++k) {
+        Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+        auto in = open_with_hints(reader, {});
+        ASSERT_TRUE(in);
+        ASSERT_TRUE(in->seek_subimage(0, int(k))) << k;
+        EXPECT_EQ(in->current_miplevel(), int(k));
+        EXPECT_EQ(in->spec().width, sizes[k].first);
+        EXPECT_EQ(in->spec().height, sizes[k].second);
+        alone.emplace_back(size_t(sizes[k].first) * sizes[k].second * nc);
+        ASSERT_TRUE(in->read_image(0, int(k), 0, nc, TypeDesc::UINT8, alone.back().data())) << in->geterror();
+        if (k + 1 == sizes.size()) {
+            EXPECT_FALSE(in->seek_subimage(0, int(k) + 1));
+        }
+    }
+    // Level 1 is level 0 box-filtered (to within 8-bit rounding of each).
+    for (int j = 0; j < 20; ++j)
+        for (int i = 0; i < 38; ++i) {
+            double sum = 0;
+            for (int dy = 0; dy < 2; ++dy)
+                for (int dx = 0; dx < 2; ++dx) sum += alone[0][((size_t(2 * j + dy) * w) + 2 * i + dx) * nc];
+            EXPECT_NEAR(alone[1][(size_t(j) * 38 + i) * nc], sum / 4, 1.01) << i << "," << j;
+        }
+    Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+    auto in = open_with_hints(reader, {});
+    ASSERT_TRUE(in);
+    std::vector<std::thread> threads;
+    std::vector<int> failures(4, 0);
+    for (int t = 0; t < 4; ++t)
+        threads.emplace_back([&, t] {
+            std::vector<size_t> order(sizes.size());
+            for (size_t k = 0; k < order.size(); ++k) order[k] = (k * 3 + size_t(t) * 5) % order.size();
+            for (size_t k : order) {
+                std::vector<uint8_t> px(alone[k].size());
+                if (!in->read_image(0, int(k), 0, nc, TypeDesc::UINT8, px.data()) || px != alone[k]) ++failures[size_t(t)];
+            }
+        });
+    for (auto& t : threads) t.join();
+    EXPECT_EQ(failures, std::vector<int>(4, 0));
+    Filesystem::IOMemReader reader1(bytes.data(), bytes.size());
+    auto one = open_with_hints(reader1, {{"gtri:mipmap", "0"}});
+    ASSERT_TRUE(one);
+    EXPECT_FALSE(one->seek_subimage(0, 1));
 }

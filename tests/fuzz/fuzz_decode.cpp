@@ -13,6 +13,14 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (uint64_t(info.width) * uint64_t(info.height) > (uint64_t(1) << 22)) return 0;
     gtri::Image img;
     gtri::Mesh mesh;
-    gtri::decode(data, size, img, info, &mesh);
+    if (!gtri::decode(data, size, img, info, &mesh)) return 0;
+    // A decodable file reads at other sizes too: a MIP level and, for small
+    // images, 2x (both rasterisers of render_resampled).
+    gtri::ParsedFilePtr parsed;
+    if (!gtri::parse(data, size, parsed)) __builtin_trap();  // parse() succeeds exactly when decode() does
+    gtri::Image level;
+    gtri::render_resampled(*parsed, (info.width + 3) / 4, (info.height + 1) / 2, level);
+    if (uint64_t(info.width) * uint64_t(info.height) <= (uint64_t(1) << 16))
+        gtri::render_resampled(*parsed, 2 * info.width, 2 * info.height + 1, level);
     return 0;
 }

@@ -25,7 +25,11 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     if (in->open("fuzz.gtri", spec, config)) {
         if (uint64_t(spec.width) * uint64_t(spec.height) * uint64_t(spec.nchannels) <= (uint64_t(1) << 22)) {
             std::vector<float> px(size_t(spec.width) * spec.height * spec.nchannels);
-            in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data());
+            if (in->read_image(0, 0, 0, spec.nchannels, OIIO::TypeDesc::FLOAT, px.data()) && in->seek_subimage(0, 1)) {
+                const OIIO::ImageSpec level = in->spec();  // MIP level 1
+                px.resize(size_t(level.width) * level.height * level.nchannels);
+                in->read_image(0, 1, 0, level.nchannels, OIIO::TypeDesc::FLOAT, px.data());
+            }
         }
         in->close();
     }

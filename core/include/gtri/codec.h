@@ -189,6 +189,15 @@ Status parse(const uint8_t* data, size_t size, ParsedFilePtr& out);
 const FileInfo& parsed_info(const ParsedFile& f);
 // The pixels (and mesh) decode() gives, from a parsed file.
 Status render(const ParsedFile& f, Image& out, Mesh* mesh = nullptr, int threads = 0);
+// The image read at another size: out_w x out_h pixels (each 1 ... 65535)
+// over the same picture, each the mean of the decoded spline over its
+// footprint (the image's area divided evenly among the output pixels),
+// computed from the mesh: sharp edges stay sharp at any size, anti-aliased
+// at the output's pixels. For scaled reads and MIP levels; render() is the
+// file's own size (its pixels are the spline at their centres).
+// `mesh` (optional) receives the triangulation, in the file's pixels.
+Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, Mesh* mesh = nullptr,
+                        int threads = 0);
 // parse() without keeping the result.
 Status check_file(const uint8_t* data, size_t size);
 

@@ -3,6 +3,7 @@
 #include <cstdint>
 #include <functional>
 #include <new>
+#include <string>
 #include <system_error>
 #include <thread>
 
@@ -63,6 +64,17 @@ Status read_info(const uint8_t* data, size_t size, FileInfo& info) {
     }
 }
 
+// The coded triangulation with its sharp and line edges, for the caller.
+static Mesh public_mesh(const TriMesh& mesh, const Payload& p) {
+    Mesh out = to_mesh_with_sharp_edges(mesh, p.sharp);
+    if (!p.line.empty()) {
+        const std::vector<Edge> edges = interior_edges(mesh);
+        for (size_t i = 0; i < edges.size(); ++i)
+            if (p.line[i]) out.line_edges.push_back(edges[i]);
+    }
+    return out;
+}
+
 // The rendering of a parsed payload into `out` (allocated here unless
 // `allocated`), and the mesh for the caller if asked for.
 static void render_into(const PlaneLayout& L, const TriMesh& mesh, const Payload& p, const Wedges& wedges,
@@ -77,14 +89,7 @@ static void render_into(const PlaneLayout& L, const TriMesh& mesh, const Payload
     } else {
         from_coded_planes(render_payload(mesh, p, &wedges, threads), L, out);
     }
-    if (mesh_out) {
-        *mesh_out = to_mesh_with_sharp_edges(mesh, p.sharp);
-        if (!p.line.empty()) {
-            const std::vector<Edge> edges = interior_edges(mesh);
-            for (size_t i = 0; i < edges.size(); ++i)
-                if (p.line[i]) mesh_out->line_edges.push_back(edges[i]);
-        }
-    }
+    if (mesh_out) *mesh_out = public_mesh(mesh, p);
 }
 
 static int render_threads(int threads) {
@@ -128,6 +133,34 @@ const FileInfo& parsed_info(const ParsedFile& f) { return f.info; }
 Status render(const ParsedFile& f, Image& out, Mesh* mesh, int threads) {
     try {
         render_into(f.layout, f.mesh, f.payload, f.wedges, render_threads(threads), false, out, mesh);
+        return Status::success();
+    } catch (const std::bad_alloc&) {
+        return Status::failure("gtri: out of memory while decoding");
+    } catch (const std::exception& e) {
+        return Status::failure(std::string("gtri: decoder error: ") + e.what());
+    }
+}
+
+Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, Mesh* mesh, int threads) {
+    if (out_w < 1 || out_h < 1 || out_w > 65535 || out_h > 65535)
+        return Status::failure("gtri: a read size must be 1 to 65535 pixels a side, not " + std::to_string(out_w) +
+                               "x" + std::to_string(out_h));
+    try {
+        const PlaneLayout& L = f.layout;
+        allocate_image(out, out_w, out_h, L.channels);
+        // No larger in either direction: the decode box-filtered, as OIIO
+        // would filter it; else the spline's own means, sharp edges where
+        // they are.
+        if (out_w <= L.width && out_h <= L.height)
+            render_payload_box(f.mesh, f.payload, &f.wedges, L.width, L.height, out_w, out_h, render_threads(threads),
+                               out.data.data());
+        else
+            render_payload_area(f.mesh, f.payload, &f.wedges, out_w, out_h, render_threads(threads), out.data.data());
+        PlaneLayout scaled = L;
+        scaled.width = scaled.grid_w = out_w;
+        scaled.height = scaled.grid_h = out_h;
+        finish_in_place(scaled, out);
+        if (mesh) *mesh = public_mesh(f.mesh, f.payload);
         return Status::success();
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while decoding");

@@ -1,5 +1,8 @@
 #include "format/payload.h"
 
+#include "common/area_raster.h"
+#include "common/box_raster.h"
+
 #include <algorithm>
 #include <memory>
 #include <system_error>
@@ -313,6 +316,166 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
             for (int32_t q : p.line_values[c]) line_values[c].push_back(float(payload_value(p, c, q)));
         paint_lines(mesh, interior_edges(mesh), p.line, line_values, p.grid_w, p.grid_h, planes);
     }
+}
+
+// The spline at point (x, y) (pixels) near edge (a, b): in whichever of the
+// edge's triangles holds it best (the largest least barycentric weight),
+// its weights clamped to that triangle.
+static void spline_near_edge(const TriMesh& m, int scale, const std::vector<std::array<int32_t, 3>>& corner,
+                             const std::vector<std::vector<float>>& vals, const Edge& e, double x, double y,
+                             std::vector<float>& out) {
+    int t0 = -1, i0 = 0;
+    if (!m.find_edge(e[0], e[1], t0, i0)) return;
+    const int cand[2] = {t0, m.nbr[size_t(t0)][size_t(i0)]};
+    int best = -1;
+    double best_min = -1e300, best_w[3] = {1, 0, 0};
+    for (int t : cand) {
+        if (t < 0) continue;
+        const auto& T = m.tris[size_t(t)];
+        double px[3], py[3];
+        for (int k = 0; k < 3; ++k) {
+            px[k] = double(m.vertices[size_t(T[size_t(k)])][0]) / scale;
+            py[k] = double(m.vertices[size_t(T[size_t(k)])][1]) / scale;
+        }
+        const double d = (px[1] - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (py[1] - py[0]);
+        if (d == 0) continue;
+        double w[3];
+        w[1] = ((x - px[0]) * (py[2] - py[0]) - (px[2] - px[0]) * (y - py[0])) / d;
+        w[2] = ((px[1] - px[0]) * (y - py[0]) - (x - px[0]) * (py[1] - py[0])) / d;
+        w[0] = 1.0 - w[1] - w[2];
+        const double least = std::min({w[0], w[1], w[2]});
+        if (least > best_min) {
+            best_min = least;
+            best = t;
+            double sum = 0;
+            for (int k = 0; k < 3; ++k) sum += (best_w[k] = std::max(0.0, w[k]));
+            for (double& v : best_w) v /= sum;
+        }
+    }
+    if (best < 0) return;
+    for (size_t c = 0; c < vals.size(); ++c) {
+        double v = 0;
+        for (int k = 0; k < 3; ++k) v += best_w[k] * double(vals[c][size_t(corner[size_t(best)][size_t(k)])]);
+        out[c] = float(v);
+    }
+}
+
+void render_payload_area(const TriMesh& mesh, const Payload& p, const Wedges* known, int out_w, int out_h,
+                         int threads, float* planes) {
+    Wedges built;
+    if (!known) built = build_wedges(mesh, p.sharp);
+    const Wedges& wedges = known ? *known : built;
+    std::vector<std::vector<float>> vals(p.values.size(), std::vector<float>(size_t(wedges.unknowns)));
+    std::vector<const float*> channel_values;
+    for (size_t c = 0; c < p.values.size(); ++c) {
+        for (size_t i = 0; i < vals[c].size(); ++i) vals[c][i] = float(payload_value(p, c, p.values[c][i]));
+        channel_values.push_back(vals[c].data());
+    }
+    const bool moved = !p.offsets.empty();
+    TriMesh fine;
+    if (moved) fine = fine_mesh(mesh, p.offsets);
+    const TriMesh& m = moved ? fine : mesh;
+    const int scale = moved ? kFineScale : 1;
+    AreaAccumulator acc({p.grid_w, p.grid_h, out_w, out_h, scale}, int(p.values.size()), planes);
+    acc.add_mesh(m, wedges.corner, channel_values, threads);
+    if (!p.line.empty()) {
+        // Each line pixel's square raised from the spline to the line's
+        // value; where lines share a pixel, the later one's (as painted).
+        const std::vector<Edge> edges = interior_edges(mesh);
+        std::vector<std::pair<uint64_t, uint32_t>> painted;  // (pixel, line edge), in paint order
+        for (size_t i = 0; i < edges.size() && i < p.line.size(); ++i) {
+            if (!p.line[i]) continue;
+            for_each_line_pixel(mesh.vertices[size_t(edges[i][0])], mesh.vertices[size_t(edges[i][1])],
+                                [&](int x, int y) {
+                                    painted.push_back({uint64_t(y) * uint64_t(p.grid_w) + uint64_t(x), uint32_t(i)});
+                                });
+        }
+        std::stable_sort(painted.begin(), painted.end(),
+                         [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::vector<uint32_t> line_index(edges.size(), 0);
+        for (size_t i = 0, k = 0; i < edges.size() && i < p.line.size(); ++i)
+            if (p.line[i]) line_index[i] = uint32_t(k++);
+        std::vector<float> under(p.values.size()), delta(p.values.size());
+        for (size_t k = 0; k < painted.size(); ++k) {
+            if (k + 1 < painted.size() && painted[k + 1].first == painted[k].first) continue;  // painted over
+            const int x = int(painted[k].first % uint64_t(p.grid_w)), y = int(painted[k].first / uint64_t(p.grid_w));
+            const Edge& e = edges[painted[k].second];
+            std::fill(under.begin(), under.end(), 0.0f);
+            spline_near_edge(m, scale, wedges.corner, vals, e, x, y, under);
+            for (size_t c = 0; c < p.values.size(); ++c)
+                delta[c] = float(payload_value(p, c, p.line_values[c][line_index[painted[k].second]])) - under[c];
+            acc.add_pixel_square(x, y, delta.data());
+        }
+    }
+    acc.finish();
+}
+
+void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* known, int shown_w, int shown_h,
+                        int out_w, int out_h, int threads, float* planes) {
+    Wedges built;
+    if (!known) built = build_wedges(mesh, p.sharp);
+    const Wedges& wedges = known ? *known : built;
+    const size_t C = p.values.size();
+    std::vector<std::vector<float>> vals(C, std::vector<float>(size_t(wedges.unknowns)));
+    std::vector<const float*> channel_values;
+    for (size_t c = 0; c < C; ++c) {
+        for (size_t i = 0; i < vals[c].size(); ++i) vals[c][i] = float(payload_value(p, c, p.values[c][i]));
+        channel_values.push_back(vals[c].data());
+    }
+    const bool moved = !p.offsets.empty();
+    const TriMesh fine = (moved || p.antialias || !p.line.empty()) ? fine_mesh(mesh, p.offsets) : TriMesh();
+    BoxAccumulator acc(shown_w, shown_h, p.grid_w, out_w, out_h, int(C), planes);
+    acc.add_mesh(moved ? fine : mesh, wedges.corner, channel_values, moved ? kFineScale : 1, threads);
+    // Pixels render_payload sets otherwise than the spline at their centre:
+    // each raised from that to what it shows. (A row's value as apply_rows
+    // computes it.)
+    auto row_value = [&](const PixelRows& rows, size_t k, size_t c) {
+        double v = 0;
+        for (uint32_t e = rows.start[k]; e < rows.start[k + 1]; ++e) v += rows.weight[e] * double(vals[c][size_t(rows.unknown[e])]);
+        return float(v);
+    };
+    std::vector<float> delta(C);
+    PixelRows aa, aa_centres;
+    if (p.antialias) {
+        aa = antialias_rows(fine, wedges.corner, antialiased_pixels(fine, interior_edges(mesh), p.sharp, p.grid_w, p.grid_h),
+                            p.grid_w, p.grid_h, &aa_centres);
+        for (size_t k = 0; k < aa.pixel.size(); ++k) {
+            for (size_t c = 0; c < C; ++c) delta[c] = row_value(aa, k, c) - row_value(aa_centres, k, c);
+            acc.add_pixel(int(aa.pixel[k] % uint32_t(p.grid_w)), int(aa.pixel[k] / uint32_t(p.grid_w)), delta.data());
+        }
+    }
+    if (!p.line.empty()) {
+        // The last line painted on a pixel is what it shows.
+        const std::vector<Edge> edges = interior_edges(mesh);
+        std::vector<std::pair<uint32_t, uint32_t>> painted;  // (pixel, line), in paint order
+        for (size_t i = 0, line = 0; i < edges.size() && i < p.line.size(); ++i) {
+            if (!p.line[i]) continue;
+            for_each_line_pixel(mesh.vertices[size_t(edges[i][0])], mesh.vertices[size_t(edges[i][1])],
+                                [&](int x, int y) { painted.push_back({uint32_t(y) * uint32_t(p.grid_w) + uint32_t(x), uint32_t(line)}); });
+            ++line;
+        }
+        std::stable_sort(painted.begin(), painted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
+        std::vector<uint32_t> pixels;
+        std::vector<uint32_t> line_of;
+        for (size_t k = 0; k < painted.size(); ++k)
+            if (k + 1 == painted.size() || painted[k + 1].first != painted[k].first) {
+                pixels.push_back(painted[k].first);
+                line_of.push_back(painted[k].second);
+            }
+        PixelRows centres;
+        antialias_rows(fine, wedges.corner, pixels, p.grid_w, p.grid_h, &centres);
+        for (size_t k = 0; k < pixels.size(); ++k) {
+            // What the pixel showed before the line: its anti-aliased value or its centre's.
+            const auto at = std::lower_bound(aa.pixel.begin(), aa.pixel.end(), pixels[k]);
+            const bool is_aa = at != aa.pixel.end() && *at == pixels[k];
+            for (size_t c = 0; c < C; ++c) {
+                const float under = is_aa ? row_value(aa, size_t(at - aa.pixel.begin()), c) : row_value(centres, k, c);
+                delta[c] = float(payload_value(p, c, p.line_values[c][line_of[k]])) - under;
+            }
+            acc.add_pixel(int(pixels[k] % uint32_t(p.grid_w)), int(pixels[k] / uint32_t(p.grid_w)), delta.data());
+        }
+    }
+    acc.finish();
 }
 
 std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, int threads) {

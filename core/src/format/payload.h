@@ -107,5 +107,19 @@ std::vector<float> render_payload(const TriMesh& mesh, const Payload& p, const W
                                   int threads = 1);
 // The same into `planes` (grid_w x grid_h x channels floats, every one written).
 void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* wedges, int threads, float* planes);
+// The same spline read at another size: out_w x out_h planes over the same
+// image, each pixel the mean of the spline over its footprint
+// (area_raster.h). Anti-aliased sharp edges need nothing more (the mean is
+// the exact area mix the file's 4 x 4 sub-samples approximate); a line
+// edge's pixels count as squares of the line's value, as render_payload
+// paints them.
+void render_payload_area(const TriMesh& mesh, const Payload& p, const Wedges* wedges, int out_w, int out_h,
+                         int threads, float* planes);
+// The box-filtered decode of the shown_w x shown_h top left of the coded
+// domain (the image, without padding) at out_w <= shown_w by out_h <=
+// shown_h (box_raster.h): render_payload's pixels averaged over each
+// output pixel's footprint, without rendering them.
+void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* wedges, int shown_w, int shown_h,
+                        int out_w, int out_h, int threads, float* planes);
 
 }  // namespace gtri
