@@ -241,9 +241,11 @@ def main(command):
         out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (n, n) for n in sorted(os.listdir(os.path.join(HERE, "plots"))) if "fig" in n), ""]
     # The latest speed figures (bench/speed_bench.py's tables and what they
     # say of the targets). What was tried and lost is bench/TRIED.md.
-    speed = os.path.join(HERE, "speed_results.md")
-    if os.path.exists(speed):
-        out += [open(speed).read()]
+    # And the reads at other sizes (bench/resample_bench.py's tables).
+    for name in ("speed_results.md", "resample_results.md"):
+        path = os.path.join(HERE, name)
+        if os.path.exists(path):
+            out += [open(path).read()]
     open(os.path.join(HERE, "RESULTS.md"), "w").write("\n".join(out) + "\n")
     print("wrote", os.path.join(HERE, "RESULTS.md"))
 

@@ -19,9 +19,9 @@ using namespace gtri_test;
 
 namespace {
 
-// The w x h image box-filtered to ow x oh (ow <= w, oh <= h): each output
-// pixel the mean of the source pixels weighted by the part of their square
-// in its footprint.
+// The w x h image box-filtered to ow x oh (ow <= w, oh <= h) as OIIO's
+// box filter does it: each output pixel the mean of the source pixels whose
+// centres lie in its closed footprint.
 Image box_filtered(const Image& in, int ow, int oh) {
     Image out;
     out.resize(ow, oh, in.channels);
@@ -30,14 +30,16 @@ Image box_filtered(const Image& in, int ow, int oh) {
         for (int j = 0; j < oh; ++j)
             for (int i = 0; i < ow; ++i) {
                 double sum = 0;
-                for (int y = int(j * fy); y < std::min(in.height, int(std::ceil((j + 1) * fy))); ++y) {
-                    const double wy = std::min(double(y + 1), (j + 1) * fy) - std::max(double(y), j * fy);
-                    for (int x = int(i * fx); x < std::min(in.width, int(std::ceil((i + 1) * fx))); ++x) {
-                        const double wx = std::min(double(x + 1), (i + 1) * fx) - std::max(double(x), i * fx);
-                        if (wx > 0 && wy > 0) sum += wx * wy * in.plane(c)[size_t(y) * in.width + x];
+                int count = 0;
+                for (int y = 0; y < in.height; ++y) {
+                    if (y + 0.5 < j * fy - 1e-9 || y + 0.5 > (j + 1) * fy + 1e-9) continue;
+                    for (int x = 0; x < in.width; ++x) {
+                        if (x + 0.5 < i * fx - 1e-9 || x + 0.5 > (i + 1) * fx + 1e-9) continue;
+                        sum += in.plane(c)[size_t(y) * in.width + x];
+                        ++count;
                     }
                 }
-                out.plane(c)[size_t(j) * ow + i] = float(sum / (fx * fy));
+                out.plane(c)[size_t(j) * ow + i] = float(sum / count);
             }
     return out;
 }
@@ -75,6 +77,7 @@ void expect_levels_are_the_filtered_decode(const std::vector<uint8_t>& file) {
     const int w = full.width, h = full.height;
     for (auto [ow, oh] : std::vector<std::pair<int, int>>{
              {w, h}, {(w + 1) / 2, (h + 1) / 2}, {(w + 3) / 4, (h + 3) / 4}, {std::max(1, w / 3), std::max(1, h - 1)},
+             {std::max(1, 2 * w / 5), std::max(1, 2 * h / 5)},  // (90 x 70 -> 36 x 28: centres on boundaries)
              {std::max(1, w - 7), std::max(1, h / 5)}, {1, 1}}) {
         Image level;
         ASSERT_TRUE(render_resampled(*parsed, ow, oh, level)) << ow << "x" << oh;

@@ -7,96 +7,74 @@
 
 namespace gtri {
 
-namespace {
-
-// How source pixel x's square [x, x + 1] splits between the output pixels
-// of an axis of `src` source and `out` output pixels (out <= src): the
-// first one it meets and the share of its square there (the rest, if any,
-// is in the next one). Exact integer arithmetic but for the share.
-struct Split {
-    int64_t first;
-    double share;
-};
-inline Split split_pixel(int64_t x, int64_t src, int64_t out) {
-    const int64_t first = x * out / src;
-    const int64_t boundary = (first + 1) * src;  // the next output pixel's start, in units of 1/out source pixel
-    const int64_t end = (x + 1) * out;           // the square's end, in the same units
-    if (end <= boundary) return {first, 1.0};
-    return {first, double(boundary - x * out) / double(out)};
+BoxAccumulator::Axis::Axis(int64_t src, int64_t out)
+    : cell(size_t(src)), tie(size_t(src), 0), first(size_t(out)), last(size_t(out)) {
+    // Centre x + 1/2 is in output pixel i when 2 i src <= (2 x + 1) out <=
+    // 2 (i + 1) src: exact integers.
+    for (int64_t x = 0; x < src; ++x) {
+        const int64_t c = (2 * x + 1) * out;
+        int64_t i = std::min(out - 1, c / (2 * src));
+        const bool on_boundary = c % (2 * src) == 0;
+        if (on_boundary && i > 0 && c == 2 * i * src) {
+            // On the boundary between i - 1 and i: in both.
+            --i;
+            tie[size_t(x)] = 1;
+        }
+        cell[size_t(x)] = int32_t(i);
+    }
+    for (int64_t i = 0; i < out; ++i) {
+        // The first centre at or after 2 i src / out and the last at or before 2 (i + 1) src / out.
+        const int64_t lo = (2 * i * src - out + 2 * out - 1) / (2 * out);  // ceil((2 i src - out) / (2 out))
+        const int64_t hi = (2 * (i + 1) * src - out) / (2 * out);
+        first[size_t(i)] = int32_t(std::max<int64_t>(0, lo));
+        last[size_t(i)] = int32_t(std::min(src - 1, hi));
+    }
 }
-
-}  // namespace
 
 BoxAccumulator::BoxAccumulator(int src_w, int src_h, int grid_w, int out_w, int out_h, int channels, float* planes)
     : src_w_(src_w), src_h_(src_h), grid_w_(grid_w), out_w_(out_w), out_h_(out_h), channels_(channels), planes_(planes),
+      xs_(src_w, out_w), ys_(src_h, out_h),
       wide_(uint64_t(src_w) * uint64_t(src_h) > 256 * uint64_t(out_w) * uint64_t(out_h)) {
     // Sums of up to 256 source pixels a cell go straight into the output's
     // floats; larger footprints into doubles (their cells are few).
     const size_t n = size_t(out_w) * size_t(out_h) * size_t(channels);
     if (wide_) sums_.assign(n, 0.0);
     else std::fill(planes, planes + n, 0.0f);
-    // Per output column: the source pixels wholly inside it and the ones
-    // its ends cut, with their shares (so a run needs no division).
-    columns_.resize(size_t(out_w));
-    const int64_t W = src_w, O = out_w;
-    for (int64_t i = 0; i < O; ++i) {
-        Column& col = columns_[size_t(i)];
-        const int64_t lo_n = i * W, hi_n = (i + 1) * W;  // in units of 1/O source pixel
-        col.full0 = int32_t((lo_n + O - 1) / O);
-        col.full1 = int32_t(hi_n / O - 1);
-        col.cut0 = lo_n % O != 0 ? int32_t(lo_n / O) : -1;
-        col.cut0_share = col.cut0 >= 0 ? double((lo_n / O + 1) * O - lo_n) / double(O) : 0.0;
-        col.cut1 = hi_n % O != 0 ? int32_t(hi_n / O) : -1;
-        col.cut1_share = col.cut1 >= 0 ? double(hi_n - (hi_n / O) * O) / double(O) : 0.0;
-    }
-    column_of_.resize(size_t(src_w));
-    share_of_.resize(size_t(src_w));
-    for (int64_t x = 0; x < W; ++x) {
-        const Split sx = split_pixel(x, W, O);
-        column_of_[size_t(x)] = int32_t(sx.first);
-        share_of_[size_t(x)] = sx.share;
-    }
 }
 
-void BoxAccumulator::add_run(int row, double wy, int x0, int n, const double* a, const double* b) {
-    if (wide_) add_run_to(sums_.data(), row, wy, x0, n, a, b);
-    else add_run_to(planes_, row, wy, x0, n, a, b);
+void BoxAccumulator::add_run(int row, int x0, int n, const double* a, const double* b) {
+    if (wide_) add_run_to(sums_.data(), row, x0, n, a, b);
+    else add_run_to(planes_, row, x0, n, a, b);
 }
 
 template <class Sum>
-void BoxAccumulator::add_run_to(Sum* sums, int row, double wy, int x0, int n, const double* a, const double* b) {
+void BoxAccumulator::add_run_to(Sum* sums, int row, int x0, int n, const double* a, const double* b) {
     // Pixel x0 + k has value a + b k.
     const size_t cells = size_t(out_w_) * size_t(out_h_);
     Sum* base = sums + size_t(row) * size_t(out_w_);
     const int last = x0 + n - 1;
-    auto add = [&](int i, double weight, int k0, int k1) {  // pixels x0 + k0 .. x0 + k1, each of weight `weight`
-        if (k1 < k0) return;
-        const double count = double(k1 - k0 + 1), ksum = 0.5 * double(k0 + k1) * count;
-        for (int c = 0; c < channels_; ++c)
-            base[size_t(c) * cells + size_t(i)] += weight * (a[c] * count + b[c] * ksum);
-    };
     if (src_w_ < 4 * out_w_) {
         // Output columns under 4 source pixels wide: pixel by pixel (fewer
-        // operations than three sums a column).
+        // operations than a sum a column).
         for (int k = 0; k < n; ++k) {
             const int x = x0 + k;
-            const size_t i = size_t(column_of_[size_t(x)]);
-            const double share = share_of_[size_t(x)];
+            const size_t i = size_t(xs_.cell[size_t(x)]);
+            const bool tie = xs_.tie[size_t(x)] != 0;
             for (int c = 0; c < channels_; ++c) {
-                const double v = wy * (a[c] + b[c] * double(k));
+                const double v = a[c] + b[c] * double(k);
                 Sum* cell = base + size_t(c) * cells + i;
-                cell[0] += share * v;
-                if (share < 1.0) cell[1] += (1.0 - share) * v;
+                cell[0] += Sum(v);
+                if (tie) cell[1] += Sum(v);
             }
         }
         return;
     }
-    const int i0 = column_of_[size_t(x0)], i1 = std::min(out_w_ - 1, column_of_[size_t(last)] + 1);
+    const int i0 = xs_.cell[size_t(x0)], i1 = xs_.cell[size_t(last)] + xs_.tie[size_t(last)];
     for (int i = i0; i <= i1; ++i) {
-        const Column& col = columns_[size_t(i)];
-        add(i, wy, std::max(col.full0, x0) - x0, std::min(col.full1, last) - x0);
-        if (col.cut0 >= x0 && col.cut0 <= last) add(i, wy * col.cut0_share, col.cut0 - x0, col.cut0 - x0);
-        if (col.cut1 >= x0 && col.cut1 <= last) add(i, wy * col.cut1_share, col.cut1 - x0, col.cut1 - x0);
+        const int k0 = std::max(xs_.first[size_t(i)], x0) - x0, k1 = std::min(xs_.last[size_t(i)], last) - x0;
+        if (k1 < k0) continue;
+        const double count = double(k1 - k0 + 1), ksum = 0.5 * double(k0 + k1) * count;
+        for (int c = 0; c < channels_; ++c) base[size_t(c) * cells + size_t(i)] += Sum(a[c] * count + b[c] * ksum);
     }
 }
 
@@ -106,7 +84,7 @@ void BoxAccumulator::add_mesh(const TriMesh& m, const std::vector<std::array<int
     parallel_jobs(size_t(bands), size_t(std::max(1, threads)), [&](size_t band) {
         const int r0 = int(int64_t(out_h_) * int64_t(band) / bands), r1 = int(int64_t(out_h_) * int64_t(band + 1) / bands);
         // The source rows that reach output rows r0 .. r1 - 1.
-        const int64_t y_lo = int64_t(r0) * src_h_ / out_h_, y_hi = (int64_t(r1) * src_h_ + out_h_ - 1) / out_h_ - 1;
+        const int64_t y_lo = ys_.first[size_t(r0)], y_hi = ys_.last[size_t(r1 - 1)];
         const size_t nc = size_t(channels_);
         std::vector<double> a(nc), b(nc);
         for (size_t t = 0; t < m.tris.size(); ++t) {
@@ -128,10 +106,9 @@ void BoxAccumulator::add_mesh(const TriMesh& m, const std::vector<std::array<int
                         a[size_t(c)] = v2 + (v0 - v2) * w0 * inv + (v1 - v2) * w1 * inv;
                         b[size_t(c)] = (v0 - v2) * a0 * inv + (v1 - v2) * a1 * inv;
                     }
-                    const Split s = split_pixel(y, src_h_, out_h_);
-                    if (s.first >= r0 && s.first < r1) add_run(int(s.first), s.share, x0, n, a.data(), b.data());
-                    if (s.share < 1.0 && s.first + 1 >= r0 && s.first + 1 < r1)
-                        add_run(int(s.first + 1), 1.0 - s.share, x0, n, a.data(), b.data());
+                    const int j = ys_.cell[size_t(y)];
+                    if (j >= r0 && j < r1) add_run(j, x0, n, a.data(), b.data());
+                    if (ys_.tie[size_t(y)] && j + 1 >= r0 && j + 1 < r1) add_run(j + 1, x0, n, a.data(), b.data());
                 },
                 scale);
         }
@@ -147,33 +124,29 @@ void BoxAccumulator::add_mesh(const TriMesh& m, const std::vector<std::array<int
 
 void BoxAccumulator::add_pixel(int x, int y, const float* delta) {
     if (x >= src_w_ || y >= src_h_) return;  // (padding)
-    const Split sx = split_pixel(x, src_w_, out_w_), sy = split_pixel(y, src_h_, out_h_);
     const size_t cells = size_t(out_w_) * size_t(out_h_);
-    for (int dj = 0; dj < 2; ++dj) {
-        const double wy = dj ? 1.0 - sy.share : sy.share;
-        if (wy <= 0) continue;
-        for (int di = 0; di < 2; ++di) {
-            const double wx = di ? 1.0 - sx.share : sx.share;
-            if (wx <= 0) continue;
-            const size_t cell = size_t(sy.first + dj) * size_t(out_w_) + size_t(sx.first + di);
+    for (int dj = 0; dj <= ys_.tie[size_t(y)]; ++dj)
+        for (int di = 0; di <= xs_.tie[size_t(x)]; ++di) {
+            const size_t cell = size_t(ys_.cell[size_t(y)] + dj) * size_t(out_w_) + size_t(xs_.cell[size_t(x)] + di);
             for (int c = 0; c < channels_; ++c) {
-                const double v = wx * wy * double(delta[c]);
-                if (wide_) sums_[size_t(c) * cells + cell] += v;
-                else planes_[size_t(c) * cells + cell] += float(v);
+                if (wide_) sums_[size_t(c) * cells + cell] += double(delta[c]);
+                else planes_[size_t(c) * cells + cell] += delta[c];
             }
         }
-    }
 }
 
 void BoxAccumulator::finish() {
-    // Every output pixel's footprint holds (w / out_w) (h / out_h) source pixels' area.
-    const double scale = double(out_w_) * double(out_h_) / (double(src_w_) * double(src_h_));
-    const size_t n = size_t(out_w_) * size_t(out_h_) * size_t(channels_);
-    if (wide_) {
-        for (size_t k = 0; k < n; ++k) planes_[k] = float(sums_[k] * scale);
-    } else {
-        for (size_t k = 0; k < n; ++k) planes_[k] = float(double(planes_[k]) * scale);
-    }
+    const size_t cells = size_t(out_w_) * size_t(out_h_);
+    for (int j = 0; j < out_h_; ++j)
+        for (int i = 0; i < out_w_; ++i) {
+            const size_t cell = size_t(j) * size_t(out_w_) + size_t(i);
+            const double count = double(xs_.last[size_t(i)] - xs_.first[size_t(i)] + 1) *
+                                 double(ys_.last[size_t(j)] - ys_.first[size_t(j)] + 1);
+            for (int c = 0; c < channels_; ++c) {
+                const size_t k = size_t(c) * cells + cell;
+                planes_[k] = float((wide_ ? sums_[k] : double(planes_[k])) / count);
+            }
+        }
 }
 
 }  // namespace gtri

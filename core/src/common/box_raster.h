@@ -1,20 +1,21 @@
-// Box-filtered rendering: the decoded image's mean over each output
-// pixel's footprint, for an output no larger than the image in either
-// direction (MIP levels, reads at a fraction of the size), computed from
-// the triangulation without rendering the image first.
+// Box-filtered rendering: the decoded image reduced to an output no larger
+// than it in either direction (MIP levels, reads at a fraction of the
+// size), as OIIO's box filter reduces it (ImageBufAlgo::resize with
+// "box"), computed from the triangulation without rendering the image.
 //
-// The decoded image is the spline sampled at the pixel centres, each pixel
-// read as its square: output pixel (i, j) of an out_w x out_h grid covers
-// [i, i + 1] x [j, j + 1] in units of w / out_w and h / out_h source
-// pixels, and takes the mean of the source pixels' values weighted by the
-// part of their square inside it (OIIO's box filter on the decoded image,
-// so a level scores as that would). The sum over a triangle's run of pixels
-// on a row is in closed form (a linear function's sum over a range), so the
-// cost grows with the output's pixels and the mesh's rows, not with the
-// image's pixels. Pixels whose decoded value is not the spline at their
-// centre (vertices, anti-aliased pixels, painted lines) are added as
-// corrections. Output rows are split between threads, each summing the
-// triangles in their order: the same pixels for any thread count.
+// Output pixel (i, j) of an out_w x out_h grid has the footprint
+// [i w / out_w, (i + 1) w / out_w] x [j h / out_h, (j + 1) h / out_h]
+// (source pixel (x, y) covering [x, x + 1] x [y, y + 1]) and takes the
+// plain mean of the source pixels whose centres lie in it, a closed box (a
+// centre on a boundary counts in both pixels), as OIIO's box filter does.
+// The decoded image is the spline sampled at the pixel centres; the sum
+// over a triangle's run of pixels on a row is in closed form (a linear
+// function's sum over a range), so the cost is the rasterisation's rows
+// and the output's pixels, not a pixel-by-pixel render. Pixels whose
+// decoded value is not the spline at their centre (vertices, anti-aliased
+// pixels, painted lines) are added as corrections. Output rows are split
+// between threads, each summing the triangles in their order: the same
+// pixels for any thread count.
 #pragma once
 #include <array>
 #include <cstdint>
@@ -41,23 +42,24 @@ public:
     void finish();
 
 private:
-    // Row `row`'s share wy of source pixels x0 .. x0 + n - 1, valued a + b k
-    // at x0 + k.
-    void add_run(int row, double wy, int x0, int n, const double* a, const double* b);
+    // One axis: which output pixels each source pixel's centre is in (the
+    // first, and the next too when the centre is on their boundary), and
+    // each output pixel's source pixels (first .. last).
+    struct Axis {
+        std::vector<int32_t> cell;  // per source pixel: the first output pixel holding its centre
+        std::vector<uint8_t> tie;   // and 1 if the next holds it too
+        std::vector<int32_t> first, last;  // per output pixel
+        Axis(int64_t src, int64_t out);
+    };
+    // Row `row`'s source pixels x0 .. x0 + n - 1, valued a + b k at x0 + k.
+    void add_run(int row, int x0, int n, const double* a, const double* b);
     template <class Sum>
-    void add_run_to(Sum* sums, int row, double wy, int x0, int n, const double* a, const double* b);
+    void add_run_to(Sum* sums, int row, int x0, int n, const double* a, const double* b);
     int src_w_, src_h_, grid_w_, out_w_, out_h_, channels_;
     float* planes_;
+    Axis xs_, ys_;
     bool wide_;                 // footprints over 256 source pixels: sums in doubles
     std::vector<double> sums_;  // then: planar, channels_ planes of out_w x out_h
-    struct Column {
-        int32_t full0, full1;        // source pixels wholly inside
-        int32_t cut0, cut1;          // the pixels its start and end cut (-1: none)
-        double cut0_share, cut1_share;
-    };
-    std::vector<Column> columns_;     // per output column
-    std::vector<int32_t> column_of_;  // per source column: the first output column it meets
-    std::vector<double> share_of_;    // and the share of the pixel in it
 };
 
 }  // namespace gtri
