@@ -11,6 +11,7 @@
 #include "common/constrained_delaunay.h"
 #include "common/delaunay.h"
 #include "common/morton.h"
+#include "common/raster.h"
 #include "enc/candidate_encoder.h"
 #include "enc/candidate_setup.h"
 #include "enc/coded_image.h"
@@ -94,6 +95,31 @@ TEST(Structure, FindsAPolygonsCornersAndSides) {
                                                     corners[(k + 1) % corners.size()]));
             EXPECT_LE(d, 1.0);
         }
+    expect_constrained(s.points, s.segments);
+}
+
+// A rectangle on the pixel grid (a chart's bar) is its four corners and
+// four sides, exactly: the chains stop short of the corners and round
+// them, and their points scatter there, yet each side's line (fitted to
+// the chain's points on a crisp step) puts the corners where the sides
+// cross, on the pixel nearest the boundary's corner.
+TEST(Structure, ABarOnThePixelGridIsItsFourCornersAndSides) {
+    const int w = 120, h = 90;
+    const Image img = gtri_test::make_image(w, h, 1, [&](int x, int y, int) {
+        return x >= 30 && x <= 79 && y >= 20 && y <= 59 ? 0.8f : 0.2f;
+    });
+    const Structure s = structure_of(img);
+    ASSERT_EQ(s.points.size(), 4u);
+    ASSERT_EQ(s.segments.size(), 4u);
+    std::vector<Point> sorted = s.points;
+    std::sort(sorted.begin(), sorted.end());
+    // The boundary's corners are (29.5, 19.5) ... (79.5, 59.5): rounded.
+    EXPECT_EQ(sorted, (std::vector<Point>{{30, 20}, {30, 60}, {80, 20}, {80, 60}}));
+    for (const auto& seg : s.segments) {
+        const Point& a = s.points[size_t(seg[0])];
+        const Point& b = s.points[size_t(seg[1])];
+        EXPECT_TRUE(a[0] == b[0] || a[1] == b[1]) << "a side along an axis";
+    }
     expect_constrained(s.points, s.segments);
 }
 

@@ -218,6 +218,212 @@ void simplify(const std::vector<SubPoint>& pts, size_t first, size_t last, doubl
     simplify(pts, at, last, tol, kept);
 }
 
+struct Piece {
+    SubPoint a, b;
+    double length;
+};
+
+// Is piece a b a crisp step between two columns (vertical) or two rows,
+// as a bar's side on the pixel grid: along the axis within a quarter pixel,
+// at a pixel boundary, and at a quarter, half and three quarters of its
+// length the pixels on each side of the boundary alike (no anti-aliased
+// pixel between the two sides' values)?
+bool pixel_step(const std::vector<const float*>& planes, int w, int h, const SubPoint& a, const SubPoint& b,
+                bool vertical) {
+    const double across_a = vertical ? a.x : a.y, across_b = vertical ? b.x : b.y;
+    const double along_a = vertical ? a.y : a.x, along_b = vertical ? b.y : b.x;
+    if (std::abs(across_b - across_a) > 0.25 || std::abs(along_b - along_a) < 4) return false;
+    const double boundary = 0.5 * (across_a + across_b);
+    const double k = std::floor(boundary);  // the step between k and k + 1
+    if (std::abs(boundary - k - 0.5) > 0.25) return false;
+    const int n = vertical ? w : h;
+    if (k < 1 || k + 2 >= n) return false;
+    for (double f : {0.25, 0.5, 0.75}) {
+        const int along = int(std::lround(along_a + f * (along_b - along_a)));
+        auto at = [&](const float* P, int across) {
+            return double(vertical ? P[size_t(along) * size_t(w) + size_t(across)] : P[size_t(across) * size_t(w) + size_t(along)]);
+        };
+        double step = 0, rest = 0;
+        for (const float* P : planes) {
+            const int c = int(k);
+            step += std::abs(at(P, c + 1) - at(P, c));
+            rest += std::abs(at(P, c) - at(P, c - 1)) + std::abs(at(P, c + 2) - at(P, c + 1));
+        }
+        if (!(step > 0 && rest <= 0.05 * step)) return false;
+    }
+    return true;
+}
+
+// Where lines p + s u and q + t v cross (u, v unit); false if they turn by
+// under 30 degrees.
+bool crossing(const SubPoint& p, double ux, double uy, const SubPoint& q, double vx, double vy, double& s, double& t) {
+    const double cross = ux * vy - uy * vx;
+    if (std::abs(cross) < 0.5) return false;
+    s = ((q.x - p.x) * vy - (q.y - p.y) * vx) / cross;
+    t = ((q.x - p.x) * uy - (q.y - p.y) * ux) / cross;
+    return true;
+}
+
+// The polyline of a simplified chain (pts[kept[0]], pts[kept[1]], ...),
+// its corners made sharp. A chain rounds the corners it turns: a piece of
+// at most 3 pixels between two of at least 6 that turn by 30 degrees or
+// more is that rounding; it goes, and its ends become the point where its
+// neighbours' chords cross (when that is within 3 pixels). Near a corner the chain's
+// points also scatter, which on a crisp step along a column or a row (a
+// bar's side, pixel_step) would put a vertex a pixel off: such a piece
+// whose points (but the two at each end) lie within a quarter pixel of a
+// line along the axis has its ends where that line crosses its
+// neighbours' (or on it). `closed`: the
+// chain's last point is its first.
+std::vector<SubPoint> fitted_polyline(const std::vector<const float*>& planes, int w, int h,
+                                      const std::vector<SubPoint>& pts, std::vector<size_t> kept, bool closed) {
+    constexpr double kShort = 3.0;
+    std::vector<SubPoint> at(pts.size());  // a vertex's point, where a corner moved it
+    std::vector<uint8_t> moved(pts.size(), 0);
+    auto dir = [&](size_t i, size_t j, double& ux, double& uy) {
+        ux = pts[j].x - pts[i].x;
+        uy = pts[j].y - pts[i].y;
+        const double l = std::hypot(ux, uy);
+        if (l > 0) ux /= l, uy /= l;
+        return l;
+    };
+    for (size_t k = 1; k + 2 < kept.size();) {
+        double ux, uy, vx, vy, bx, by;
+        const double la = dir(kept[k - 1], kept[k], ux, uy), lb = dir(kept[k], kept[k + 1], bx, by),
+                     lc = dir(kept[k + 1], kept[k + 2], vx, vy);
+        double s = 0, t = 0;
+        if (lb <= kShort && la >= 2 * kShort && lc >= 2 * kShort && crossing(pts[kept[k]], ux, uy, pts[kept[k + 1]], -vx, -vy, s, t) &&
+            std::abs(s) <= kShort && std::abs(t) <= kShort) {
+            at[kept[k]] = {pts[kept[k]].x + s * ux, pts[kept[k]].y + s * uy};
+            moved[kept[k]] = 1;
+            kept.erase(kept.begin() + std::ptrdiff_t(k + 1));
+            continue;
+        }
+        ++k;
+    }
+    auto point = [&](size_t k) { return moved[kept[k]] ? at[kept[k]] : pts[kept[k]]; };
+    // Pieces along an axis: their fitted line (a point and a unit direction).
+    struct Line {
+        bool axis = false;
+        double x = 0, y = 0, ux = 0, uy = 0;
+    };
+    std::vector<Line> lines(kept.size() > 1 ? kept.size() - 1 : 0);
+    for (size_t k = 0; k + 1 < kept.size(); ++k) {
+        size_t i0 = kept[k], i1 = kept[k + 1];
+        if (i1 - i0 >= 6) i0 += 2, i1 -= 2;
+        if (i1 - i0 < 3) continue;
+        double mx = 0, my = 0;
+        for (size_t i = i0; i <= i1; ++i) mx += pts[i].x, my += pts[i].y;
+        const double n = double(i1 - i0 + 1);
+        mx /= n, my /= n;
+        double dev_x = 0, dev_y = 0;  // the largest distance from the vertical and the horizontal line
+        for (size_t i = i0; i <= i1; ++i) {
+            dev_x = std::max(dev_x, std::abs(pts[i].x - mx));
+            dev_y = std::max(dev_y, std::abs(pts[i].y - my));
+        }
+        Line& l = lines[k];
+        const double px = pts[kept[k + 1]].x - pts[kept[k]].x, py = pts[kept[k + 1]].y - pts[kept[k]].y;
+        // (Only a crisp step between pixels: an anti-aliased side keeps its
+        // chain's own vertices, which measure better there.)
+        const SubPoint a = pts[kept[k]], b = pts[kept[k + 1]];
+        if (dev_x <= 0.25 && std::abs(py) >= 4 && pixel_step(planes, w, h, {mx, a.y}, {mx, b.y}, true))
+            l = {true, mx, my, 0.0, py > 0 ? 1.0 : -1.0};
+        else if (dev_y <= 0.25 && std::abs(px) >= 4 && pixel_step(planes, w, h, {a.x, my}, {b.x, my}, false))
+            l = {true, mx, my, px > 0 ? 1.0 : -1.0, 0.0};
+    }
+    auto project = [](const Line& l, const SubPoint& p) {
+        const double t = (p.x - l.x) * l.ux + (p.y - l.y) * l.uy;
+        return SubPoint{l.x + t * l.ux, l.y + t * l.uy};
+    };
+    // Vertex k between pieces a (before) and b (after), either possibly none.
+    auto vertex = [&](const Line* a, const Line* b, const SubPoint& p) {
+        const bool fa = a && a->axis, fb = b && b->axis;
+        if (fa && fb) {
+            double s = 0, t = 0;
+            if (crossing({a->x, a->y}, a->ux, a->uy, {b->x, b->y}, b->ux, b->uy, s, t)) {
+                const SubPoint c{a->x + s * a->ux, a->y + s * a->uy};
+                if (std::hypot(c.x - p.x, c.y - p.y) <= kShort) return c;
+            }
+        }
+        if (fa) return project(*a, p);
+        if (fb) return project(*b, p);
+        return p;
+    };
+    std::vector<SubPoint> out;
+    const size_t m = kept.size();
+    for (size_t k = 0; k < m; ++k) {
+        const Line* before = k > 0 ? &lines[k - 1] : (closed && m > 2 ? &lines.back() : nullptr);
+        const Line* after = k + 1 < m ? &lines[k] : (closed && m > 2 ? &lines.front() : nullptr);
+        out.push_back(vertex(before, after, point(k)));
+    }
+    if (closed && m > 2) out.back() = out.front();
+    return out;
+}
+
+// Corners. An edge's strength falls at a corner, so the chains of its two
+// sides stop a pixel or two short of it. Two piece ends that near each
+// other, whose pieces (of at least 6 pixels: a curve's short pieces make
+// no corner) turn by 30 degrees or more, are moved to where the
+// pieces' lines cross, when that is within reach of both: the corner
+// itself, shared. Nearest pairs first; each end joins once.
+void join_corners(std::vector<Piece>& pieces) {
+    constexpr double kReach = 3.0;
+    struct End {
+        size_t piece;
+        bool b;  // the piece's end b (else a)
+    };
+    auto at = [&](const End& e) -> SubPoint& { return e.b ? pieces[e.piece].b : pieces[e.piece].a; };
+    auto other = [&](const End& e) -> const SubPoint& { return e.b ? pieces[e.piece].a : pieces[e.piece].b; };
+    std::unordered_map<int64_t, std::vector<uint32_t>> grid;  // 4 x 4 pixel cells -> ends
+    std::vector<End> ends;
+    auto cell = [](double x, double y) { return (int64_t(std::floor(y / 4)) << 32) ^ int64_t(uint32_t(std::floor(x / 4))); };
+    for (size_t i = 0; i < pieces.size(); ++i)
+        for (bool b : {false, true}) {
+            ends.push_back({i, b});
+            const SubPoint& p = at(ends.back());
+            grid[cell(p.x, p.y)].push_back(uint32_t(ends.size() - 1));
+        }
+    struct Pair {
+        double d;
+        uint32_t e, f;
+        SubPoint corner;
+    };
+    std::vector<Pair> pairs;
+    for (uint32_t e = 0; e < ends.size(); ++e) {
+        const SubPoint p = at(ends[e]);
+        for (int oy = -1; oy <= 1; ++oy)
+            for (int ox = -1; ox <= 1; ++ox) {
+                auto it = grid.find(cell(p.x + 4 * ox, p.y + 4 * oy));
+                if (it == grid.end()) continue;
+                for (uint32_t f : it->second) {
+                    if (f <= e || ends[f].piece == ends[e].piece) continue;
+                    const SubPoint q = at(ends[f]);
+                    const double d = std::hypot(q.x - p.x, q.y - p.y);
+                    if (d > kReach) continue;
+                    // Directions towards the ends.
+                    const SubPoint& po = other(ends[e]);
+                    const SubPoint& qo = other(ends[f]);
+                    double ux = p.x - po.x, uy = p.y - po.y, vx = q.x - qo.x, vy = q.y - qo.y;
+                    const double lu = std::hypot(ux, uy), lv = std::hypot(vx, vy);
+                    if (lu < 2 * kReach || lv < 2 * kReach) continue;  // (a curve's short pieces: no corner)
+                    ux /= lu, uy /= lu, vx /= lv, vy /= lv;
+                    double s = 0, t = 0;
+                    if (!crossing(p, ux, uy, q, vx, vy, s, t) || std::abs(s) > kReach || std::abs(t) > kReach) continue;
+                    pairs.push_back({d, e, f, {p.x + s * ux, p.y + s * uy}});
+                }
+            }
+    }
+    std::stable_sort(pairs.begin(), pairs.end(), [](const Pair& a, const Pair& b) { return a.d < b.d; });
+    std::vector<uint8_t> joined(ends.size(), 0);
+    for (const Pair& pr : pairs) {
+        if (joined[pr.e] || joined[pr.f]) continue;
+        joined[pr.e] = joined[pr.f] = 1;
+        at(ends[pr.e]) = pr.corner;
+        at(ends[pr.f]) = pr.corner;
+    }
+    for (Piece& pc : pieces) pc.length = std::hypot(pc.b.x - pc.a.x, pc.b.y - pc.a.y);
+}
+
 // Is p strictly inside segment (a, b) (on it, not an end)?
 bool on_open_segment(const Point& p, const Point& a, const Point& b) {
     if (orient(a, b, p) != 0 || p == a || p == b) return false;
@@ -253,10 +459,6 @@ Structure find_structure(const std::vector<const float*>& planes, int w, int h, 
     const std::vector<std::vector<int32_t>> chains = link_chains(index, nx, ny, w, h);
 
     // Each chain simplified: its pieces as pairs of sub-pixel points.
-    struct Piece {
-        SubPoint a, b;
-        double length;
-    };
     std::vector<Piece> pieces;
     for (const auto& chain : chains) {
         if (int(chain.size()) < params.min_chain) continue;
@@ -270,7 +472,18 @@ Structure find_structure(const std::vector<const float*>& planes, int w, int h, 
         const bool closed = std::abs(first % w - last % w) <= 1 && std::abs(first / w - last / w) <= 1;
         std::vector<size_t> kept{0};
         if (closed) {
-            // A loop: split at the point farthest from its start.
+            // A loop: started at its point farthest from its centroid (a
+            // corner, if it has any), split at the point farthest from that.
+            double cx = 0, cy = 0;
+            for (const SubPoint& q : pts) cx += q.x, cy += q.y;
+            cx /= double(pts.size()), cy /= double(pts.size());
+            size_t start = 0;
+            double start_d = -1;
+            for (size_t i = 0; i < pts.size(); ++i) {
+                const double d = std::hypot(pts[i].x - cx, pts[i].y - cy);
+                if (d > start_d) start_d = d, start = i;
+            }
+            std::rotate(pts.begin(), pts.begin() + std::ptrdiff_t(start), pts.end());
             pts.push_back(pts.front());
             size_t far = 0;
             double far_d = -1;
@@ -285,12 +498,14 @@ Structure find_structure(const std::vector<const float*>& planes, int w, int h, 
             simplify(pts, 0, pts.size() - 1, params.tolerance, kept);
         }
         kept.push_back(pts.size() - 1);
-        for (size_t k = 0; k + 1 < kept.size(); ++k) {
-            const SubPoint& a = pts[kept[k]];
-            const SubPoint& b = pts[kept[k + 1]];
+        const std::vector<SubPoint> corners = fitted_polyline(planes, w, h, pts, kept, closed);
+        for (size_t k = 0; k + 1 < corners.size(); ++k) {
+            const SubPoint& a = corners[k];
+            const SubPoint& b = corners[k + 1];
             pieces.push_back({a, b, std::hypot(b.x - a.x, b.y - a.y)});
         }
     }
+    join_corners(pieces);
     std::stable_sort(pieces.begin(), pieces.end(), [](const Piece& a, const Piece& b) { return a.length > b.length; });
 
     // To the lattice, longest first. A point within one pixel (on the
@@ -314,9 +529,10 @@ Structure find_structure(const std::vector<const float*>& planes, int w, int h, 
     };
     for (const Piece& piece : pieces) {
         if (out.segments.size() >= kMaxSegments) break;
-        const int32_t ia = find_near(lattice(piece.a)), ib = find_near(lattice(piece.b));
-        const Point a = ia >= 0 ? out.points[size_t(ia)] : lattice(piece.a);
-        const Point b = ib >= 0 ? out.points[size_t(ib)] : lattice(piece.b);
+        const Point la = lattice(piece.a), lb = lattice(piece.b);
+        const int32_t ia = find_near(la), ib = find_near(lb);
+        const Point a = ia >= 0 ? out.points[size_t(ia)] : la;
+        const Point b = ib >= 0 ? out.points[size_t(ib)] : lb;
         if (a == b) continue;
         bool ok = true;
         for (const auto& s : out.segments)
