@@ -376,7 +376,9 @@ void join_corners(std::vector<Piece>& pieces) {
     auto other = [&](const End& e) -> const SubPoint& { return e.b ? pieces[e.piece].a : pieces[e.piece].b; };
     std::unordered_map<int64_t, std::vector<uint32_t>> grid;  // 4 x 4 pixel cells -> ends
     std::vector<End> ends;
-    auto cell = [](double x, double y) { return (int64_t(std::floor(y / 4)) << 32) ^ int64_t(uint32_t(std::floor(x / 4))); };
+    auto cell = [](double x, double y) {  // (unsigned arithmetic: ends may lie at negative coordinates)
+        return int64_t(uint64_t(int64_t(std::floor(y / 4))) * 0x9E3779B97F4A7C15ull ^ uint64_t(int64_t(std::floor(x / 4))));
+    };
     for (size_t i = 0; i < pieces.size(); ++i)
         for (bool b : {false, true}) {
             ends.push_back({i, b});
