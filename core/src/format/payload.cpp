@@ -318,6 +318,46 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
     }
 }
 
+// Every channel's dequantised unknowns, for the resampling renderers.
+struct ChannelValues {
+    std::vector<std::vector<float>> values;  // [channel][unknown]
+    std::vector<const float*> planes;        // values[c].data()
+};
+static ChannelValues dequantised(const Payload& p, const Wedges& wedges) {
+    ChannelValues out;
+    out.values.assign(p.values.size(), std::vector<float>(size_t(wedges.unknowns)));
+    for (size_t c = 0; c < p.values.size(); ++c) {
+        for (size_t i = 0; i < out.values[c].size(); ++i) out.values[c][i] = float(payload_value(p, c, p.values[c][i]));
+        out.planes.push_back(out.values[c].data());
+    }
+    return out;
+}
+
+// The pixels the line edges paint (render_payload's paint_lines), each
+// with the line painted last on it (the one it shows): sorted by pixel.
+struct PaintedPixel {
+    uint32_t pixel;  // y grid_w + x
+    uint32_t edge;   // in interior_edges order
+    uint32_t line;   // in flag order (line_values' index)
+};
+static std::vector<PaintedPixel> painted_line_pixels(const TriMesh& mesh, const std::vector<Edge>& edges,
+                                                     const Payload& p) {
+    std::vector<PaintedPixel> painted;  // in paint order
+    for (size_t i = 0, line = 0; i < edges.size() && i < p.line.size(); ++i) {
+        if (!p.line[i]) continue;
+        for_each_line_pixel(mesh.vertices[size_t(edges[i][0])], mesh.vertices[size_t(edges[i][1])], [&](int x, int y) {
+            painted.push_back({uint32_t(y) * uint32_t(p.grid_w) + uint32_t(x), uint32_t(i), uint32_t(line)});
+        });
+        ++line;
+    }
+    std::stable_sort(painted.begin(), painted.end(),
+                     [](const PaintedPixel& a, const PaintedPixel& b) { return a.pixel < b.pixel; });
+    std::vector<PaintedPixel> shown;
+    for (size_t k = 0; k < painted.size(); ++k)
+        if (k + 1 == painted.size() || painted[k + 1].pixel != painted[k].pixel) shown.push_back(painted[k]);
+    return shown;
+}
+
 // The spline at point (x, y) (pixels) near edge (a, b): in whichever of the
 // edge's triangles holds it best (the largest least barycentric weight),
 // its weights clamped to that triangle.
@@ -365,45 +405,26 @@ void render_payload_area(const TriMesh& mesh, const Payload& p, const Wedges* kn
     Wedges built;
     if (!known) built = build_wedges(mesh, p.sharp);
     const Wedges& wedges = known ? *known : built;
-    std::vector<std::vector<float>> vals(p.values.size(), std::vector<float>(size_t(wedges.unknowns)));
-    std::vector<const float*> channel_values;
-    for (size_t c = 0; c < p.values.size(); ++c) {
-        for (size_t i = 0; i < vals[c].size(); ++i) vals[c][i] = float(payload_value(p, c, p.values[c][i]));
-        channel_values.push_back(vals[c].data());
-    }
+    const ChannelValues cv = dequantised(p, wedges);
+    const std::vector<std::vector<float>>& vals = cv.values;
     const bool moved = !p.offsets.empty();
     TriMesh fine;
     if (moved) fine = fine_mesh(mesh, p.offsets);
     const TriMesh& m = moved ? fine : mesh;
     const int scale = moved ? kFineScale : 1;
     AreaAccumulator acc({p.grid_w, p.grid_h, out_w, out_h, scale}, int(p.values.size()), planes);
-    acc.add_mesh(m, wedges.corner, channel_values, threads);
+    acc.add_mesh(m, wedges.corner, cv.planes, threads);
     if (!p.line.empty()) {
         // Each line pixel's square raised from the spline to the line's
         // value; where lines share a pixel, the later one's (as painted).
         const std::vector<Edge> edges = interior_edges(mesh);
-        std::vector<std::pair<uint64_t, uint32_t>> painted;  // (pixel, line edge), in paint order
-        for (size_t i = 0; i < edges.size() && i < p.line.size(); ++i) {
-            if (!p.line[i]) continue;
-            for_each_line_pixel(mesh.vertices[size_t(edges[i][0])], mesh.vertices[size_t(edges[i][1])],
-                                [&](int x, int y) {
-                                    painted.push_back({uint64_t(y) * uint64_t(p.grid_w) + uint64_t(x), uint32_t(i)});
-                                });
-        }
-        std::stable_sort(painted.begin(), painted.end(),
-                         [](const auto& a, const auto& b) { return a.first < b.first; });
-        std::vector<uint32_t> line_index(edges.size(), 0);
-        for (size_t i = 0, k = 0; i < edges.size() && i < p.line.size(); ++i)
-            if (p.line[i]) line_index[i] = uint32_t(k++);
         std::vector<float> under(p.values.size()), delta(p.values.size());
-        for (size_t k = 0; k < painted.size(); ++k) {
-            if (k + 1 < painted.size() && painted[k + 1].first == painted[k].first) continue;  // painted over
-            const int x = int(painted[k].first % uint64_t(p.grid_w)), y = int(painted[k].first / uint64_t(p.grid_w));
-            const Edge& e = edges[painted[k].second];
+        for (const PaintedPixel& px : painted_line_pixels(mesh, edges, p)) {
+            const int x = int(px.pixel % uint32_t(p.grid_w)), y = int(px.pixel / uint32_t(p.grid_w));
             std::fill(under.begin(), under.end(), 0.0f);
-            spline_near_edge(m, scale, wedges.corner, vals, e, x, y, under);
+            spline_near_edge(m, scale, wedges.corner, vals, edges[px.edge], x, y, under);
             for (size_t c = 0; c < p.values.size(); ++c)
-                delta[c] = float(payload_value(p, c, p.line_values[c][line_index[painted[k].second]])) - under[c];
+                delta[c] = float(payload_value(p, c, p.line_values[c][px.line])) - under[c];
             acc.add_pixel_square(x, y, delta.data());
         }
     }
@@ -416,16 +437,12 @@ void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* kno
     if (!known) built = build_wedges(mesh, p.sharp);
     const Wedges& wedges = known ? *known : built;
     const size_t C = p.values.size();
-    std::vector<std::vector<float>> vals(C, std::vector<float>(size_t(wedges.unknowns)));
-    std::vector<const float*> channel_values;
-    for (size_t c = 0; c < C; ++c) {
-        for (size_t i = 0; i < vals[c].size(); ++i) vals[c][i] = float(payload_value(p, c, p.values[c][i]));
-        channel_values.push_back(vals[c].data());
-    }
+    const ChannelValues cv = dequantised(p, wedges);
+    const std::vector<std::vector<float>>& vals = cv.values;
     const bool moved = !p.offsets.empty();
     const TriMesh fine = (moved || p.antialias || !p.line.empty()) ? fine_mesh(mesh, p.offsets) : TriMesh();
     BoxAccumulator acc(shown_w, shown_h, p.grid_w, out_w, out_h, int(C), planes);
-    acc.add_mesh(moved ? fine : mesh, wedges.corner, channel_values, moved ? kFineScale : 1, threads);
+    acc.add_mesh(moved ? fine : mesh, wedges.corner, cv.planes, moved ? kFineScale : 1, threads);
     // Pixels render_payload sets otherwise than the spline at their centre:
     // each raised from that to what it shows. (A row's value as apply_rows
     // computes it.)
@@ -446,22 +463,12 @@ void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* kno
     }
     if (!p.line.empty()) {
         // The last line painted on a pixel is what it shows.
-        const std::vector<Edge> edges = interior_edges(mesh);
-        std::vector<std::pair<uint32_t, uint32_t>> painted;  // (pixel, line), in paint order
-        for (size_t i = 0, line = 0; i < edges.size() && i < p.line.size(); ++i) {
-            if (!p.line[i]) continue;
-            for_each_line_pixel(mesh.vertices[size_t(edges[i][0])], mesh.vertices[size_t(edges[i][1])],
-                                [&](int x, int y) { painted.push_back({uint32_t(y) * uint32_t(p.grid_w) + uint32_t(x), uint32_t(line)}); });
-            ++line;
+        const std::vector<PaintedPixel> painted = painted_line_pixels(mesh, interior_edges(mesh), p);
+        std::vector<uint32_t> pixels, line_of;
+        for (const PaintedPixel& px : painted) {
+            pixels.push_back(px.pixel);
+            line_of.push_back(px.line);
         }
-        std::stable_sort(painted.begin(), painted.end(), [](const auto& a, const auto& b) { return a.first < b.first; });
-        std::vector<uint32_t> pixels;
-        std::vector<uint32_t> line_of;
-        for (size_t k = 0; k < painted.size(); ++k)
-            if (k + 1 == painted.size() || painted[k + 1].first != painted[k].first) {
-                pixels.push_back(painted[k].first);
-                line_of.push_back(painted[k].second);
-            }
         PixelRows centres;
         antialias_rows(fine, wedges.corner, pixels, p.grid_w, p.grid_h, &centres);
         for (size_t k = 0; k < pixels.size(); ++k) {
