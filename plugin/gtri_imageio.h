@@ -37,6 +37,7 @@ public:
 
 private:
     ImageSpec level_spec(int level) const;
+    int level_origin_y(int h) const;  // a level h rows high: its data window's first row
     bool decode_level(int level);  // called with the lock held
     std::vector<uint8_t> m_file;
     gtri::FileInfo m_info;

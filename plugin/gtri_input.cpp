@@ -125,6 +125,10 @@ bool GtriInput::close() {
     return true;
 }
 
+int GtriInput::level_origin_y(int h) const {
+    return h == m_file_spec.height ? m_file_spec.y : int(std::floor(m_file_spec.y * (double(h) / m_file_spec.height)));
+}
+
 ImageSpec GtriInput::level_spec(int level) const {
     int w = 0, h = 0;
     gtri_plugin::mip_level_size(m_hints, level, w, h);
@@ -134,7 +138,7 @@ ImageSpec GtriInput::level_spec(int level) const {
     // (pixels per inch) scaled with it.
     const double fx = double(w) / spec.width, fy = double(h) / spec.height;
     spec.x = int(std::floor(spec.x * fx));
-    spec.y = int(std::floor(spec.y * fy));
+    spec.y = level_origin_y(h);
     spec.full_x = int(std::floor(spec.full_x * fx));
     spec.full_y = int(std::floor(spec.full_y * fy));
     spec.full_width = std::max(1, int(std::lround(spec.full_width * fx)));
@@ -205,15 +209,18 @@ bool GtriInput::read_native_scanlines(int subimage, int miplevel, int ybegin, in
         errorfmt("gtri: no subimage {} / MIP level {}", subimage, miplevel);
         return false;
     }
-    const ImageSpec spec = miplevel == m_level ? m_spec : level_spec(miplevel);
+    // (The level's rows without a copy of its spec and metadata per call.)
+    int w = 0, h = 0;
+    gtri_plugin::mip_level_size(m_hints, miplevel, w, h);
+    const int y0 = level_origin_y(h);
     // Scanline numbers count from the data window's origin.
-    if (ybegin < spec.y || yend > spec.y + spec.height || ybegin > yend) {
+    if (ybegin < y0 || yend > y0 + h || ybegin > yend) {
         errorfmt("gtri: scanlines {}..{} out of range", ybegin, yend);
         return false;
     }
     if (!decode_level(miplevel)) return false;
-    const size_t row = spec.scanline_bytes(true);
-    std::memcpy(data, m_pixels[size_t(miplevel)].data() + size_t(ybegin - spec.y) * row, size_t(yend - ybegin) * row);
+    const size_t row = size_t(w) * m_file_spec.pixel_bytes(true);
+    std::memcpy(data, m_pixels[size_t(miplevel)].data() + size_t(ybegin - y0) * row, size_t(yend - ybegin) * row);
     return true;
 }
 
