@@ -45,6 +45,7 @@ gtri_stage(gtri_format
   src/format/range_coder.cpp
   src/format/sharp_edge_coder.cpp
   src/format/subpixel_coder.cpp
+  src/format/text_coder.cpp
   src/format/value_snaps.cpp
   src/format/wedges.cpp
 )

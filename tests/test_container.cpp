@@ -3,6 +3,13 @@
 #include "format/container.h"
 #include "common/crc32.h"
 #include "format/metadata.h"
+#include "format/text_coder.h"
+
+#include <fstream>
+#include <random>
+#include <sstream>
+
+#include "test_util.h"
 
 using namespace gtri;
 
@@ -136,8 +143,9 @@ TEST(Container, SmallFilesCannotDeclareHugeImages) {
 }
 
 TEST(Container, HostileMetadataCountsAreRejectedBeforeAllocation) {
-    for (int version : {7, 8}) {
+    for (int version : {7, 8, 10}) {
         std::vector<uint8_t> body = {0xFF, 0xFF, 0xFF, 0xFF, 0x0F};  // 2^32-1 items
+        if (version == 10) body.insert(body.begin(), 0);           // (the compact layout)
         std::vector<MetaItem> items;
         EXPECT_FALSE(parse_metadata(body.data(), body.size(), version, items));
     }
@@ -204,4 +212,166 @@ TEST(Container, CompactMetadataRejectsBadStringReferences) {
     ASSERT_TRUE(parse_metadata(fine.data(), fine.size(), 8, back));
     EXPECT_EQ(back[1].strings, std::vector<std::string>{"zzy"});
     EXPECT_EQ(back[1].type_hint, "string");
+}
+
+// What oiiotool and a PNG bring along: the metadata of a plain conversion.
+static std::vector<MetaItem> oiiotool_metadata() {
+    const std::string history = "oiiotool /home/alice/drawings/chart.png --attrib gtri:bpp 0.05 -o chart.gtri";
+    return {
+        {"oiio:ColorSpace", "string", MetaType::String, {}, {}, {"sRGB"}, {}},
+        {"ResolutionUnit", "string", MetaType::String, {}, {}, {"inch"}, {}},
+        {"XResolution", "float", MetaType::Float32, {}, {71.9836f}, {}, {}},
+        {"YResolution", "float", MetaType::Float32, {}, {71.9836f}, {}, {}},
+        {"Exif:ImageHistory", "string", MetaType::String, {}, {}, {history}, {}},
+        {"Software", "string", MetaType::String, {}, {}, {"OpenImageIO 2.4.7.1 : " + history}, {}},
+    };
+}
+
+// Version 10 range-codes the items: they come back exactly, in far fewer
+// bytes than the compact form where the strings are text.
+TEST(Container, CodedMetadataRoundTripsExactlyAndIsSmaller) {
+    std::vector<MetaItem> items = oiiotool_metadata();
+    for (const MetaItem& m : sample_metadata()) items.push_back(m);
+    items.push_back({"my:ints", "int[3]", MetaType::Int32, {-1, 0, 2147483647}, {}, {}, {}});
+    items.push_back({"my:uint", "uint", MetaType::Int32, {7}, {}, {}, {}});
+    items.push_back({"my:empty", "", MetaType::String, {}, {}, {""}, {}});
+    items.push_back({"my:pair", "string[2]", MetaType::String, {}, {}, {"inch", "ch"}, {}});
+    items.push_back({"my:none", "string[0]", MetaType::String, {}, {}, {}, {}});
+    items.push_back({"my:same", "string[2]", MetaType::String, {}, {}, {"inch", "ch"}, {}});
+    items.push_back({"my:nan", "float", MetaType::Float32, {}, {-0.0f}, {}, {}});
+    std::vector<uint8_t> compact, coded;
+    write_metadata(items, 8, compact);
+    write_metadata(items, 10, coded);
+    ASSERT_FALSE(coded.empty());
+    EXPECT_EQ(coded[0], 1) << "the coded layout";
+    std::vector<MetaItem> back;
+    Status s = parse_metadata(coded.data(), coded.size(), 10, back);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(back, items);
+    // (Measured: 77 coded bytes against 197 compact ones.)
+    EXPECT_LT(2 * coded.size(), compact.size()) << coded.size() << " against " << compact.size();
+
+    // The command line, the bytes that cost a plain oiiotool conversion its
+    // quality at low rates: at most 4 bits a character on top of the rest
+    // (measured: 3.7, the path and file names new to the model).
+    std::vector<uint8_t> without;
+    write_metadata(std::vector<MetaItem>(items.begin(), items.begin() + 4), 10, without);
+    std::vector<uint8_t> four_plus_history;
+    write_metadata(std::vector<MetaItem>(items.begin(), items.begin() + 6), 10, four_plus_history);
+    EXPECT_LT(8 * (four_plus_history.size() - without.size()), 4 * items[4].strings[0].size())
+        << four_plus_history.size() << " against " << without.size();
+
+    // Every cut is an error or exactly the items (a range coder's last bytes
+    // may not be needed); a flipped byte is an error or other items, never a crash.
+    for (size_t n = 0; n < coded.size(); ++n) {
+        std::vector<MetaItem> cut;
+        if (parse_metadata(coded.data(), n, 10, cut)) {
+            EXPECT_EQ(cut, items) << "cut at " << n;
+        }
+    }
+    for (size_t i = 0; i < coded.size(); ++i)
+        for (uint8_t bit : {0x01, 0x10, 0x80}) {
+            std::vector<uint8_t> bad = coded;
+            bad[i] ^= bit;
+            std::vector<MetaItem> other;
+            (void)parse_metadata(bad.data(), bad.size(), 10, other);
+        }
+}
+
+// Where the coded layout would not be smaller (random bytes), version 10
+// writes the compact bytes behind a layout byte of 0.
+TEST(Container, CodedMetadataFallsBackToCompactForRandomBytes) {
+    std::mt19937 rng(7);
+    MetaItem icc{"ICCProfile", "uint8[3000]", MetaType::Bytes, {}, {}, {}, std::vector<uint8_t>(3000)};
+    for (uint8_t& b : icc.bytes) b = uint8_t(rng());
+    std::vector<uint8_t> body;
+    write_metadata({icc}, 10, body);
+    ASSERT_FALSE(body.empty());
+    EXPECT_EQ(body[0], 0);
+    std::vector<uint8_t> compact;
+    write_metadata({icc}, 8, compact);
+    EXPECT_EQ(body.size(), compact.size() + 1);
+    std::vector<MetaItem> back;
+    ASSERT_TRUE(parse_metadata(body.data(), body.size(), 10, back));
+    EXPECT_EQ(back, std::vector<MetaItem>{icc});
+    const std::vector<uint8_t> unknown_layout = {2, 0};
+    EXPECT_FALSE(parse_metadata(unknown_layout.data(), unknown_layout.size(), 10, back));
+    EXPECT_FALSE(parse_metadata(nullptr, 0, 10, back));
+}
+
+// A few coded bytes can stand for megabytes of one repeated letter: the
+// reader refuses to expand a body past 256 units a byte (and 64 KiB) before
+// it allocates, and the writer never relies on more.
+TEST(Container, CodedMetadataExpansionIsBounded) {
+    MetaItem big{"Comment", "string", MetaType::String, {}, {}, {std::string(3 << 20, 'a')}, {}};
+    std::vector<uint8_t> body = {1};
+    write_coded_metadata({big}, body);
+    ASSERT_LT(body.size(), size_t(12000));  // (the flags of a long match cost a hundredth of a bit)
+    std::vector<MetaItem> back;
+    Status s = parse_metadata(body.data(), body.size(), 10, back);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("corrupt metadata"), std::string::npos) << s.message;
+    // The writer keeps such items readable: compact layout.
+    std::vector<uint8_t> written;
+    write_metadata({big}, 10, written);
+    EXPECT_EQ(written[0], 0);
+    ASSERT_TRUE(parse_metadata(written.data(), written.size(), 10, back));
+    EXPECT_EQ(back[0].strings[0].size(), size_t(3 << 20));
+    // More items than a file may hold.
+    const MetaItem tiny{"my:a", "int", MetaType::Int32, {1}, {}, {}, {}};
+    std::vector<uint8_t> many = {1};
+    write_coded_metadata(std::vector<MetaItem>(kMaxMetaItems + 1, tiny), many);
+    s = parse_metadata(many.data(), many.size(), 10, back);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("item count"), std::string::npos) << s.message;
+}
+
+// The priming dictionary is part of the format: docs/FORMAT.md quotes it
+// byte for byte (one line a line of the fenced block after "Dictionary").
+TEST(Container, MetadataDictionaryIsTheOneTheFormatDocumentQuotes) {
+    std::ifstream f(std::string(GTRI_TESTIMAGES) + "/../docs/FORMAT.md");
+    ASSERT_TRUE(f) << "docs/FORMAT.md";
+    std::stringstream ss;
+    ss << f.rdbuf();
+    const std::string doc = ss.str();
+    const size_t head = doc.find("The dictionary, byte for byte");
+    ASSERT_NE(head, std::string::npos);
+    const size_t open = doc.find("```\n", head);
+    ASSERT_NE(open, std::string::npos);
+    const size_t close = doc.find("```\n", open + 4);
+    ASSERT_NE(close, std::string::npos);
+    EXPECT_EQ(doc.substr(open + 4, close - open - 4), std::string(text_model_dictionary()));
+}
+
+TEST(Container, VersionTenFilesDecodeAsRecorded) {
+    // Written by the first version 10 encoder through oiiotool (the v8 file's
+    // crop, settings and attributes): guards the coded metadata chunk,
+    // whose items must come back exactly.
+    gtri_test::expect_decodes_as_recorded("v10_pic5crop64.gtri", "v10_pic5crop64_decoded.pgm", 10);
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v10_pic5crop64.gtri");
+    ASSERT_FALSE(file.empty());
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    auto item = [&](const std::string& name) -> const MetaItem* {
+        for (const MetaItem& m : c.metadata)
+            if (m.name == name) return &m;
+        return nullptr;
+    };
+    const MetaItem* software = item("Software");
+    const MetaItem* history = item("Exif:ImageHistory");
+    const MetaItem* matrix = item("worldtocamera");
+    ASSERT_TRUE(software && history && matrix && item("Artist") && item("XResolution") && item("ResolutionUnit"));
+    EXPECT_EQ(item("Artist")->strings, std::vector<std::string>{"gtri golden file"});
+    EXPECT_EQ(item("ResolutionUnit")->strings, std::vector<std::string>{"inch"});
+    EXPECT_EQ(item("XResolution")->floats, std::vector<float>{72.0f});
+    EXPECT_EQ(software->strings[0], "OpenImageIO 2.4.7.1 : " + history->strings[0]);
+    EXPECT_EQ(history->strings[0].rfind("oiiotool pic5.png --cut 64x64+240+180 --ch R", 0), 0u);
+    EXPECT_EQ(matrix->type_hint, "matrix");
+    EXPECT_EQ(matrix->floats.size(), 16u);
+    // Coded, and smaller than the same items compact.
+    std::vector<uint8_t> compact, coded;
+    write_metadata(c.metadata, 8, compact);
+    write_metadata(c.metadata, 10, coded);
+    EXPECT_EQ(coded[0], 1);
+    EXPECT_LT(coded.size() + 100, compact.size()) << coded.size() << " against " << compact.size();
 }

@@ -101,10 +101,10 @@ done
 check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
 
 # Quality and vertex count options.
-check "gtri:edges off and on both write version 9, and both decode" bash -c "
+check "gtri:edges off and on both write version 10, and both decode" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges off -o e_off.gtri &&
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
-    iinfo -v e_off.gtri | grep -q 'gtri:version: 9' && iinfo -v e_on.gtri | grep -q 'gtri:version: 9' &&
+    iinfo -v e_off.gtri | grep -q 'gtri:version: 10' && iinfo -v e_on.gtri | grep -q 'gtri:version: 10' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
 # (No metadata, so that the files differ only where the option acts.)

@@ -19,8 +19,10 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // adds snapped quantiser levels to the payload prefix (value_snaps.h).
 // Version 7 puts the vertices on a lattice of its choosing (position_grid.h,
 // 2 bits before the positions). Version 8 codes the metadata chunk compactly
-// (metadata.h); it is what the encoder writes. Readers read all eight.
-constexpr uint8_t kVersion = 9;
+// (metadata.h). Version 9 adds anti-aliased sharp edges and sub-pixel
+// vertices (antialias.h). Version 10 range-codes the metadata chunk
+// (metadata.h, text_coder.h); it is what the encoder writes. Readers read all ten.
+constexpr uint8_t kVersion = 10;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.
