@@ -452,20 +452,45 @@ TEST(Codec, LettingFitsGoLeavesTheFileUnchanged) {
     }
 }
 
-TEST(Codec, NanAndInfInFloatInputAreHandled) {
-    Image img = gtri_test::make_image(40, 30, 1, [](int x, int y, int) {
-        if (x == 5 && y == 5) return std::numeric_limits<float>::quiet_NaN();
-        if (x == 6 && y == 5) return std::numeric_limits<float>::infinity();
-        if (x == 7 && y == 5) return -std::numeric_limits<float>::infinity();
-        return 0.5f;
-    });
+// The coder keeps finite values within the half range: NaN, infinities and
+// larger values are refused with a message that names the channel, the
+// pixel and the fix, never coded as something else.
+TEST(Codec, NonFiniteAndOutOfRangeValuesAreRefused) {
+    struct Case {
+        float value;
+        const char* says;
+    };
+    for (const Case& c : {Case{std::numeric_limits<float>::quiet_NaN(), "holds NaN at pixel (5, 7); gtri stores finite"},
+                          Case{std::numeric_limits<float>::infinity(), "holds +Inf at pixel (5, 7)"},
+                          Case{-std::numeric_limits<float>::infinity(), "holds -Inf at pixel (5, 7)"},
+                          Case{1e6f, "holds 1e+06 at pixel (5, 7), beyond the range"},
+                          Case{-65505.0f, "holds -65505 at pixel (5, 7)"}}) {
+        Image img = gtri_test::make_image(40, 30, 2, [&](int x, int y, int ch) {
+            return x == 5 && y == 7 && ch == 1 ? c.value : 0.5f;
+        });
+        EncodeInput in;
+        in.image = &img;
+        in.pixel_type = PixelType::Float;
+        in.channel_names = {"Z", "depth"};
+        EncodeParams p;
+        p.vertices = 50;
+        std::vector<uint8_t> out;
+        Status s = encode(in, p, out);
+        EXPECT_FALSE(s) << c.says;
+        EXPECT_NE(s.message.find(std::string("channel depth ") + c.says), std::string::npos) << s.message;
+        EXPECT_NE(s.message.find(std::isfinite(c.value) ? "--mulc" : "--fixnan"), std::string::npos) << s.message;
+        EXPECT_TRUE(out.empty());
+    }
+    // The range's ends themselves are kept.
+    Image img = gtri_test::make_image(40, 30, 1, [](int x, int, int) { return x < 20 ? -65504.0f : 65504.0f; });
     EncodeParams p;
     p.vertices = 50;
     auto file = encode_ok(img, p);
     Image out;
     FileInfo info;
     ASSERT_TRUE(decode(file.data(), file.size(), out, info));
-    for (float v : out.data) EXPECT_TRUE(std::isfinite(v));
+    EXPECT_NEAR(out.data[0], -65504.0f, 1.0f);
+    EXPECT_NEAR(out.data[39], 65504.0f, 1.0f);
 }
 
 TEST(Codec, CorruptAndTruncatedFilesGiveClearErrors) {

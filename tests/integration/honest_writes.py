@@ -175,6 +175,23 @@ b.specmod().attribute("compression", "zip")
 b.specmod().attribute("gtri:bpp", 0.5)
 check("compression zip (from an EXR input) is ignored", b.write("zip.gtri"), b.geterror())
 
+# Values the coder cannot keep (NaN, infinities, beyond the half range) are
+# refused, naming the channel, the pixel and the fix; an old file stays.
+for value, label, fix in ((float("nan"), "NaN", "--fixnan"), (float("inf"), "+Inf", "--fixnan"),
+                          (1e6, "1e+06", "--mulc")):
+    a = np.full((20, 30, 3), 0.25, np.float32)
+    a[4, 3, 1] = value
+    b = buf_of(a)
+    old_file("values.gtri")
+    ok = b.write("values.gtri")
+    err = b.geterror()
+    check("a float image holding %s is refused, naming channel G, pixel (3, 4) and %s" % (label, fix),
+          not ok and "channel G holds %s at pixel (3, 4)" % label in err and fix in err and is_old("values.gtri"), err)
+r = run_tool(["oiiotool", "--nosoftwareattrib", "--pattern", "constant:color=1e6,0,0", "16x16", "3", "-d", "float",
+              "-o", "huge.gtri"])
+check("oiiotool with a value of 1e6 exits non-zero, naming it, and writes nothing",
+      r.returncode != 0 and "1e+06" in r.stdout + r.stderr and not os.path.exists("huge.gtri"), r.stdout + r.stderr)
+
 # gtri:metadata: "image" drops the tool's record of how the file was made,
 # "none" every attribute; the default keeps them all.
 for kept, expect in (("all", {"Artist", "Software"}), ("image", {"Artist"}), ("none", set())):

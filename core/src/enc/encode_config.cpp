@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
 #include <string>
 
 #include "format/container.h"
@@ -17,6 +18,41 @@ double rd_lambda(double step, double mean_weight, double channel_weight) {
 }
 
 double quality_psnr(int quality) { return 15.0 + 0.35 * double(std::clamp(quality, 1, 100)); }
+
+namespace {
+
+// The coder stores finite values within the half range, so that is what it
+// accepts: anything else would come back changed (clamped, or NaN as 0),
+// and a write must not report success for data it did not keep.
+Status check_values(const EncodeInput& in) {
+    const Image& img = *in.image;
+    const size_t n = size_t(img.width) * size_t(img.height);
+    for (int c = 0; c < img.channels; ++c) {
+        const float* p = img.plane(c);
+        for (size_t i = 0; i < n; ++i) {
+            const float v = p[i];
+            if (std::isfinite(v) && std::fabs(v) <= kMaxSampleMagnitude) continue;
+            const std::string channel =
+                in.channel_names.empty() ? standard_channel_names(img.channels)[size_t(c)] : in.channel_names[size_t(c)];
+            char value[32], where[160];
+            if (std::isnan(v)) std::snprintf(value, sizeof value, "NaN");
+            else if (std::isinf(v)) std::snprintf(value, sizeof value, "%cInf", v > 0 ? '+' : '-');
+            else std::snprintf(value, sizeof value, "%g", double(v));
+            std::snprintf(where, sizeof where, "gtri: channel %.40s holds %s at pixel (%zu, %zu)", channel.c_str(), value,
+                          i % size_t(img.width), i / size_t(img.width));
+            if (!std::isfinite(v))
+                return Status::failure(std::string(where) +
+                                       "; gtri stores finite values only: replace NaN and infinite values first "
+                                       "(oiiotool --fixnan black, or --fixnan box3)");
+            return Status::failure(std::string(where) +
+                                   ", beyond the range gtri stores (-65504 to 65504, that of half floats): scale "
+                                   "the image into it first (oiiotool --mulc)");
+        }
+    }
+    return Status::success();
+}
+
+}  // namespace
 
 Status validate_request(const EncodeInput& in, const EncodeParams& requested, EncodeParams& params) {
     if (!in.image) return Status::failure("gtri: no image given");
@@ -35,6 +71,8 @@ Status validate_request(const EncodeInput& in, const EncodeParams& requested, En
         return Status::failure("gtri: pixel buffer does not match the image size");
     if (!in.channel_names.empty() && int(in.channel_names.size()) != img.channels)
         return Status::failure("gtri: channel name count does not match the channel count");
+    Status values = check_values(in);
+    if (!values) return values;
     if (requested.target_bpp < 0 || !std::isfinite(requested.target_bpp))
         return Status::failure("gtri: the target bpp must be a positive number");
     if (requested.effort < 0 || requested.effort > 3)

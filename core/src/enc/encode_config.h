@@ -16,6 +16,9 @@ namespace gtri {
 // 125 bytes a pixel and tens of microseconds, so 2^26 already takes some
 // 8 GB and most of an hour.
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
+// The largest sample magnitude the coder keeps (the half range); the
+// encoder refuses larger values, NaN and infinities (validate_request).
+constexpr float kMaxSampleMagnitude = 65504.0f;
 // Above 2^19 pixels (724²) the effort chosen by size is 2: as good as 3
 // there at half the time (docs/ENCODER.md, "Efforts").
 constexpr int64_t kFullSearchPixels = int64_t(1) << 19;
