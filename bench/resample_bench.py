@@ -91,7 +91,7 @@ def level_rows(images, work):
         while True:
             lw, lh = -(-w // 2 ** k), -(-h // 2 ** k)
             lk, ok_, bk = (os.path.join(work, f) for f in ("lk.png", "ok.tif", "bk.png"))
-            ok, _ = run(["oiiotool", g, "--selectmip", str(k), "-o", lk])
+            ok, _ = run(["oiiotool", "--iconfig", "gtri:mipmap", "1", g, "--selectmip", str(k), "-o", lk])
             if not ok:
                 break
             run(["oiiotool", src, "--resize:filter=box", "%dx%d" % (lw, lh), "-d", "float", "-o", ok_])

@@ -88,6 +88,14 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     m_spec = ImageSpec(m_info.width, m_info.height, m_info.channels, native);
     m_spec.channelnames = m_info.channel_names;
     m_spec.alpha_channel = m_info.alpha_channel;
+    // A file marks alpha only when it is the last channel; elsewhere (a
+    // render's R,G,B,A,Z,...) it and depth are known by name, as OIIO's
+    // OpenEXR reader knows them.
+    for (int c = 0; c < m_spec.nchannels; ++c) {
+        const std::string& n = m_spec.channelnames[size_t(c)];
+        if (m_spec.alpha_channel < 0 && (n == "A" || n == "Alpha")) m_spec.alpha_channel = c;
+        if (m_spec.z_channel < 0 && (n == "Z" || n == "Depth")) m_spec.z_channel = c;
+    }
     gtri_plugin::metadata_to_spec(m_info.metadata, m_spec);
     m_spec.attribute("compression", "gtri");
     m_spec.attribute("oiio:BitsPerSample", int(native.size() * 8));

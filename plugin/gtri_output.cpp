@@ -31,13 +31,19 @@ bool GtriOutput::open(const std::string& name, const ImageSpec& userspec, OpenMo
         errorfmt("gtri: volume images are not supported");
         return false;
     }
-    if (m_spec.nchannels < 1 || m_spec.nchannels > 4) {
-        errorfmt("gtri: supports 1 to 4 channels, not {}", m_spec.nchannels);
+    if (m_spec.nchannels < 1 || m_spec.nchannels > 64) {
+        errorfmt("gtri: supports 1 to 64 channels, not {}", m_spec.nchannels);
         return false;
     }
     if (uint64_t(m_spec.width) > 65536 || uint64_t(m_spec.height) > 65536 ||
         uint64_t(m_spec.width) * uint64_t(m_spec.height) > (uint64_t(1) << 28)) {
         errorfmt("gtri: {}x{} exceeds the size limit (65536 per side, 2^28 pixels)", m_spec.width, m_spec.height);
+        return false;
+    }
+    // (The encoder's limit, checked before the pixels are buffered.)
+    if (uint64_t(m_spec.width) * uint64_t(m_spec.height) * uint64_t(m_spec.nchannels) > (uint64_t(1) << 28)) {
+        errorfmt("gtri: {}x{} with {} channels exceeds the encoder's limit of 2^28 samples (pixels x channels)",
+                 m_spec.width, m_spec.height, m_spec.nchannels);
         return false;
     }
     std::string problem;

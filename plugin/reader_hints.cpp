@@ -3,6 +3,8 @@
 #include <OpenImageIO/strutil.h>
 
 #include <cmath>
+#include <cstdlib>
+#include <cstring>
 
 #include "option_reader.h"
 #include "wireframe.h"
@@ -65,6 +67,9 @@ bool reader_hints_from_config(const ImageSpec& config, int file_w, int file_h, R
     hints.width = int(w);
     hints.height = int(h);
     hints.resampled = hints.width != file_w || hints.height != file_h;
+    // (Tools such as iv pass no hints: the environment stands in.)
+    const char* env = std::getenv("GTRI_MIPMAP");
+    hints.mipmap = env && *env && std::strcmp(env, "0") != 0;
     if (!r.on_off("gtri:mipmap", hints.mipmap)) return false;
     hints.wireframe = wireframe_requested(config.get_int_attribute("gtri:wireframe", -1));
     return true;

@@ -3,8 +3,12 @@
 //   gtri:scale       a number from 1/16 to 16: the image read at that
 //                    multiple of its size (each side rounded, at least 1)
 //   gtri:resolution  "WxH" (or two ints): the image read at that size
-//   gtri:mipmap      1 (default): MIP levels 1, 2, ... after the image;
-//                    0: the image alone
+//   gtri:mipmap      1: MIP levels 1, 2, ... after the image; 0: the image
+//                    alone; unset: the environment variable GTRI_MIPMAP
+//                    (unset or 0: the image alone). Off by default so that
+//                    a conversion writes the image, not a pyramid: OIIO's
+//                    OpenEXR writer refuses MIP levels for a scanline file
+//                    and its PNG writer drops them with a warning
 //   gtri:wireframe   1: the triangulation drawn over the pixels
 // A read is at most kMaxReadSide a side and kMaxReadPixels pixels.
 #pragma once
@@ -21,7 +25,7 @@ constexpr uint64_t kMaxReadPixels = uint64_t(1) << 28;
 struct ReadHints {
     int width = 0, height = 0;  // level 0: the file's size, or the one asked for
     bool resampled = false;     // level 0 is not the file's own size
-    bool mipmap = true;
+    bool mipmap = false;
     bool wireframe = false;
 };
 

@@ -218,7 +218,7 @@ TEST(Codec, ConstantNoiseAndExtremeAspectImagesRoundTrip) {
         if (std::string(k.what) == "constant") {
             EXPECT_LE(st.vertices, 16u);
         }
-        EXPECT_GE(file.size(), min_file_bytes(uint64_t(k.w) * k.h)) << k.what;
+        EXPECT_GE(file.size(), min_file_bytes(uint64_t(k.w) * k.h, img.channels)) << k.what;
         Image out;
         FileInfo info;
         Status s = decode(file.data(), file.size(), out, info);
@@ -592,4 +592,45 @@ TEST(Codec, ParseThenRenderIsDecode) {
     ParsedFilePtr parsed;
     EXPECT_FALSE(parse(file.data(), file.size(), parsed));
     EXPECT_FALSE(parsed);
+}
+
+// Eight and 36 channels through the codec: one mesh, every channel's values.
+TEST(Codec, ManyChannelsShareOneMesh) {
+    for (int nc : {8, 36}) {
+        Image img = gtri_test::make_image(60, 44, nc, [](int x, int y, int c) {
+            const bool inside = (x - 28) * (x - 28) + (y - 20) * (y - 20) < 14 * 14;
+            return inside ? 0.2f + 0.02f * float(c) : 0.9f - 0.01f * float(c) * float(x) / 60.0f;
+        });
+        EncodeInput in;
+        in.image = &img;
+        for (int c = 0; c < nc; ++c) in.channel_names.push_back("pass" + std::to_string(c));
+        EncodeParams p;
+        p.quality = 90;
+        std::vector<uint8_t> file;
+        EncodeStats st;
+        Status s = encode(in, p, file, &st);
+        ASSERT_TRUE(s) << s.message;
+        Image out;
+        FileInfo info;
+        s = decode(file.data(), file.size(), out, info);
+        ASSERT_TRUE(s) << s.message;
+        EXPECT_EQ(info.version, 11);
+        ASSERT_EQ(out.channels, nc);
+        EXPECT_EQ(info.channel_names, in.channel_names);
+        for (int c = 0; c < nc; ++c) {
+            double se = 0;
+            for (size_t i = 0; i < size_t(60 * 44); ++i) {
+                const double d = double(out.plane(c)[i]) - double(img.plane(c)[i]);
+                se += d * d;
+            }
+            EXPECT_GT(10 * std::log10(60.0 * 44.0 / (se + 1e-20)), 30.0) << nc << " channels, channel " << c;
+        }
+    }
+    Image wide = gtri_test::make_image(8, 8, 65, [](int, int, int) { return 0.5f; });
+    EncodeInput in;
+    in.image = &wide;
+    std::vector<uint8_t> file;
+    Status s = encode(in, EncodeParams(), file);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("1 to 64 channels"), std::string::npos) << s.message;
 }

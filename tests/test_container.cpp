@@ -122,8 +122,8 @@ TEST(Container, SmallFilesCannotDeclareHugeImages) {
     h.channels = 1;
     std::vector<uint8_t> file;
     write_container(h, {}, {}, {1, 2, 3}, file);
-    EXPECT_GE(file.size(), min_file_bytes(uint64_t(h.width) * h.height));
-    EXPECT_LE(file.size(), min_file_bytes(uint64_t(h.width) * h.height) + 8);
+    EXPECT_GE(file.size(), min_file_bytes(uint64_t(h.width) * h.height, 1));
+    EXPECT_LE(file.size(), min_file_bytes(uint64_t(h.width) * h.height, 1) + 8);
     Container c;
     Status s = parse_container(file.data(), file.size(), c);
     ASSERT_TRUE(s) << s.message;
@@ -374,4 +374,79 @@ TEST(Container, VersionTenFilesDecodeAsRecorded) {
     write_metadata(c.metadata, 10, coded);
     EXPECT_EQ(coded[0], 1);
     EXPECT_LT(coded.size() + 100, compact.size()) << coded.size() << " against " << compact.size();
+}
+
+// Version 11 holds up to 64 channels: the count's high bits in the format
+// byte's bits 5-7. Earlier versions may not use them, a count's samples are
+// bounded, and the file-length floor grows with every four channels.
+TEST(Container, ManyChannelsOnlyFromVersionEleven) {
+    for (int channels : {5, 8, 9, 36, 64}) {
+        Header h;
+        h.width = 300;
+        h.height = 200;
+        h.channels = uint8_t(channels);
+        h.version = kVersion;
+        std::vector<uint8_t> file;
+        write_container(h, {}, {}, {1, 2, 3}, file);
+        EXPECT_GE(file.size(), min_file_bytes(uint64_t(300) * 200, channels));
+        Container c;
+        Status s = parse_container(file.data(), file.size(), c);
+        ASSERT_TRUE(s) << channels << ": " << s.message;
+        EXPECT_EQ(c.header.channels, channels);
+        EXPECT_EQ(c.channel_names.size(), size_t(channels));
+        EXPECT_EQ(c.channel_names[4], "channel4");
+        // The same bytes under version 10 are an error, before anything else.
+        std::vector<uint8_t> old = file;
+        old[4] = 10;
+        const size_t header_end = 4 + 1 + 2 + 2 + 2;  // magic, version, two 2-byte varints, format, flags
+        const uint32_t crc = crc32(old.data(), header_end);
+        for (int i = 0; i < 4; ++i) old[header_end + size_t(i)] = uint8_t(crc >> (8 * i));
+        s = parse_container(old.data(), old.size(), c);
+        EXPECT_FALSE(s) << channels;
+        EXPECT_NE(s.message.find("bad format byte"), std::string::npos) << s.message;
+    }
+    EXPECT_EQ(min_file_bytes(4096, 4), 1u);
+    EXPECT_EQ(min_file_bytes(4096, 5), 2u);
+    EXPECT_EQ(min_file_bytes(4096, 64), 16u);
+    // 16384 x 16384 x 64 channels would be 2^34 samples: refused by its header.
+    Header h;
+    h.width = 16384;
+    h.height = 16384;
+    h.channels = 64;
+    h.version = kVersion;
+    std::vector<uint8_t> file;
+    write_container(h, {}, {}, {1}, file);
+    Container c;
+    Status s = parse_container(file.data(), file.size(), c);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("2^30 samples"), std::string::npos) << s.message;
+}
+
+TEST(Container, VersionElevenFilesDecodeAsRecorded) {
+    // Written by the first version 11 encoder through oiiotool (a 32 x 24
+    // crop of pic5 as six channels R, G, B, A, Z, id, 80 vertices, the
+    // adaptive mesh); the recorded pixels are its six planes, 8-bit, one
+    // under the other: guards the channel count's high bits and a payload
+    // of more than four channels.
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v11_passes32.gtri");
+    const std::vector<uint8_t> pgm = gtri_test::read_testimage("v11_passes32_decoded.pgm");
+    const std::string header = "P5\n32 144\n255\n";
+    ASSERT_EQ(pgm.size(), header.size() + 32 * 144);
+    ASSERT_EQ(std::string(pgm.begin(), pgm.begin() + long(header.size())), header);
+    Image out;
+    FileInfo info;
+    Status s = decode(file.data(), file.size(), out, info);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(info.version, 11);
+    ASSERT_EQ(out.channels, 6);
+    EXPECT_EQ(info.channel_names, (std::vector<std::string>{"R", "G", "B", "A", "Z", "id"}));
+    int differ = 0;
+    for (int c = 0; c < 6; ++c)
+        for (size_t i = 0; i < size_t(32 * 24); ++i) {
+            const double v = std::clamp(double(out.plane(c)[i]), 0.0, 1.0) * 255.0;
+            const double d = std::fabs(v - double(pgm[header.size() + size_t(c) * 32 * 24 + i]));
+            EXPECT_LT(d, 0.75) << "channel " << c << " pixel " << i;
+            differ += d > 0.5;
+        }
+    EXPECT_LE(differ, 4) << "the recorded decoder's pixels";
 }

@@ -409,9 +409,10 @@ TEST(Plugin, ScaledReadsReportTheirSizeAndResolution) {
     }
 }
 
-// The MIP chain: floor(log2(max(w, h))) + 1 levels of ceil(w / 2^k) x
-// ceil(h / 2^k), none with gtri:mipmap 0; levels read in any order, from
-// several threads at once, give the pixels each gives alone.
+// The MIP chain, with gtri:mipmap 1 (or GTRI_MIPMAP=1): floor(log2(max(w,
+// h))) + 1 levels of ceil(w / 2^k) x ceil(h / 2^k), none without; levels
+// read in any order, from several threads at once, give the pixels each
+// gives alone.
 TEST(Plugin, MipLevelsReadInAnyOrderFromThreadsAgree) {
     use_plugin();
     const int w = 76, h = 40, nc = 3;
@@ -420,7 +421,7 @@ TEST(Plugin, MipLevelsReadInAnyOrderFromThreadsAgree) {
     std::vector<std::vector<uint8_t>> alone;
     for (size_t k = 0; k < sizes.size(); ++k) {
         Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-        auto in = open_with_hints(reader, {});
+        auto in = open_with_hints(reader, {{"gtri:mipmap", "1"}});
         ASSERT_TRUE(in);
         ASSERT_TRUE(in->seek_subimage(0, int(k))) << k;
         EXPECT_EQ(in->current_miplevel(), int(k));
@@ -441,7 +442,7 @@ TEST(Plugin, MipLevelsReadInAnyOrderFromThreadsAgree) {
             EXPECT_NEAR(alone[1][(size_t(j) * 38 + i) * nc], sum / 4, 1.01) << i << "," << j;
         }
     Filesystem::IOMemReader reader(bytes.data(), bytes.size());
-    auto in = open_with_hints(reader, {});
+    auto in = open_with_hints(reader, {{"gtri:mipmap", "1"}});
     ASSERT_TRUE(in);
     std::vector<std::thread> threads;
     std::vector<int> failures(4, 0);
@@ -456,8 +457,79 @@ TEST(Plugin, MipLevelsReadInAnyOrderFromThreadsAgree) {
         });
     for (auto& t : threads) t.join();
     EXPECT_EQ(failures, std::vector<int>(4, 0));
-    Filesystem::IOMemReader reader1(bytes.data(), bytes.size());
-    auto one = open_with_hints(reader1, {{"gtri:mipmap", "0"}});
-    ASSERT_TRUE(one);
-    EXPECT_FALSE(one->seek_subimage(0, 1));
+    for (const char* off : {"0", ""}) {  // off, and the default (no hint, no GTRI_MIPMAP)
+        Filesystem::IOMemReader reader1(bytes.data(), bytes.size());
+        auto one = *off ? open_with_hints(reader1, {{"gtri:mipmap", off}}) : open_with_hints(reader1, {});
+        ASSERT_TRUE(one);
+        EXPECT_FALSE(one->seek_subimage(0, 1)) << "gtri:mipmap \"" << off << "\"";
+    }
+    // The environment turns the chain on for tools that pass no hints.
+    setenv("GTRI_MIPMAP", "1", 1);
+    Filesystem::IOMemReader reader2(bytes.data(), bytes.size());
+    auto env = open_with_hints(reader2, {});
+    unsetenv("GTRI_MIPMAP");
+    ASSERT_TRUE(env);
+    EXPECT_TRUE(env->seek_subimage(0, 6));
+}
+
+// A render's passes in one file (format version 11): 36 channels of half
+// data share one mesh; their names come back in order, alpha and depth are
+// known by name though alpha is not the last channel, and the values are
+// those written within the rate's error.
+TEST(Plugin, ThirtySixChannelsKeepTheirNamesAndValues) {
+    use_plugin();
+    const int w = 64, h = 48, nc = 36;
+    std::vector<std::string> names = {"R", "G", "B", "A", "Z", "N.x", "N.y", "N.z", "id"};
+    while (int(names.size()) < nc) names.push_back("matte" + std::to_string(names.size()));
+    std::vector<float> px(size_t(w) * h * nc);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const bool inside = (x - 30) * (x - 30) + (y - 22) * (y - 22) < 15 * 15;
+            for (int c = 0; c < nc; ++c)
+                px[(size_t(y) * w + x) * nc + c] =
+                    c == 4 ? (inside ? 5.0f + 0.01f * x : 20.0f) : inside ? 0.1f + 0.02f * c : 0.01f * c * x / w;
+        }
+    std::vector<uint8_t> bytes;
+    {
+        Filesystem::IOVecOutput proxy(bytes);
+        auto out = ImageOutput::create("mem.gtri");
+        ASSERT_TRUE(out);
+        ImageSpec spec(w, h, nc, TypeDesc::HALF);
+        spec.channelnames = names;
+        spec.alpha_channel = 3;
+        spec.z_channel = 4;
+        spec.attribute("compression", "gtri:90");
+        void* p = &proxy;
+        spec.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+        ASSERT_TRUE(out->open("mem.gtri", spec)) << out->geterror();
+        ASSERT_TRUE(out->write_image(TypeDesc::FLOAT, px.data())) << out->geterror();
+        ASSERT_TRUE(out->close()) << out->geterror();
+    }
+    ASSERT_EQ(bytes[4], 11);  // the version that holds more than four channels
+    Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+    const ImageSpec config = proxy_config(reader);
+    auto in = ImageInput::open("mem.gtri", &config);
+    ASSERT_TRUE(in) << OIIO::geterror();
+    const ImageSpec& spec = in->spec();
+    EXPECT_EQ(spec.nchannels, nc);
+    EXPECT_EQ(spec.channelnames, names);
+    EXPECT_EQ(spec.format, TypeDesc::HALF);
+    EXPECT_EQ(spec.alpha_channel, 3);
+    EXPECT_EQ(spec.z_channel, 4);
+    std::vector<float> back(px.size());
+    ASSERT_TRUE(in->read_image(0, 0, 0, nc, TypeDesc::FLOAT, back.data()));
+    for (int c = 0; c < nc; ++c) {
+        double se = 0, peak = 0;
+        for (size_t i = size_t(c); i < px.size(); i += nc) {
+            se += (double(px[i]) - back[i]) * (double(px[i]) - back[i]);
+            peak = std::max(peak, std::fabs(double(px[i])));
+        }
+        const double rms = std::sqrt(se / (double(w) * h));
+        EXPECT_LT(rms, 0.02 * std::max(peak, 1.0)) << names[size_t(c)];
+    }
+    // More than 64 channels is refused at open, naming the limit.
+    auto out = ImageOutput::create("many.gtri");
+    ImageSpec wide(8, 8, 65, TypeDesc::HALF);
+    EXPECT_FALSE(out->open(Filesystem::temp_directory_path() + "/gtri_65.gtri", wide));
+    EXPECT_NE(out->geterror().find("1 to 64 channels"), std::string::npos);
 }

@@ -19,6 +19,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
     OIIO::ImageSpec config;
     void* p = &reader;
     config.attribute("oiio:ioproxy", OIIO::TypeDesc::PTR, &p);
+    config.attribute("gtri:mipmap", 1);
     auto in = OIIO::ImageInput::create("gtri");
     if (!in) return 0;
     OIIO::ImageSpec spec;

@@ -101,10 +101,10 @@ done
 check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
 
 # Quality and vertex count options.
-check "gtri:edges off and on both write version 10, and both decode" bash -c "
+check "gtri:edges off and on both write version 11, and both decode" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges off -o e_off.gtri &&
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
-    iinfo -v e_off.gtri | grep -q 'gtri:version: 10' && iinfo -v e_on.gtri | grep -q 'gtri:version: 10' &&
+    iinfo -v e_off.gtri | grep -q 'gtri:version: 11' && iinfo -v e_on.gtri | grep -q 'gtri:version: 11' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
 # (No metadata, so that the files differ only where the option acts.)
@@ -163,7 +163,17 @@ printf "\\$(printf '%03o' $((byte ^ 255)))" | dd of=flip.gtri bs=1 seek=200 conv
 check "flipped byte: CRC error" bash -c "! cmp -s cam_0.1.gtri flip.gtri && ! oiiotool flip.gtri -o y.png > f.txt 2>&1; grep -qi 'crc' f.txt"
 echo "not an image" > fake.gtri
 check "not a gtri file: clear error" bash -c "! iinfo fake.gtri > n.txt 2>&1; cat n.txt; grep -qi 'gtri\|format\|magic' n.txt"
-check "5 channels rejected clearly" bash -c "! oiiotool --pattern constant:color=0.5,0.5,0.5,0.5,0.5 8x8 5 -o five.gtri > c.txt 2>&1; grep -q '1 to 4 channels' c.txt; test ! -s five.gtri"
+check "65 channels rejected clearly" bash -c "! oiiotool --pattern constant:color=0.5 8x8 65 -o many.gtri > c.txt 2>&1; grep -q '1 to 64 channels' c.txt; test ! -s many.gtri"
+check "an 8-channel EXR through gtri and back keeps its channel list, and back.exr is one image" bash -c "
+    oiiotool --pattern constant:color=0.1,0.2,0.3,1,5,0,0,1 32x32 8 --chnames R,G,B,A,Z,N.x,N.y,N.z -d half -o p8.exr &&
+    oiiotool p8.exr -o p8.gtri && iinfo -v p8.gtri | grep -q 'channel list: R, G, B, A, Z, N.x, N.y, N.z' &&
+    oiiotool p8.gtri -o p8b.exr && iinfo -v p8b.exr | grep -q 'channel list: R, G, B, A, Z, N.x, N.y, N.z' &&
+    ! iinfo -v p8b.exr | grep -q MIP"
+check "the MIP chain on request: GTRI_MIPMAP=1 iinfo lists 6 levels, --selectmip 2 reads 8x6" bash -c "
+    oiiotool --pattern checker:width=4:height=4 32x24 3 -o ch.png && oiiotool ch.png --attrib gtri:bpp 2 -o ch.gtri &&
+    GTRI_MIPMAP=1 iinfo -v ch.gtri | grep -q 'MIP-map levels: 32x24 16x12 8x6 4x3 2x2 1x1' &&
+    ! iinfo -v ch.gtri | grep -q MIP &&
+    oiiotool --iconfig gtri:mipmap 1 ch.gtri --selectmip 2 -o ch2.png && iinfo ch2.png | grep -q '8 x    6'"
 check "too small bpp: error and no file left" bash -c "! oiiotool $IMAGES/camera.png --attrib gtri:bpp 0.0001 -o small.gtri > s.txt 2>&1; test ! -e small.gtri"
 
 # Wrong values through oiiotool: refused, naming the option, no file left

@@ -99,7 +99,7 @@ double squared_error(const std::vector<float>& coded, const PlaneLayout& L, cons
     for (int y = 0; y < L.height; ++y)
         for (int x = 0; x < L.width; ++x) {
             size_t gi = size_t(y) * L.grid_w + x, ri = size_t(y) * L.width + x;
-            float v[4];
+            float v[kMaxPlaneChannels];
             for (int c = 0; c < L.channels; ++c) v[c] = coded[size_t(c) * gn + gi];
             if (L.ycocg) {
                 float Y = v[0], Co = v[1], Cg = v[2], t = Y - Cg;

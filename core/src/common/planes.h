@@ -1,5 +1,6 @@
 // From the caller's image to the planes the codec fits, and back: sanitising
-// (NaN -> 0, +-Inf -> +-65504, the largest half), padding 1-pixel-wide images
+// (NaN -> 0, +-Inf -> +-65504, the largest half: the encoder refuses such
+// values, the decoder's reference planes may hold them), padding 1-pixel-wide images
 // to the 2-pixel minimum a triangulation needs, and the YCoCg colour transform.
 #pragma once
 #include <vector>
@@ -7,6 +8,9 @@
 #include "gtri/codec.h"
 
 namespace gtri {
+
+// The most planes an image has (format version 11; container.h's kMaxChannels).
+constexpr int kMaxPlaneChannels = 64;
 
 struct PlaneLayout {
     int width = 0, height = 0;      // the image

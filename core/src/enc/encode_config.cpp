@@ -59,7 +59,7 @@ Status validate_request(const EncodeInput& in, const EncodeParams& requested, En
     const Image& img = *in.image;
     if (img.width <= 0 || img.height <= 0) return Status::failure("gtri: cannot encode an empty (zero-size) image");
     if (img.channels < 1 || img.channels > kMaxChannels)
-        return Status::failure("gtri: supports 1 to 4 channels, not " + std::to_string(img.channels));
+        return Status::failure("gtri: supports 1 to 64 channels, not " + std::to_string(img.channels));
     if (uint32_t(img.width) > kMaxDimension || uint32_t(img.height) > kMaxDimension ||
         uint64_t(img.width) * uint64_t(img.height) > kMaxPixels)
         return Status::failure("gtri: image exceeds the size limit (65536 per side, 2^28 pixels)");
@@ -67,6 +67,10 @@ Status validate_request(const EncodeInput& in, const EncodeParams& requested, En
         return Status::failure("gtri: the encoder accepts at most 2^26 pixels (e.g. 8192 x 8192); this image has " +
                                std::to_string(uint64_t(img.width) * uint64_t(img.height)) +
                                " (decoding such files is supported)");
+    if (uint64_t(img.width) * uint64_t(img.height) * uint64_t(img.channels) > kMaxEncodeSamples)
+        return Status::failure("gtri: the encoder accepts at most 2^28 samples (pixels x channels, e.g. 8192 x 8192 "
+                               "x 4 or 2048 x 2048 x 64); this image has " +
+                               std::to_string(uint64_t(img.width) * uint64_t(img.height) * uint64_t(img.channels)));
     if (img.data.size() != size_t(img.width) * img.height * img.channels)
         return Status::failure("gtri: pixel buffer does not match the image size");
     if (!in.channel_names.empty() && int(in.channel_names.size()) != img.channels)

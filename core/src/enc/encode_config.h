@@ -16,6 +16,7 @@ namespace gtri {
 // 125 bytes a pixel and tens of microseconds, so 2^26 already takes some
 // 8 GB and most of an hour.
 constexpr uint64_t kMaxEncodePixels = uint64_t(1) << 26;
+constexpr uint64_t kMaxEncodeSamples = uint64_t(1) << 28;  // pixels x channels
 // The largest sample magnitude the coder keeps (the half range); the
 // encoder refuses larger values, NaN and infinities (validate_request).
 constexpr float kMaxSampleMagnitude = 65504.0f;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "common/planes.h"
 #include "common/raster.h"
 #include "format/subpixel_coder.h"
 
@@ -167,7 +168,7 @@ private:
         const size_t nc = planes_.size();
         const size_t n = l.pixels.size();
         double sse = 0;
-        double v[4], acc[4];
+        double v[kMaxPlaneChannels], acc[kMaxPlaneChannels];
         for (size_t k = 0; k < n; ++k) {
             const uint32_t pix = l.pixels[k];
             const int64_t y = pix / uint32_t(gw_), x = pix - y * gw_;
@@ -271,7 +272,6 @@ std::vector<Offset> choose_offsets(const TriMesh& mesh, const Wedges& wedges, co
                                    const std::vector<uint8_t>& sharp,
                                    const std::vector<std::vector<double>>& coefficients,
                                    const std::vector<const float*>& planes, int gw, int gh, const OffsetPrice& price) {
-    if (planes.size() > 4) return std::vector<Offset>(mesh.vertices.size(), Offset{0, 0});
     return Placement(mesh, wedges, edges, sharp, coefficients, planes, gw, gh, price).run();
 }
 

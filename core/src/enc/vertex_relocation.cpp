@@ -4,6 +4,7 @@
 #include <array>
 #include <cstdint>
 
+#include "common/planes.h"
 #include "enc/plane_moments.h"
 #include "common/position_grid.h"
 #include "common/raster.h"
@@ -34,8 +35,7 @@ double triangle_moments(const TriMesh& m, const std::array<int32_t, 3>& T, const
                                        detail::edge_function(A, B)};
     const bool inclusive[3] = {true, true, true};
     const size_t channels = moments.channels();
-    // (Up to four channels, as the codec's planes.)
-    detail::AffineInterpolant g[4];
+    detail::AffineInterpolant g[kMaxPlaneChannels];
     for (size_t ch = 0; ch < channels; ++ch) {
         const auto& val = values[ch];
         g[ch] = detail::affine_interpolant(E, val[size_t(U[0])], val[size_t(U[1])], val[size_t(U[2])], inv);
@@ -64,7 +64,6 @@ size_t relocate_vertices(TriMesh& mesh, const PlaneMoments& moments, std::vector
     const int w = moments.width(), h = moments.height();
     const PositionGrid grid(w, h, shift);
     const int stride = grid.step();
-    if (moments.channels() > 4) return 0;
     const size_t nv = mesh.vertices.size();
     // The unknown at each corner: the vertex itself without sharp edges.
     const std::vector<std::array<int32_t, 3>>& corner = wedges ? wedges->corner : mesh.tris;

@@ -22,8 +22,12 @@ std::vector<std::string> standard_channel_names(int channels) {
     case 2: return {"Y", "A"};
     case 3: return {"R", "G", "B"};
     case 4: return {"R", "G", "B", "A"};
-    default: return {};
+    default: break;
     }
+    // (OIIO's default names past four.)
+    std::vector<std::string> names = {"R", "G", "B", "A"};
+    for (int c = 4; c < channels; ++c) names.push_back("channel" + std::to_string(c));
+    return names;
 }
 
 static void write_chunk(std::vector<uint8_t>& out, uint8_t tag, const std::vector<uint8_t>& body) {
@@ -45,7 +49,8 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     w.u8(h.version);
     w.varint(h.width);
     w.varint(h.height);
-    w.u8(uint8_t((h.channels - 1) | (uint8_t(h.pixel_type) << 3)));
+    // Channel count - 1: its low 3 bits in bits 0-2, the high 3 in bits 5-7 (version 11).
+    w.u8(uint8_t(((h.channels - 1) & 7) | (uint8_t(h.pixel_type) << 3) | (((h.channels - 1) >> 3) << 5)));
     w.u8(h.flags);
     w.u32le(crc32(out.data() + start, out.size() - start));
     if (h.flags & kFlagCustomNames) {
@@ -60,7 +65,7 @@ void write_container(const Header& h, const std::vector<std::string>& names,
         write_chunk(out, 'M', body);
     }
     const size_t payload_chunk = 1 + varint_size(payload.size()) + payload.size() + 4;
-    const uint64_t need = min_file_bytes(uint64_t(h.width) * h.height);
+    const uint64_t need = min_file_bytes(uint64_t(h.width) * h.height, h.channels);
     const size_t have = out.size() - start + payload_chunk;
     if (have < need) {
         // Padding: an ancillary chunk of zeros (tag, length, body, CRC >= 6 bytes).
@@ -101,16 +106,20 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     if (w > kMaxDimension || hh > kMaxDimension || w * hh > kMaxPixels)
         return Status::failure("gtri file exceeds the size limits (" + std::to_string(w) + "x" +
                                std::to_string(hh) + ")");
-    if (size < min_file_bytes(w * hh))
+    const int channels = 1 + ((fmt & 7) | (fmt >> 5) << 3);
+    if (channels > (h.version >= kManyChannelsVersion ? kMaxChannels : kMaxChannelsBefore11))
+        return Status::failure("corrupt gtri file: bad format byte (" + std::to_string(channels) + " channels)");
+    if (w * hh * uint64_t(channels) > kMaxSamples)
+        return Status::failure("gtri file exceeds the size limits (" + std::to_string(w) + "x" + std::to_string(hh) +
+                               " x " + std::to_string(channels) + " channels, more than 2^30 samples)");
+    if (size < min_file_bytes(w * hh, channels))
         return Status::failure("corrupt gtri file: " + std::to_string(size) + " bytes cannot hold a " +
                                std::to_string(w) + "x" + std::to_string(hh) + " image (at least " +
-                               std::to_string(min_file_bytes(w * hh)) + ")");
+                               std::to_string(min_file_bytes(w * hh, channels)) + ")");
     h.width = uint32_t(w);
     h.height = uint32_t(hh);
-    h.channels = uint8_t((fmt & 7) + 1);
+    h.channels = uint8_t(channels);
     uint8_t ptype = uint8_t((fmt >> 3) & 3);
-    if (h.channels > kMaxChannels || (fmt >> 5) != 0)
-        return Status::failure("corrupt gtri file: bad format byte");
     if (h.flags & 0xF0) return Status::failure("corrupt gtri file: unknown header flags");
     h.pixel_type = PixelType(ptype);
 

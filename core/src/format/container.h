@@ -21,14 +21,20 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // 2 bits before the positions). Version 8 codes the metadata chunk compactly
 // (metadata.h). Version 9 adds anti-aliased sharp edges and sub-pixel
 // vertices (antialias.h). Version 10 range-codes the metadata chunk
-// (metadata.h, text_coder.h); it is what the encoder writes. Readers read all ten.
-constexpr uint8_t kVersion = 10;
+// (metadata.h, text_coder.h). Version 11 allows up to 64 channels (the
+// format byte's bits 5-7 are the high bits of the count); it is what the
+// encoder writes. Readers read all eleven.
+constexpr uint8_t kVersion = 11;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.
 constexpr uint32_t kMaxDimension = 1u << 16;        // width and height
 constexpr uint64_t kMaxPixels = uint64_t(1) << 28;  // 16384 x 16384
-constexpr int kMaxChannels = 4;
+constexpr int kMaxChannels = 64;
+constexpr int kMaxChannelsBefore11 = 4;  // versions 1 to 10
+constexpr int kManyChannelsVersion = 11;
+// Samples (pixels x channels) a file may hold: the decoded image's floats.
+constexpr uint64_t kMaxSamples = uint64_t(1) << 30;
 constexpr size_t kMaxMetaItems = 4096;
 constexpr size_t kMaxNameLength = 1024;
 // A file holds at least one byte per kPixelsPerFileByte pixels (writers pad
@@ -36,7 +42,12 @@ constexpr size_t kMaxNameLength = 1024;
 // small hostile file cannot make the decoder allocate or render a huge image:
 // decode memory and time are bounded by a linear function of the file size.
 constexpr uint64_t kPixelsPerFileByte = 4096;
-inline uint64_t min_file_bytes(uint64_t pixels) { return (pixels + kPixelsPerFileByte - 1) / kPixelsPerFileByte; }
+// (Counted per group of up to four channels, so that a file of many
+// channels does not claim more decode memory per byte.)
+inline uint64_t min_file_bytes(uint64_t pixels, int channels) {
+    const uint64_t groups = (uint64_t(channels < 1 ? 1 : channels) + 3) / 4;
+    return (pixels * groups + kPixelsPerFileByte - 1) / kPixelsPerFileByte;
+}
 
 // Header flag bits.
 enum HeaderFlags : uint8_t {
