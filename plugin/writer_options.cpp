@@ -22,7 +22,7 @@ bool is_reader_attribute(string_view name) {
 
 bool is_option(string_view name) {
     for (const char* o : {"gtri:bpp", "gtri:vertices", "gtri:anisotropy", "gtri:mesh", "gtri:edges", "gtri:lines",
-                          "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata"})
+                          "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata", "gtri:transfer"})
         if (Strutil::iequals(name, o)) return true;
     return false;
 }
@@ -38,7 +38,8 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
         if (Strutil::istarts_with(p.name(), "gtri:") && !is_option(p.name()) && !is_reader_attribute(p.name()))
             return r.fail(Strutil::fmt::format(
                 "unknown option {} (the options are gtri:bpp, gtri:vertices, gtri:anisotropy, gtri:mesh, "
-                "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort, gtri:metadata and compression gtri:Q)",
+                "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort, gtri:metadata, gtri:transfer and "
+                "compression gtri:Q)",
                 p.name()));
 
     // compression "gtri:Q" is the quality; "gtri" alone or another format's
@@ -91,6 +92,12 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
                   "2 up to 2^23, 1 above)"))
         return false;
     params.effort = effort == "auto" ? 0 : effort[0] - '0';
+
+    std::string transfer = "auto";
+    if (!r.choice("gtri:transfer", {"auto", "linear"}, transfer,
+                  "\"auto\" (half and float colour and depth through the log transfer) or \"linear\""))
+        return false;
+    params.log_transfer = transfer == "auto";
 
     std::string metadata = "all";
     if (!r.choice("gtri:metadata", {"all", "image", "none"}, metadata,

@@ -8,6 +8,7 @@
 
 #include "format/container.h"
 #include "common/crc32.h"
+#include "common/planes.h"
 #include "format/payload.h"
 #include "enc/encoder_testing.h"
 #include "test_util.h"
@@ -633,4 +634,55 @@ TEST(Codec, ManyChannelsShareOneMesh) {
     Status s = encode(in, EncodeParams(), file);
     EXPECT_FALSE(s);
     EXPECT_NE(s.message.find("1 to 64 channels"), std::string::npos) << s.message;
+}
+
+// The log transfer: a half image's colour from 0.002 to 40 keeps its
+// shadows (error relative to the value), where linear coding at the same
+// quality loses them; normals stay linear; the transfer round-trips.
+TEST(Codec, LogTransferKeepsShadowsAndHighlights) {
+    for (float v : {0.0f, 1e-7f, 6e-5f, 0.01f, 0.5f, 1.0f, 40.0f, 1000.0f, 65504.0f}) {
+        EXPECT_NEAR(from_log_transfer(to_log_transfer(v)), v, 2e-6f * v + 1e-9f) << v;
+        EXPECT_NEAR(from_log_transfer(to_log_transfer(-v)), -v, 2e-6f * v + 1e-9f) << v;
+    }
+    EXPECT_NEAR(to_log_transfer(1.0f), 1.0f, 1e-6f);
+    EXPECT_LE(from_log_transfer(100.0f), 65504.0f);
+    Image img = gtri_test::make_image(64, 48, 4, [](int x, int y, int c) {
+        if (c == 3) return float(x) / 63.0f * 2.0f - 1.0f;  // a normal: linear
+        const bool lit = (x - 40) * (x - 40) + (y - 20) * (y - 20) < 12 * 12;
+        return lit ? 40.0f * (0.8f + 0.1f * float(c)) : 0.002f * (1.0f + float(c)) * (1.0f + float(y) / 48.0f);
+    });
+    auto shadow_error = [&](bool log_transfer, uint64_t& mask) {
+        EncodeInput in;
+        in.image = &img;
+        in.pixel_type = PixelType::Half;
+        in.channel_names = {"R", "G", "B", "N.x"};
+        EncodeParams p;
+        p.quality = 70;
+        p.log_transfer = log_transfer;
+        std::vector<uint8_t> file;
+        Status s = encode(in, p, file);
+        EXPECT_TRUE(s) << s.message;
+        Container c;
+        EXPECT_TRUE(parse_container(file.data(), file.size(), c));
+        mask = c.header.log_channels;
+        Image out;
+        FileInfo info;
+        EXPECT_TRUE(decode(file.data(), file.size(), out, info));
+        double sum = 0;
+        int n = 0;
+        for (int ch = 0; ch < 3; ++ch)
+            for (size_t i = 0; i < size_t(64 * 48); ++i)
+                if (img.plane(ch)[i] < 0.1f) {
+                    sum += std::fabs(double(out.plane(ch)[i]) / img.plane(ch)[i] - 1.0);
+                    ++n;
+                }
+        return sum / n;  // the mean relative error in the shadows
+    };
+    uint64_t mask_log = 0, mask_linear = 0;
+    const double log_err = shadow_error(true, mask_log), linear_err = shadow_error(false, mask_linear);
+    EXPECT_EQ(mask_log, 7u);  // R, G, B; not N.x
+    EXPECT_EQ(mask_linear, 0u);
+    // (Measured: a mean of 0.10 against 1.00: linear, the shadows decode to 0.)
+    EXPECT_LT(log_err, 0.2) << "log " << log_err << " linear " << linear_err;
+    EXPECT_GT(linear_err, 0.6) << "log " << log_err << " linear " << linear_err;
 }

@@ -4,7 +4,11 @@
 #include "common/crc32.h"
 #include "format/metadata.h"
 #include "format/text_coder.h"
+#include "gtri/codec.h"
 
+#include <algorithm>
+#include <cmath>
+#include <cstring>
 #include <fstream>
 #include <random>
 #include <sstream>
@@ -352,22 +356,7 @@ TEST(Container, VersionTenFilesDecodeAsRecorded) {
     ASSERT_FALSE(file.empty());
     Container c;
     ASSERT_TRUE(parse_container(file.data(), file.size(), c));
-    auto item = [&](const std::string& name) -> const MetaItem* {
-        for (const MetaItem& m : c.metadata)
-            if (m.name == name) return &m;
-        return nullptr;
-    };
-    const MetaItem* software = item("Software");
-    const MetaItem* history = item("Exif:ImageHistory");
-    const MetaItem* matrix = item("worldtocamera");
-    ASSERT_TRUE(software && history && matrix && item("Artist") && item("XResolution") && item("ResolutionUnit"));
-    EXPECT_EQ(item("Artist")->strings, std::vector<std::string>{"gtri golden file"});
-    EXPECT_EQ(item("ResolutionUnit")->strings, std::vector<std::string>{"inch"});
-    EXPECT_EQ(item("XResolution")->floats, std::vector<float>{72.0f});
-    EXPECT_EQ(software->strings[0], "OpenImageIO 2.4.7.1 : " + history->strings[0]);
-    EXPECT_EQ(history->strings[0].rfind("oiiotool pic5.png --cut 64x64+240+180 --ch R", 0), 0u);
-    EXPECT_EQ(matrix->type_hint, "matrix");
-    EXPECT_EQ(matrix->floats.size(), 16u);
+    gtri_test::expect_golden_metadata(c.metadata);
     // Coded, and smaller than the same items compact.
     std::vector<uint8_t> compact, coded;
     write_metadata(c.metadata, 8, compact);
@@ -449,4 +438,63 @@ TEST(Container, VersionElevenFilesDecodeAsRecorded) {
             differ += d > 0.5;
         }
     EXPECT_LE(differ, 4) << "the recorded decoder's pixels";
+}
+
+TEST(Container, VersionElevenLogTransferFilesDecodeAsRecorded) {
+    // Written by the first version 11 encoder through oiiotool (a 32 x 24
+    // half RGB image from 0.002 to 40, 60 vertices, the adaptive mesh): R, G
+    // and B through the log transfer (flag bit 3, 'T' chunk 7); the recorded
+    // values are its three float planes, little-endian, one after the other.
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v11_hdr32.gtri");
+    const std::vector<uint8_t> raw = gtri_test::read_testimage("v11_hdr32_decoded.f32");
+    ASSERT_EQ(raw.size(), size_t(32 * 24 * 3 * 4));
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    EXPECT_EQ(c.header.log_channels, 7u);
+    EXPECT_TRUE(c.header.flags & kFlagLogTransfer);
+    Image out;
+    FileInfo info;
+    Status s = decode(file.data(), file.size(), out, info);
+    ASSERT_TRUE(s) << s.message;
+    ASSERT_EQ(out.channels, 3);
+    for (size_t i = 0; i < out.data.size(); ++i) {
+        float want;
+        std::memcpy(&want, raw.data() + 4 * i, 4);  // (little-endian hosts)
+        // (Recorded through the plugin as half: the same values to within half's rounding.)
+        EXPECT_NEAR(out.data[i], want, 1e-3f * std::fabs(want) + 1e-7f) << "sample " << i;
+    }
+}
+
+// The 'T' chunk: a non-empty mask of existing channels, present exactly
+// with flag bit 3, and only from version 11.
+TEST(Container, HostileTransferChunksAreErrors) {
+    auto file_with = [](uint8_t version, uint8_t flags, bool chunk, uint64_t mask) {
+        Header h;
+        h.width = 40;
+        h.height = 30;
+        h.channels = 3;
+        h.version = kVersion;
+        h.log_channels = chunk ? mask : 0;
+        std::vector<uint8_t> file;
+        write_container(h, {}, {}, {1, 2, 3}, file);
+        // Rewrite the version and flags, then the header CRC.
+        file[4] = version;
+        file[8] = flags;
+        const uint32_t crc = crc32(file.data(), 9);
+        for (int i = 0; i < 4; ++i) file[9 + size_t(i)] = uint8_t(crc >> (8 * i));
+        return file;
+    };
+    Container c;
+    std::vector<uint8_t> good = file_with(11, kFlagLogTransfer, true, 5);
+    ASSERT_TRUE(parse_container(good.data(), good.size(), c));
+    EXPECT_EQ(c.header.log_channels, 5u);
+    for (const auto& [file, says] : std::vector<std::pair<std::vector<uint8_t>, const char*>>{
+             {file_with(11, kFlagLogTransfer, true, 8), "bad transfer chunk"},  // no channel 3
+             {file_with(11, 0, true, 5), "bad transfer chunk"},                 // a chunk without the flag
+             {file_with(11, kFlagLogTransfer, false, 0), "transfer chunk missing"},
+             {file_with(10, kFlagLogTransfer, true, 5), "unknown header flags"}}) {
+        Status s = parse_container(file.data(), file.size(), c);
+        EXPECT_FALSE(s) << says;
+        EXPECT_NE(s.message.find(says), std::string::npos) << s.message;
+    }
 }

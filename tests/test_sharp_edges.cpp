@@ -376,22 +376,7 @@ TEST(SharpEdges, VersionEightFilesDecodeAsRecorded) {
     ASSERT_FALSE(file.empty());
     FileInfo info;
     ASSERT_TRUE(read_info(file.data(), file.size(), info));
-    auto item = [&](const std::string& name) -> const MetaItem* {
-        for (const MetaItem& m : info.metadata)
-            if (m.name == name) return &m;
-        return nullptr;
-    };
-    const MetaItem* software = item("Software");
-    const MetaItem* history = item("Exif:ImageHistory");
-    const MetaItem* matrix = item("worldtocamera");
-    ASSERT_TRUE(software && history && matrix && item("Artist") && item("XResolution") && item("ResolutionUnit"));
-    EXPECT_EQ(item("Artist")->strings, std::vector<std::string>{"gtri golden file"});
-    EXPECT_EQ(item("ResolutionUnit")->strings, std::vector<std::string>{"inch"});
-    ASSERT_EQ(item("XResolution")->floats.size(), 1u);
-    EXPECT_EQ(item("XResolution")->floats[0], 72.0f);
-    EXPECT_EQ(software->strings[0], "OpenImageIO 2.4.7.1 : " + history->strings[0]);
-    EXPECT_EQ(matrix->type_hint, "matrix");
-    EXPECT_EQ(matrix->floats.size(), 16u);
+    gtri_test::expect_golden_metadata(info.metadata);
     // The metadata chunk is the compact one: the same items take far more
     // bytes in the verbose form.
     std::vector<uint8_t> verbose, compact;

@@ -127,3 +127,25 @@ void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int
 }
 
 }  // namespace gtri_test
+
+void gtri_test::expect_golden_metadata(const std::vector<gtri::MetaItem>& metadata) {
+    using gtri::MetaItem;
+    auto item = [&](const std::string& name) -> const MetaItem* {
+        for (const MetaItem& m : metadata)
+            if (m.name == name) return &m;
+        return nullptr;
+    };
+    const MetaItem* software = item("Software");
+    const MetaItem* history = item("Exif:ImageHistory");
+    const MetaItem* matrix = item("worldtocamera");
+    ASSERT_TRUE(software && history && matrix && item("Artist") && item("XResolution") && item("ResolutionUnit"));
+    EXPECT_EQ(item("Artist")->strings, std::vector<std::string>{"gtri golden file"});
+    EXPECT_EQ(item("ResolutionUnit")->strings, std::vector<std::string>{"inch"});
+    EXPECT_EQ(item("XResolution")->floats, std::vector<float>{72.0f});
+    ASSERT_EQ(software->strings.size(), 1u);
+    ASSERT_EQ(history->strings.size(), 1u);
+    EXPECT_EQ(software->strings[0], "OpenImageIO 2.4.7.1 : " + history->strings[0]);
+    EXPECT_EQ(history->strings[0].rfind("oiiotool pic5.png --cut 64x64+240+180 --ch R", 0), 0u);
+    EXPECT_EQ(matrix->type_hint, "matrix");
+    EXPECT_EQ(matrix->floats.size(), 16u);
+}

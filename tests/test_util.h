@@ -27,6 +27,10 @@ std::vector<uint8_t> read_testimage(const char* name);
 // output (testimages/): today's decoder gives the same pixels, version
 // `version`, with sharp edges (and line edges in version 5). Asserts.
 void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version);
+// The attributes the golden pic5 crops were written with (v8 and v10): an
+// Artist, XResolution 72, ResolutionUnit inch, a matrix, and oiiotool's own
+// Software and Exif:ImageHistory, every one back exactly.
+void expect_golden_metadata(const std::vector<gtri::MetaItem>& metadata);
 // Loads testimages/`name` as planar float, all channels (OIIO's reader).
 bool load_test_image(const std::string& name, gtri::Image& img);
 // PSNR of `decoded` as an 8-bit reader gets it (clamped to [0, 1] and

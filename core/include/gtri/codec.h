@@ -119,6 +119,12 @@ struct EncodeParams {
     // nearest the image's most frequent exact values (flat colours) moved
     // onto them where that pays, so flat regions decode to their colour.
     bool snaps = true;
+    // The log transfer (format version 11): half and float colour and depth
+    // channels (named R, G, B, Y, Z, Depth, or ending in .R, .Z, ...) are
+    // fitted, quantised and measured as T(v) = sign(v) log2(1 + |v| 2^14) /
+    // log2(1 + 2^14), so their error is relative to their size; the file
+    // names them. Off: every channel linear, as before version 11.
+    bool log_transfer = true;
     // Vertex lattice (format version 7): the vertices on every
     // 2^position_shift-th pixel column and row (and the last), which saves
     // about two bits a vertex where single-pixel placement is not needed.

@@ -24,6 +24,33 @@ PlaneLayout plan_layout(int w, int h, int channels, int alpha_channel) {
     return L;
 }
 
+namespace {
+constexpr double kLogScale = 16384.0;              // 2^14: below 2^-14 the transfer is near linear
+constexpr double kLogNorm = 14.000088052430122;    // log2(1 + 2^14): T(1) = 1
+constexpr double kLogMax = 2.1427933364433684;     // T(65504)
+bool has_log(const PlaneLayout& L, int c) { return (L.log_channels >> c) & 1; }
+
+void inverse_log_transfer(const PlaneLayout& L, Image& out) {
+    const size_t n = size_t(out.width) * size_t(out.height);
+    for (int c = 0; c < out.channels; ++c) {
+        if (!has_log(L, c)) continue;
+        float* p = out.plane(c);
+        for (size_t i = 0; i < n; ++i) p[i] = from_log_transfer(p[i]);
+    }
+}
+}  // namespace
+
+float to_log_transfer(float v) {
+    const double a = std::log2(1.0 + std::fabs(double(v)) * kLogScale) / kLogNorm;
+    return float(v < 0 ? -a : a);
+}
+
+float from_log_transfer(float t) {
+    const double a = std::min(std::fabs(double(t)), kLogMax);
+    const double v = (std::exp2(a * kLogNorm) - 1.0) / kLogScale;
+    return float(t < 0 ? -v : v);
+}
+
 std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L) {
     const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
     std::vector<float> out(gn * size_t(L.channels));
@@ -33,7 +60,8 @@ std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L) {
         for (int y = 0; y < L.grid_h; ++y)
             for (int x = 0; x < L.grid_w; ++x) {
                 int sx = std::min(x, L.width - 1), sy = std::min(y, L.height - 1);
-                dst[size_t(y) * L.grid_w + x] = sanitize(src[size_t(sy) * L.width + sx]);
+                const float v = sanitize(src[size_t(sy) * L.width + sx]);
+                dst[size_t(y) * L.grid_w + x] = has_log(L, c) ? to_log_transfer(v) : v;
             }
     }
     if (L.ycocg) {
@@ -84,12 +112,14 @@ void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Im
             for (int x = 0; x < L.width; ++x) dst[size_t(y) * L.width + x] = src[size_t(y) * L.grid_w + x];
     }
     if (L.ycocg) inverse_ycocg(out);
+    inverse_log_transfer(L, out);
 }
 
 bool renders_in_place(const PlaneLayout& L) { return L.grid_w == L.width && L.grid_h == L.height; }
 
 void finish_in_place(const PlaneLayout& L, Image& out) {
     if (L.ycocg) inverse_ycocg(out);
+    inverse_log_transfer(L, out);
 }
 
 double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref, PixelType as) {
@@ -107,9 +137,11 @@ double squared_error(const std::vector<float>& coded, const PlaneLayout& L, cons
                 v[1] = Y + Cg;
                 v[2] = t - Co;
             }
+            // (Channels of the log transfer are measured in its domain.)
             for (int c = 0; c < L.channels; ++c) {
                 if (quantum > 0) v[c] = float(std::lround(std::clamp(v[c], 0.0f, 1.0f) * quantum)) / quantum;
-                double d = double(v[c]) - double(sanitize(ref.plane(c)[ri]));
+                const float r = sanitize(ref.plane(c)[ri]);
+                double d = double(v[c]) - double(has_log(L, c) ? to_log_transfer(r) : r);
                 sse += d * d;
             }
         }

@@ -3,6 +3,7 @@
 // values, the decoder's reference planes may hold them), padding 1-pixel-wide images
 // to the 2-pixel minimum a triangulation needs, and the YCoCg colour transform.
 #pragma once
+#include <cstdint>
 #include <vector>
 
 #include "gtri/codec.h"
@@ -18,7 +19,17 @@ struct PlaneLayout {
     int channels = 0;
     bool ycocg = false;             // channels 0..2 coded as Y, Co, Cg
     int alpha = -1;                 // index of the alpha channel, if any
+    uint64_t log_channels = 0;      // bit c: channel c coded through the log transfer
 };
+
+// The log transfer (format version 11, docs/FORMAT.md "Reconstruction"):
+// float colour and depth are fitted and quantised as
+// T(v) = sign(v) log2(1 + |v| 2^14) / log2(1 + 2^14), so that their error is
+// relative to their size (a highlight of 40 and a shadow of 0.01 alike)
+// rather than absolute; T(0) = 0, T(1) = 1, T(65504) about 2.14.
+float to_log_transfer(float v);
+// The inverse, |t| clamped to T(65504) so that no value leaves the half range.
+float from_log_transfer(float t);
 
 PlaneLayout plan_layout(int w, int h, int channels, int alpha_channel);
 

@@ -32,6 +32,7 @@ static PlaneLayout layout_of(const Container& c) {
     PlaneLayout L = plan_layout(int(c.header.width), int(c.header.height), c.header.channels,
                                 (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1);
     L.ycocg = (c.header.flags & kFlagYCoCg) != 0;
+    L.log_channels = c.header.log_channels;
     return L;
 }
 

@@ -3,12 +3,29 @@
 #include <algorithm>
 
 #include "enc/encode_config.h"
+#include "format/container.h"
 
 namespace gtri {
 
-CodedImage::CodedImage(const EncodeInput& in, bool snaps) {
+uint64_t log_transfer_channels(const EncodeInput& in) {
+    if (in.pixel_type != PixelType::Half && in.pixel_type != PixelType::Float) return 0;
+    const int n = in.image->channels;
+    const std::vector<std::string> names = in.channel_names.empty() ? standard_channel_names(n) : in.channel_names;
+    uint64_t mask = 0;
+    for (int c = 0; c < n; ++c) {
+        const std::string& name = names[size_t(c)];
+        const size_t dot = name.rfind('.');
+        const std::string last = dot == std::string::npos ? name : name.substr(dot + 1);
+        for (const char* kind : {"R", "G", "B", "Y", "Z", "Depth", "depth"})
+            if (last == kind && c != in.alpha_channel) mask |= uint64_t(1) << c;
+    }
+    return mask;
+}
+
+CodedImage::CodedImage(const EncodeInput& in, bool snaps, bool log_transfer) {
     const Image& img = *in.image;
     layout = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
+    layout.log_channels = log_transfer ? log_transfer_channels(in) : 0;
     coded = to_coded_planes(img, layout);
     const size_t gn = size_t(layout.grid_w) * size_t(layout.grid_h);
     for (int c = 0; c < layout.channels; ++c) planes.push_back(coded.data() + size_t(c) * gn);

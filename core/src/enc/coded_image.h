@@ -15,6 +15,13 @@
 
 namespace gtri {
 
+// The channels of a half or float image that the log transfer codes
+// (planes.h): those whose name, or its last part after a dot, is R, G, B,
+// Y (colour) or Z, Depth, depth (distance), alpha never: their error
+// matters relative to their size. Data channels (normals, ids, mattes)
+// stay linear.
+uint64_t log_transfer_channels(const EncodeInput& in);
+
 // The prefix sums are 24 bytes a pixel and channel (100 MB for a grey
 // 2048² image): one copy for all candidates.
 struct CodedImage {
@@ -25,7 +32,7 @@ struct CodedImage {
     // Per coded channel, its most frequent exact values (value_snaps.h);
     // empty when snaps are off.
     std::vector<std::vector<FrequentValue>> frequent;
-    CodedImage(const EncodeInput& in, bool snaps);
+    CodedImage(const EncodeInput& in, bool snaps, bool log_transfer);
 };
 
 // The adaptive mesh's geodesic seeds do not depend on the sharp edges, and

@@ -51,13 +51,18 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     w.varint(h.height);
     // Channel count - 1: its low 3 bits in bits 0-2, the high 3 in bits 5-7 (version 11).
     w.u8(uint8_t(((h.channels - 1) & 7) | (uint8_t(h.pixel_type) << 3) | (((h.channels - 1) >> 3) << 5)));
-    w.u8(h.flags);
+    w.u8(uint8_t(h.log_channels ? h.flags | kFlagLogTransfer : h.flags & ~kFlagLogTransfer));
     w.u32le(crc32(out.data() + start, out.size() - start));
     if (h.flags & kFlagCustomNames) {
         std::vector<uint8_t> body;
         ByteWriter bw(body);
         for (const std::string& s : names) bw.str(s);
         write_chunk(out, 'N', body);
+    }
+    if (h.log_channels) {
+        std::vector<uint8_t> body;
+        ByteWriter(body).varint(h.log_channels);
+        write_chunk(out, 'T', body);
     }
     if (!metadata.empty()) {
         std::vector<uint8_t> body;
@@ -120,13 +125,15 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     h.height = uint32_t(hh);
     h.channels = uint8_t(channels);
     uint8_t ptype = uint8_t((fmt >> 3) & 3);
-    if (h.flags & 0xF0) return Status::failure("corrupt gtri file: unknown header flags");
+    if ((h.flags & 0xF0) || ((h.flags & kFlagLogTransfer) && h.version < kManyChannelsVersion))
+        return Status::failure("corrupt gtri file: unknown header flags");
     h.pixel_type = PixelType(ptype);
 
     c.channel_names = standard_channel_names(h.channels);
     c.metadata.clear();
     c.payload = nullptr;
-    bool have_names = false, have_meta = false;
+    bool have_names = false, have_meta = false, have_transfer = false;
+    h.log_channels = 0;
     while (r.remaining() > 0) {
         uint8_t tag = uint8_t(r.u8());
         uint64_t len = r.varint();
@@ -146,6 +153,15 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
             for (int i = 0; i < h.channels; ++i) c.channel_names.push_back(nr.str(kMaxNameLength));
             if (!nr.ok || nr.remaining()) return Status::failure("corrupt gtri file: bad names chunk");
             have_names = true;
+        } else if (tag == 'T') {
+            // Which channels the log transfer codes: a mask of existing channels, not empty.
+            ByteReader tr(body, size_t(len));
+            h.log_channels = tr.varint();
+            const uint64_t all = h.channels >= 64 ? ~uint64_t(0) : (uint64_t(1) << h.channels) - 1;
+            if (have_transfer || !(h.flags & kFlagLogTransfer) || !tr.ok || tr.remaining() || h.log_channels == 0 ||
+                (h.log_channels & ~all))
+                return Status::failure("corrupt gtri file: bad transfer chunk");
+            have_transfer = true;
         } else if (tag == 'M') {
             if (have_meta) return Status::failure("corrupt gtri file: two metadata chunks");
             Status s = parse_metadata(body, size_t(len), h.version, c.metadata);
@@ -163,6 +179,8 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     }
     if (!c.payload) return Status::failure("truncated gtri file (no payload chunk)");
     if ((h.flags & kFlagCustomNames) && !have_names) return Status::failure("corrupt gtri file: names chunk missing");
+    if ((h.flags & kFlagLogTransfer) && !have_transfer)
+        return Status::failure("corrupt gtri file: transfer chunk missing");
     return Status::success();
 }
 

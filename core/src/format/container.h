@@ -54,7 +54,7 @@ enum HeaderFlags : uint8_t {
     kFlagCustomNames = 1 << 0,  // an 'N' chunk carries the channel names
     kFlagAlpha = 1 << 1,        // the last channel is alpha
     kFlagYCoCg = 1 << 2,        // channels 0..2 are coded as Y, Co, Cg
-    kFlagLogTransfer = 1 << 3,  // float data coded in a logarithmic domain
+    kFlagLogTransfer = 1 << 3,  // some channels coded through the log transfer: a 'T' chunk says which (version 11)
 };
 
 struct Header {
@@ -63,6 +63,9 @@ struct Header {
     PixelType pixel_type = PixelType::UInt8;
     uint8_t flags = 0;
     uint8_t version = kMinVersion;
+    // Bit c: channel c is coded through the log transfer (planes.h). Written
+    // as the 'T' chunk, kFlagLogTransfer set exactly when it is not 0.
+    uint64_t log_channels = 0;
 };
 
 struct Container {
