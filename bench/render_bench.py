@@ -22,8 +22,9 @@ import time
 import numpy as np
 import OpenImageIO as oiio
 
+from common import REPO  # (and the plugin: GTRI_PLUGIN_DIR, default build/plugin)
+
 HERE = os.path.dirname(os.path.abspath(__file__))
-REPO = os.path.dirname(HERE)
 
 
 def run(cmd):
@@ -203,7 +204,9 @@ def main():
         print(beauty[-1], depth[-1], whole[-1], flush=True)
     text = "\n".join([
         "## Render passes and HDR (bench/render_bench.py)", "",
-        "Command: `python3 bench/render_bench.py` (scenes by bench/make_renders.py, 512x384).", "",
+        "Command: `GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/render_bench.py` ("
+        "scenes by bench/make_renders.py, 512x384; gtri at its default effort, `--nosoftwareattrib`, metadata "
+        "erased).", "",
         "### Beauty: gtri at the PQ-space PSNR of OpenEXR DWAA:45", "",
         table(beauty, ["scene", "dwaa bytes", "dwaa PQ dB", "gtri bytes", "gtri PQ dB", "ratio", "zip bytes"]), "",
         "### Depth: gtri and zfp at 0.1 % RMS relative error", "",
