@@ -180,7 +180,7 @@ bool read_values(ByteReader& r, uint8_t type, uint64_t count, bool compact, Meta
     }
 }
 
-// ---- Version 10: the items range-coded (docs/FORMAT.md, "Coded metadata").
+// ---- Version 10: the items range-coded (docs/FORMAT.md, "M: metadata", **Version 10**).
 
 // The first byte of a version 10 body: which layout follows.
 constexpr uint8_t kLayoutCompact = 0;  // the version 8 compact items

@@ -6,7 +6,7 @@ namespace gtri {
 
 namespace {
 
-// The priming text (docs/FORMAT.md, "Coded metadata", reproduces it and a
+// The priming text (docs/FORMAT.md, "M: metadata", reproduces it and a
 // test holds the two equal). Part of the format: never change it, a new
 // dictionary is a new version. It is what image metadata is made of: the
 // commands of OIIO's tools with gtri's options, file names, the software,

@@ -1,5 +1,5 @@
-// The byte model of the version 10 metadata chunk (docs/FORMAT.md, "Coded
-// metadata"): oiiotool's command lines, software names and dates are short
+// The byte model of the version 10 metadata chunk (docs/FORMAT.md, "M:
+// metadata", version 10): oiiotool's command lines, software names and dates are short
 // texts a general-purpose compressor cannot learn from themselves, so the
 // model is primed with a fixed dictionary of such text before the first
 // byte, then carries on adapting. Two predictors:
