@@ -16,6 +16,10 @@ import time
 
 from common import REPO, image_size, psnr, read_u8, run, tmpdir
 
+# Where each gtri file's bits go (bench/stream_probe.cpp), when it is built.
+STREAM_PROBE = os.environ.get("GTRI_STREAM_PROBE", os.path.join(REPO, "build", "bench", "gtri_stream_probe"))
+STREAM_FIELDS = ["file", "container", "positions", "connectivity", "sharp_edges", "coefficients", "lines", "texture"]
+
 GEOMETRIC = ["phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png", "plot.png"]
 NATURAL = ["camera.png", "astronaut.png", "coffee.png", "moon.png", "ml.png"]
 
@@ -146,6 +150,7 @@ def main():
     rates = [float(r) for r in args.rates.split(",")]
     codecs = args.codecs.split(",")
     rows = []
+    streams = []  # (image, target_bpp, codec, bits of each STREAM_FIELDS)
     work = tmpdir()
     for name in args.images.split(","):
         src = os.path.join(args.corpus, name)
@@ -158,6 +163,10 @@ def main():
                     dst = os.path.join(work, "o.gtri")
                     ok = gtri_encode(src, dst, bpp, GTRI_VARIANTS[codec] + (args.gtri_args.split() if args.gtri_args else []))
                     point = (os.path.getsize(dst) * 8.0 / (w * h), dst) if ok else None
+                    if ok and os.path.exists(STREAM_PROBE):
+                        sok, text = run([STREAM_PROBE, dst])
+                        if sok:
+                            streams.append((name, bpp, codec, text.strip()))
                 elif codec == "j2k":
                     point = j2k_point(src, bpp, work)
                 else:
@@ -191,6 +200,23 @@ def main():
             f.write("%s,%g,%s,%s,%s,%.2f\n" % (r[0], r[1], r[2], "" if r[3] is None else "%.4f" % r[3],
                                                "" if r[4] is None else "%.2f" % r[4], r[5]))
     print("wrote", os.path.join(args.out, "rd_results.csv"))
+    spath = os.path.join(args.out, "stream_results.csv")
+    if streams:
+        if args.merge and os.path.exists(spath):
+            import csv
+            redone = {(r[0], r[1], r[2]) for r in streams}
+            for old in csv.DictReader(open(spath)):
+                key = (old["image"], float(old["target_bpp"]), old["codec"])
+                if key not in redone:
+                    streams.append((old["image"], float(old["target_bpp"]), old["codec"],
+                                    ",".join(old[f] for f in STREAM_FIELDS)))
+            order = {n: i for i, n in enumerate(args.images.split(",") + NATURAL + GEOMETRIC)}
+            streams.sort(key=lambda r: (order.get(r[0], 99), r[1], r[2]))
+        with open(spath, "w") as f:
+            f.write("image,target_bpp,codec," + ",".join(STREAM_FIELDS) + "\n")
+            for r in streams:
+                f.write("%s,%g,%s,%s\n" % r)
+        print("wrote", spath)
 
 
 if __name__ == "__main__":

@@ -96,6 +96,22 @@ def main(command):
             plt.close()
         out += ["", "Plots: " + ", ".join("[%s](plots/%s)" % (i, i.replace(".png", "_rd.png")) for i in data), ""]
         update_readme(data, rates)
+    stream_path = os.path.join(HERE, "stream_results.csv")
+    if os.path.exists(stream_path):
+        out += ["## Where the bits go", "",
+                "Each default gtri file of the table above by part, in % of the file (`build/bench/gtri_stream_probe`, "
+                "run by rd_bench.py on every gtri file): the container (header, chunk framing, what metadata is left), "
+                "each payload section as the decoder reads it (to a byte) and the texture layer (format version 12).",
+                "", "| image | bpp | bytes | container | positions | connectivity | sharp edges | coefficients | "
+                "lines | texture |", "|---|---|---|---|---|---|---|---|---|---|"]
+        for r in csv.DictReader(open(stream_path)):
+            if r["codec"] != "gtri":
+                continue
+            total = float(r["file"])
+            parts = ["%.1f" % (100.0 * float(r[k]) / total) for k in
+                     ("container", "positions", "connectivity", "sharp_edges", "coefficients", "lines", "texture")]
+            out.append("| %s | %s | %d | %s |" % (r["image"], r["target_bpp"], int(total) // 8, " | ".join(parts)))
+        out.append("")
     wire_path = os.path.join(HERE, "wire_results.csv")
     if os.path.exists(wire_path):
         rows = list(csv.DictReader(open(wire_path)))

@@ -28,8 +28,10 @@ gtri_stage(gtri_common
   src/common/delaunay.cpp
   src/common/mesh.cpp
   src/common/morton.cpp
+  src/common/plane_resample.cpp
   src/common/planes.cpp
   src/common/raster.cpp
+  src/common/wavelet.cpp
 )
 target_link_libraries(gtri_common PUBLIC CGAL::CGAL Threads::Threads)
 
@@ -46,6 +48,7 @@ gtri_stage(gtri_format
   src/format/sharp_edge_coder.cpp
   src/format/subpixel_coder.cpp
   src/format/text_coder.cpp
+  src/format/texture_coder.cpp
   src/format/value_snaps.cpp
   src/format/wedges.cpp
 )
@@ -85,6 +88,7 @@ gtri_stage(gtri_enc
   src/enc/spline_fit.cpp
   src/enc/structure.cpp
   src/enc/subpixel_placement.cpp
+  src/enc/texture_layer.cpp
   src/enc/trial_coder.cpp
   src/enc/vertex_relocation.cpp
 )

@@ -106,6 +106,8 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     m_spec.attribute("gtri:vertex_count", int(m_info.vertices));
     m_spec.attribute("gtri:triangle_count", int(m_info.triangles));
     m_spec.attribute("gtri:flip_count", int(m_info.flips));
+    // (Version 12: the texture layer's share of the file, when it has one.)
+    if (m_info.texture_bytes > 0) m_spec.attribute("gtri:texture_bytes", int(m_info.texture_bytes));
     m_spec.attribute("gtri:file_bpp", float(double(m_file.size()) * 8.0 / (double(m_info.width) * m_info.height)));
     m_spec.attribute("gtri:version", m_info.version);
     if (m_hints.wireframe) m_spec.attribute("gtri:wireframe", 1);

@@ -14,7 +14,7 @@ namespace {
 // The attributes a gtri reader puts on the spec it reports: oiiotool carries
 // them into the writer of a re-encode, where they mean nothing.
 bool is_reader_attribute(string_view name) {
-    for (const char* r : {"gtri:vertex_count", "gtri:triangle_count", "gtri:flip_count", "gtri:file_bpp",
+    for (const char* r : {"gtri:vertex_count", "gtri:triangle_count", "gtri:flip_count", "gtri:file_bpp", "gtri:texture_bytes",
                           "gtri:version", "gtri:wireframe"})
         if (Strutil::iequals(name, r)) return true;
     return false;
@@ -22,7 +22,7 @@ bool is_reader_attribute(string_view name) {
 
 bool is_option(string_view name) {
     for (const char* o : {"gtri:bpp", "gtri:vertices", "gtri:anisotropy", "gtri:mesh", "gtri:edges", "gtri:lines",
-                          "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata", "gtri:transfer"})
+                          "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata", "gtri:transfer", "gtri:texture"})
         if (Strutil::iequals(name, o)) return true;
     return false;
 }
@@ -38,7 +38,8 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
         if (Strutil::istarts_with(p.name(), "gtri:") && !is_option(p.name()) && !is_reader_attribute(p.name()))
             return r.fail(Strutil::fmt::format(
                 "unknown option {} (the options are gtri:bpp, gtri:vertices, gtri:anisotropy, gtri:mesh, "
-                "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort, gtri:metadata, gtri:transfer and "
+                "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort, gtri:metadata, gtri:transfer, "
+                "gtri:texture and "
                 "compression gtri:Q)",
                 p.name()));
 
@@ -77,7 +78,7 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
                                        : gtri::MeshMode::Auto;
 
     if (!r.on_off("gtri:edges", params.edges) || !r.on_off("gtri:lines", params.lines) ||
-        !r.on_off("gtri:snaps", params.snaps))
+        !r.on_off("gtri:snaps", params.snaps) || !r.on_off("gtri:texture", params.texture))
         return false;
 
     std::string lattice = "auto";

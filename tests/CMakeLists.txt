@@ -15,6 +15,7 @@ add_executable(gtri_unit_tests
   test_sharp_edges.cpp
   test_resample.cpp
   test_structure.cpp
+  test_texture.cpp
   test_sharp_edge_rd.cpp
   test_spline.cpp
   test_quantizer.cpp

@@ -291,7 +291,8 @@ TEST(Codec, EffortsKeepTheBudgetAndEffortThreeBeatsTwo) {
         Image out;
         FileInfo info;
         ASSERT_TRUE(decode(files[effort].data(), files[effort].size(), out, info));
-        EXPECT_NEAR(gtri_test::psnr(out, img), st.psnr, 0.1) << "effort " << effort;  // (the input is not 8-bit)
+        // (The stats measure the pixels as an 8-bit reader gets them.)
+        EXPECT_NEAR(gtri_test::psnr_8bit(out, img), st.psnr, 0.02) << "effort " << effort;
         if (effort == 3) {
             EXPECT_GE(st.psnr, last);
         }
@@ -615,7 +616,7 @@ TEST(Codec, ManyChannelsShareOneMesh) {
         FileInfo info;
         s = decode(file.data(), file.size(), out, info);
         ASSERT_TRUE(s) << s.message;
-        EXPECT_EQ(info.version, 11);
+        EXPECT_EQ(info.version, 12);
         ASSERT_EQ(out.channels, nc);
         EXPECT_EQ(info.channel_names, in.channel_names);
         for (int c = 0; c < nc; ++c) {

@@ -505,7 +505,7 @@ TEST(Plugin, ThirtySixChannelsKeepTheirNamesAndValues) {
         ASSERT_TRUE(out->write_image(TypeDesc::FLOAT, px.data())) << out->geterror();
         ASSERT_TRUE(out->close()) << out->geterror();
     }
-    ASSERT_EQ(bytes[4], 11);  // the version that holds more than four channels
+    ASSERT_EQ(bytes[4], 12);  // the version written (from 11 on, more than four channels)
     Filesystem::IOMemReader reader(bytes.data(), bytes.size());
     const ImageSpec config = proxy_config(reader);
     auto in = ImageInput::open("mem.gtri", &config);

@@ -94,7 +94,7 @@ std::vector<uint8_t> read_testimage(const char* name) {
 
 // A file kept from an earlier encoder and that decoder's 8-bit output: the
 // decoder of today must give the same pixels.
-void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version) {
+void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version, bool with_sharp_edges) {
     using namespace gtri;
     const std::vector<uint8_t> file = read_testimage(gtri_name);
     const std::vector<uint8_t> pgm = read_testimage(pgm_name);
@@ -108,7 +108,7 @@ void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int
     Status s = decode(file.data(), file.size(), out, info, &mesh);
     ASSERT_TRUE(s) << s.message;
     EXPECT_EQ(info.version, version);
-    EXPECT_FALSE(mesh.sharp_edges.empty());
+    EXPECT_EQ(mesh.sharp_edges.empty(), !with_sharp_edges);
     if (version == 5) {
         EXPECT_FALSE(mesh.line_edges.empty());
     }

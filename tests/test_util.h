@@ -25,8 +25,10 @@ double psnr(const gtri::Image& a, const gtri::Image& b);  // peak 1
 std::vector<uint8_t> read_testimage(const char* name);
 // A 64 x 64 grey file kept from an earlier encoder and that decoder's 8-bit
 // output (testimages/): today's decoder gives the same pixels, version
-// `version`, with sharp edges (and line edges in version 5). Asserts.
-void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version);
+// `version`, with sharp edges unless `with_sharp_edges` is false (and line
+// edges in version 5). Asserts.
+void expect_decodes_as_recorded(const char* gtri_name, const char* pgm_name, int version,
+                                bool with_sharp_edges = true);
 // The attributes the golden pic5 crops were written with (v8 and v10): an
 // Artist, XResolution 72, ResolutionUnit inch, a matrix, and oiiotool's own
 // Software and Exif:ImageHistory, every one back exactly.

@@ -98,13 +98,29 @@ for bpp in 0.05 0.1 0.2 0.4; do
     check "camera PSNR rises with rate ($bpp bpp: $p dB > $last)" awk -v p="$p" -v l="$last" 'BEGIN { exit !(p > l) }'
     last=$p
 done
+# The texture layer (format version 12): a photograph's file carries one,
+# iinfo says how large, gtri:texture 0 leaves it out and costs PSNR, and a
+# half-size read (MIP level) includes it.
+check "camera at 0.4 bpp carries a texture layer (iinfo: gtri:texture_bytes)" bash -c "
+    iinfo -v cam_0.4.gtri | grep -q 'gtri:texture_bytes: [1-9]'"
+oiiotool "$IMAGES/camera.png" --attrib gtri:bpp 0.4 --attrib gtri:texture 0 --attrib gtri:effort 1 -o cam_notex.gtri >/dev/null 2>&1
+p_notex=$(psnr_of "$IMAGES/camera.png" cam_notex.gtri)
+check "gtri:texture 0 writes the mesh alone, at a lower PSNR ($p_notex < $last dB)" bash -c "
+    test -s cam_notex.gtri && ! iinfo -v cam_notex.gtri | grep -q texture_bytes &&
+    awk -v a='$p_notex' -v b='$last' 'BEGIN { exit !(a + 0 > 0 && a < b) }'"
+# (Not to the bit: the read averages the values before the 8-bit clamp.)
+oiiotool --iconfig gtri:scale 0.5 cam_0.4.gtri -o cam_half.png >/dev/null 2>&1
+oiiotool cam_0.4.gtri --resize:filter=box 256x256 -o cam_box.png >/dev/null 2>&1
+p_half=$(psnr_of cam_half.png cam_box.png)
+check "a half-size read of a texture file is its box-filtered decode ($p_half dB > 50)" \
+    awk -v p="$p_half" 'BEGIN { exit !(p > 50) }'
 check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
 
 # Quality and vertex count options.
-check "gtri:edges off and on both write version 11, and both decode" bash -c "
+check "gtri:edges off and on both write version 12, and both decode" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges off -o e_off.gtri &&
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
-    iinfo -v e_off.gtri | grep -q 'gtri:version: 11' && iinfo -v e_on.gtri | grep -q 'gtri:version: 11' &&
+    iinfo -v e_off.gtri | grep -q 'gtri:version: 12' && iinfo -v e_on.gtri | grep -q 'gtri:version: 12' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
 # (No metadata, so that the files differ only where the option acts.)

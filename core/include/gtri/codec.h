@@ -71,6 +71,7 @@ struct FileInfo {
     std::vector<MetaItem> metadata;
     uint32_t vertices = 0, triangles = 0, flips = 0;
     size_t file_bytes = 0;
+    size_t texture_bytes = 0;  // the texture layer's chunk body (version 12), 0 without one
     int version = 0;
 };
 
@@ -125,6 +126,11 @@ struct EncodeParams {
     // log2(1 + 2^14), so their error is relative to their size; the file
     // names them. Off: every channel linear, as before version 11.
     bool log_transfer = true;
+    // The texture layer (format version 12): under a rate, with MeshMode::Auto,
+    // the budget also spent as a mesh plus the wavelet-coded residual of its
+    // spline (the mesh on none or part of the budget), kept when its PSNR is
+    // higher: photographs and textured regions. Off: the mesh alone.
+    bool texture = true;
     // Vertex lattice (format version 7): the vertices on every
     // 2^position_shift-th pixel column and row (and the last), which saves
     // about two bits a vertex where single-pixel placement is not needed.
@@ -158,6 +164,7 @@ struct EncodeStats {
     uint32_t vertices = 0, triangles = 0, flips = 0;
     size_t bytes = 0;
     size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0, sharp_edge_bits = 0, line_bits = 0;
+    size_t texture_bits = 0;  // the texture layer's chunk body (format version 12), 0 without one
     uint32_t unknowns = 0;  // coded values per channel: vertices + extra wedges
     double psnr = 0.0;  // of the decoded result against the input, peak 1
     bool mesh_fallback = false;  // the geodesic dual needed the fallback (meshing.h)

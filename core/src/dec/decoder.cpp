@@ -11,8 +11,10 @@
 #include "gtri/codec.h"
 #include "format/payload.h"
 #include "format/wedges.h"
+#include "common/plane_resample.h"
 #include "common/planes.h"
 #include "common/raster.h"
+#include "format/texture_coder.h"
 
 namespace gtri {
 
@@ -26,6 +28,7 @@ static void fill_info(const Container& c, size_t size, FileInfo& info) {
     info.metadata = c.metadata;
     info.file_bytes = size;
     info.version = c.header.version;
+    info.texture_bytes = c.texture_size;
 }
 
 static PlaneLayout layout_of(const Container& c) {
@@ -76,21 +79,33 @@ static Mesh public_mesh(const TriMesh& mesh, const Payload& p) {
     return out;
 }
 
+// The texture layer, if the file has one, added to the coded planes.
+static Status add_texture(const Container& c, const PlaneLayout& L, float* planes) {
+    if (!c.texture) return Status::success();
+    return decode_texture(c.texture, c.texture_size, L.grid_w, L.grid_h, L.channels, planes);
+}
+
 // The rendering of a parsed payload into `out` (allocated here unless
 // `allocated`), and the mesh for the caller if asked for.
-static void render_into(const PlaneLayout& L, const TriMesh& mesh, const Payload& p, const Wedges& wedges,
-                        int threads, bool allocated, Image& out, Mesh* mesh_out) {
+static Status render_into(const Container& c, const PlaneLayout& L, const TriMesh& mesh, const Payload& p,
+                          const Wedges& wedges, int threads, bool allocated, Image& out, Mesh* mesh_out) {
     // Rendering is the one stage of the decoder that splits between cores.
     if (renders_in_place(L)) {
         // (Here when it was not allocated aside, or that failed: out of
         // memory again is reported as such.)
         if (!allocated) allocate_image(out, L.width, L.height, L.channels);
         render_payload(mesh, p, &wedges, threads, out.data.data());
+        Status s = add_texture(c, L, out.data.data());
+        if (!s) return s;
         finish_in_place(L, out);
     } else {
-        from_coded_planes(render_payload(mesh, p, &wedges, threads), L, out);
+        std::vector<float> planes = render_payload(mesh, p, &wedges, threads);
+        Status s = add_texture(c, L, planes.data());
+        if (!s) return s;
+        from_coded_planes(planes, L, out);
     }
     if (mesh_out) *mesh_out = public_mesh(mesh, p);
+    return Status::success();
 }
 
 static int render_threads(int threads) {
@@ -133,8 +148,8 @@ const FileInfo& parsed_info(const ParsedFile& f) { return f.info; }
 
 Status render(const ParsedFile& f, Image& out, Mesh* mesh, int threads) {
     try {
-        render_into(f.layout, f.mesh, f.payload, f.wedges, render_threads(threads), false, out, mesh);
-        return Status::success();
+        return render_into(f.container, f.layout, f.mesh, f.payload, f.wedges, render_threads(threads), false, out,
+                           mesh);
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while decoding");
     } catch (const std::exception& e) {
@@ -157,6 +172,23 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
                                out.data.data());
         else
             render_payload_area(f.mesh, f.payload, &f.wedges, out_w, out_h, render_threads(threads), out.data.data());
+        if (f.container.texture) {
+            // The layer at the file's size, then resampled onto the read's.
+            std::vector<float> texture(size_t(L.grid_w) * size_t(L.grid_h) * size_t(L.channels), 0.0f);
+            Status s = add_texture(f.container, L, texture.data());
+            if (!s) return s;
+            if (L.grid_w != L.width || L.grid_h != L.height) {
+                // (A padded image: its own pixels only.)
+                std::vector<float> own(size_t(L.width) * size_t(L.height) * size_t(L.channels));
+                for (int c = 0; c < L.channels; ++c)
+                    for (int y = 0; y < L.height; ++y)
+                        for (int x = 0; x < L.width; ++x)
+                            own[(size_t(c) * L.height + y) * L.width + x] =
+                                texture[(size_t(c) * L.grid_h + y) * L.grid_w + x];
+                texture.swap(own);
+            }
+            add_resampled(texture.data(), L.width, L.height, L.channels, out_w, out_h, out.data.data());
+        }
         PlaneLayout scaled = L;
         scaled.width = scaled.grid_w = out_w;
         scaled.height = scaled.grid_h = out_h;
@@ -214,8 +246,7 @@ Status decode(const uint8_t* data, size_t size, Image& out, FileInfo& info, Mesh
         }
         if (allocator.joinable()) allocator.join();
         if (!s) return s;
-        render_into(L, mesh, p, wedges, threads, allocated, out, mesh_out);
-        return Status::success();
+        return render_into(c, L, mesh, p, wedges, threads, allocated, out, mesh_out);
     } catch (const std::bad_alloc&) {
         return Status::failure("gtri: out of memory while decoding");
     } catch (const std::exception& e) {

@@ -19,6 +19,7 @@
 #include "enc/candidate_plan.h"
 #include "enc/encode_config.h"
 #include "enc/encoder_testing.h"
+#include "enc/texture_layer.h"
 #include "gtri/codec.h"
 
 namespace gtri {
@@ -62,8 +63,9 @@ private:
 };
 
 // MeshMode::Auto: every candidate of the plan, the best kept.
+// `picked`, if given, gets the winning candidate.
 Status encode_auto(const EncodeInput& in, const EncodeParams& params, int threads, ProgressMeter* progress,
-                   std::vector<uint8_t>& out, EncodeStats* stats) {
+                   std::vector<uint8_t>& out, EncodeStats* stats, Candidate* picked = nullptr) {
     const Image& img = *in.image;
     const int64_t pixels = int64_t(img.width) * img.height;
     const double target_bpp = params.target_bpp > 0                       ? params.target_bpp
@@ -219,6 +221,85 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
     }
     out = std::move(results[size_t(pick)].file);
     if (stats) *stats = std::move(results[size_t(pick)].stats);
+    if (picked) *picked = candidates[size_t(pick)];
+    return Status::success();
+}
+
+// The texture layer's trials (texture_layer.h) after the mesh search gave
+// `out` with candidate `picked`: the layer over a four-corner mesh, and at
+// efforts 2 and 3 over the same candidate's mesh on kTextureMeshShare of the
+// budget (one candidate, not the search again); the best PSNR kept.
+constexpr double kTextureMeshShare = 0.7;
+
+Status try_texture(const EncodeInput& in, const EncodeParams& params, const Candidate& picked, int threads,
+                   ProgressMeter* progress, std::vector<uint8_t>& out, EncodeStats* stats) {
+    const Image& img = *in.image;
+    const double pixels = double(img.width) * double(img.height);
+    const size_t budget = params.target_bpp > 0
+                              ? std::max(out.size(), size_t(std::floor(params.target_bpp * pixels / 8.0)))
+                              : out.size();
+    double best_psnr = file_psnr(out, in);
+    if (best_psnr >= 99.0) return Status::success();
+    TextureTrial best;
+    EncodeStats best_stats;
+    auto consider = [&](const std::vector<uint8_t>& mesh_file, const EncodeStats& mesh_stats) {
+        TextureTrial t;
+        if (!add_texture_layer(mesh_file, in, budget, t) || t.psnr <= best_psnr) return;
+        best_psnr = t.psnr;
+        best = std::move(t);
+        best_stats = mesh_stats;
+    };
+    // Two more units of progress (the share's mesh reports its trials).
+    if (progress) progress->add_units(2);
+    auto run = [&](const EncodeParams& p, CandidateOptions o) {
+        o.progress = progress;
+        if (!(progress && progress->stopped())) {
+            CandidateEncoder enc(in, p, o);
+            std::vector<uint8_t> file;
+            EncodeStats st;
+            if (enc.encode(file, &st) && !(progress && progress->stopped())) consider(file, st);
+        }
+        if (progress) progress->unit_done();
+    };
+    {
+        // Four corners: the image's best plane under the layer.
+        EncodeParams flat = params;
+        flat.mesh = MeshMode::Adaptive;
+        flat.vertices = 4;
+        flat.target_bpp = 0;
+        flat.quality = -1;
+        flat.edges = flat.lines = false;
+        flat.effort = 1;
+        flat.position_shift = 0;
+        flat.progress = nullptr;
+        CandidateOptions o;
+        o.inner_threads = threads;
+        run(flat, o);
+    }
+    if (params.effort < 2) {
+        if (progress) progress->unit_done();
+    } else {
+        EncodeParams part = params;
+        part.target_bpp = double(budget) * 8.0 / pixels * kTextureMeshShare;
+        part.progress = nullptr;
+        SeedCache seeds(picked.seed_divisor);
+        CandidateOptions o;
+        o.seeds = &seeds;
+        o.seed_divisor = picked.seed_divisor;
+        o.inner_threads = threads;
+        o.corner_seeds = picked.corners;
+        o.structure = picked.structure;
+        o.relocate_geodesic = true;
+        run(candidate_params(part, picked), o);
+    }
+    if (best.file.empty()) return Status::success();
+    out = std::move(best.file);
+    if (stats) {
+        *stats = std::move(best_stats);
+        stats->bytes = out.size();
+        stats->psnr = best_psnr;
+        stats->texture_bits = best.texture_bytes * 8;
+    }
     return Status::success();
 }
 
@@ -240,7 +321,11 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             CandidateEncoder enc(in, params, o);
             s = enc.encode(out, stats);
         } else {
-            s = encode_auto(in, params, threads, progress.get(), out, stats);
+            Candidate picked{};
+            s = encode_auto(in, params, threads, progress.get(), out, stats, &picked);
+            const bool by_quality = params.target_bpp <= 0 && params.quality > 0;
+            if (s && params.texture && params.vertices <= 0 && !by_quality && !(progress && progress->stopped()))
+                s = try_texture(in, params, picked, threads, progress.get(), out, stats);
         }
         if (progress && progress->stopped()) {
             out.clear();

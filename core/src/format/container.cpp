@@ -1,6 +1,7 @@
 #include "format/container.h"
 
 #include <cstring>
+#include <stdexcept>
 
 #include "common/byte_io.h"
 #include "common/crc32.h"
@@ -80,6 +81,29 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     write_chunk(out, 'P', payload);
 }
 
+std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture) {
+    Container c;
+    if (!parse_container(file.data(), file.size(), c)) throw std::invalid_argument("with_texture_chunk: not a gtri file");
+    // The payload chunk: its tag, its length's varint, its body.
+    const size_t body = size_t(c.payload - file.data());
+    const size_t chunk = body - 1 - varint_size(c.payload_size);
+    std::vector<uint8_t> out(file.begin(), file.begin() + ptrdiff_t(chunk));
+    if (out[4] < kTextureVersion) {
+        // The version byte is under the header's CRC: both rewritten.
+        ByteReader r(out.data(), out.size());
+        r.pos = 5;
+        r.varint();
+        r.varint();
+        const size_t header_end = r.pos + 2;
+        out[4] = kTextureVersion;
+        const uint32_t crc = crc32(out.data(), header_end);
+        for (int i = 0; i < 4; ++i) out[header_end + size_t(i)] = uint8_t(crc >> (8 * i));
+    }
+    write_chunk(out, 'X', texture);
+    out.insert(out.end(), file.begin() + ptrdiff_t(chunk), file.end());
+    return out;
+}
+
 // A chunk tag for an error message: the letter in quotes when it is a
 // printable ASCII character, else its hex value, so that a damaged file
 // never puts bytes into a message that are not valid UTF-8.
@@ -132,6 +156,8 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     c.channel_names = standard_channel_names(h.channels);
     c.metadata.clear();
     c.payload = nullptr;
+    c.texture = nullptr;
+    c.texture_size = 0;
     bool have_names = false, have_meta = false, have_transfer = false;
     h.log_channels = 0;
     while (r.remaining() > 0) {
@@ -167,6 +193,11 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
             Status s = parse_metadata(body, size_t(len), h.version, c.metadata);
             if (!s) return s;
             have_meta = true;
+        } else if (tag == 'X') {
+            if (h.version < kTextureVersion || c.texture || len == 0)
+                return Status::failure("corrupt gtri file: unexpected texture chunk");
+            c.texture = body;
+            c.texture_size = size_t(len);
         } else if (tag == 'P') {
             c.payload = body;
             c.payload_size = size_t(len);

@@ -22,9 +22,11 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // (metadata.h). Version 9 adds anti-aliased sharp edges and sub-pixel
 // vertices (antialias.h). Version 10 range-codes the metadata chunk
 // (metadata.h, text_coder.h). Version 11 allows up to 64 channels (the
-// format byte's bits 5-7 are the high bits of the count); it is what the
-// encoder writes. Readers read all eleven.
-constexpr uint8_t kVersion = 11;
+// format byte's bits 5-7 are the high bits of the count). Version 12 adds
+// the texture layer, an 'X' chunk before the payload (texture_coder.h); it
+// is what the encoder writes. Readers read all twelve.
+constexpr uint8_t kVersion = 12;
+constexpr int kTextureVersion = 12;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.
@@ -74,6 +76,8 @@ struct Container {
     std::vector<MetaItem> metadata;
     const uint8_t* payload = nullptr;  // 'P' chunk body, pointing into the file
     size_t payload_size = 0;
+    const uint8_t* texture = nullptr;  // 'X' chunk body (version 12), or null
+    size_t texture_size = 0;
 };
 
 std::vector<std::string> standard_channel_names(int channels);
@@ -82,6 +86,11 @@ std::vector<std::string> standard_channel_names(int channels);
 void write_container(const Header& h, const std::vector<std::string>& names,
                      const std::vector<MetaItem>& metadata,
                      const std::vector<uint8_t>& payload, std::vector<uint8_t>& out);
+
+// A whole file (as write_container wrote it) with an 'X' chunk holding
+// `texture` inserted before its payload chunk, its version raised to
+// kTextureVersion if below. `file` must parse.
+std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture);
 
 // Parses and checks (magic, version, limits, every CRC). On failure the
 // message says what is wrong.

@@ -217,6 +217,14 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     if (!decode_positions(rc, size_t(prefix.vertices), grid_w, grid_h, version >= 3, p.vertices,
                           version >= 7 ? &p.position_shift : nullptr, streaming ? &sink : nullptr))
         return Status::failure("corrupt gtri payload: vertex positions");
+    size_t mark = rc.bytes_read();
+    auto section_bits = [&]() {
+        const size_t now = rc.bytes_read(), bits = 8 * (now - mark);
+        mark = now;
+        return bits;
+    };
+    p.read_bits = Payload::ReadBits();
+    p.read_bits.positions = 8 * (r.pos + rc.bytes_read());
     // The four corners must be there or the mesh cannot cover the image.
     bool corners[4] = {false, false, false, false};
     for (const Point& v : p.vertices) {
@@ -239,6 +247,7 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         flips != prefix.flips)
         return Status::failure("corrupt gtri payload: connectivity");
     p.flip_count = flips;
+    p.read_bits.connectivity = section_bits();
     mesh.rotate_to_smallest_vertex();  // renders the same on any CGAL
     if (uint64_t(mesh.boundary_vertex_count()) != prefix.boundary)
         return Status::failure("corrupt gtri payload: boundary count mismatch");
@@ -262,12 +271,14 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
         else if (!fine_mesh_is_positive(fine_mesh(mesh, p.offsets)))
             return Status::failure("corrupt gtri payload: sub-pixel offsets fold the mesh");
     }
+    p.read_bits.sharp_edges = section_bits();
     Wedges wedges = build_wedges(mesh, p.sharp);
     const VertexGraph g = earlier_neighbour_graph(wedges);
     p.values.resize(size_t(channels));
     for (int c = 0; c < channels; ++c)
         if (!decode_coefficients(rc, g, size_t(wedges.unknowns), p.values[size_t(c)]))
             return Status::failure("corrupt gtri payload: coefficients");
+    p.read_bits.coefficients = section_bits();
     p.line.clear();
     p.line_values.clear();
     if (version >= 5 && rc.decode_direct(1) != 0) {
@@ -282,6 +293,7 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
             if (!decode_coefficients(rc, lg, lines, p.line_values[size_t(c)]))
                 return Status::failure("corrupt gtri payload: line values");
     }
+    p.read_bits.lines = section_bits();
     if (rc.overrun()) return Status::failure("truncated gtri payload");
     if (wedges_out) *wedges_out = std::move(wedges);
     return Status::success();

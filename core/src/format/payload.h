@@ -44,6 +44,12 @@ struct Payload {
     // empty: none. line_values[channel][line], lines in flag order.
     std::vector<uint8_t> line;
     std::vector<std::vector<int32_t>> line_values;
+    // Filled by read_payload: the bits each section took as the decoder read
+    // them (to a byte; the bench's "where the bits go"). Positions include
+    // the prefix; sharp edges include the anti-aliasing and offsets.
+    struct ReadBits {
+        size_t positions = 0, connectivity = 0, sharp_edges = 0, coefficients = 0, lines = 0;
+    } read_bits;
 };
 
 struct PayloadPrefix {

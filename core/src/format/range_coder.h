@@ -84,6 +84,9 @@ public:
     // True when the decoder had to invent bytes past the end: the stream was
     // truncated (a valid stream never needs more than the 4 flushed bytes).
     bool overrun() const { return overrun_ > 0; }
+    // Bytes taken from the stream so far (4 ahead of the symbols decoded:
+    // differences between two points are what a section cost, to a byte).
+    size_t bytes_read() const { return pos_; }
 private:
     uint8_t next_byte() {
         if (pos_ < size_) return data_[pos_++];

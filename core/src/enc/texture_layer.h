@@ -1,0 +1,33 @@
+// The texture layer's encoder stage (format version 12; the layer itself:
+// format/texture_coder.h). Under a rate, after the mesh search: the same
+// budget spent as a mesh plus the wavelet-coded residual of its spline,
+// with the mesh over a share of the budget (none: four corners and the
+// image's mean plane, the photograph's best), the layer filling the rest at
+// the finest step that fits; the file with the highest PSNR is kept, the
+// mesh-only file among them, so no image gets worse. docs/ENCODER.md,
+// "The texture layer".
+#pragma once
+#include <cstdint>
+#include <vector>
+
+#include "gtri/codec.h"
+
+namespace gtri {
+
+// How one layer over one mesh file came out.
+struct TextureTrial {
+    std::vector<uint8_t> file;  // the mesh file with its 'X' chunk
+    double psnr = 0;            // of the whole file's decode, as EncodeStats::psnr
+    size_t texture_bytes = 0;
+};
+
+// The PSNR (EncodeStats::psnr's: peak 1, the file's pixel type) of a file
+// against the image it was encoded from.
+double file_psnr(const std::vector<uint8_t>& file, const EncodeInput& in);
+
+// `mesh_file` with the finest texture layer that keeps the whole within
+// `budget` bytes; false when not even the coarsest step fits.
+bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, size_t budget,
+                       TextureTrial& out);
+
+}  // namespace gtri

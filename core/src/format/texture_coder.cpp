@@ -1,0 +1,316 @@
+#include "format/texture_coder.h"
+
+#include <algorithm>
+#include <cmath>
+#include <cstdlib>
+#include <string>
+
+#include "common/wavelet.h"
+#include "format/range_coder.h"
+
+namespace gtri {
+
+namespace {
+
+// 2^(i/64), i = 0 .. 63.
+constexpr float kStepMantissa[64] = {
+    1.000000000e+00f, 1.010889286e+00f, 1.021897149e+00f, 1.033024879e+00f, 1.044273782e+00f, 1.055645178e+00f,
+    1.067140401e+00f, 1.078760798e+00f, 1.090507733e+00f, 1.102382583e+00f, 1.114386743e+00f, 1.126521619e+00f,
+    1.138788635e+00f, 1.151189230e+00f, 1.163724859e+00f, 1.176396992e+00f, 1.189207115e+00f, 1.202156731e+00f,
+    1.215247360e+00f, 1.228480536e+00f, 1.241857812e+00f, 1.255380757e+00f, 1.269050957e+00f, 1.282870016e+00f,
+    1.296839555e+00f, 1.310961212e+00f, 1.325236643e+00f, 1.339667524e+00f, 1.354255547e+00f, 1.369002423e+00f,
+    1.383909882e+00f, 1.398979673e+00f, 1.414213562e+00f, 1.429613338e+00f, 1.445180807e+00f, 1.460917794e+00f,
+    1.476826146e+00f, 1.492907728e+00f, 1.509164428e+00f, 1.525598151e+00f, 1.542210825e+00f, 1.559004400e+00f,
+    1.575980845e+00f, 1.593142151e+00f, 1.610490332e+00f, 1.628027422e+00f, 1.645755478e+00f, 1.663676580e+00f,
+    1.681792831e+00f, 1.700106354e+00f, 1.718619298e+00f, 1.737333835e+00f, 1.756252160e+00f, 1.775376493e+00f,
+    1.794709075e+00f, 1.814252176e+00f, 1.834008086e+00f, 1.853979125e+00f, 1.874167634e+00f, 1.894575982e+00f,
+    1.915206561e+00f, 1.936061793e+00f, 1.957144124e+00f, 1.978456026e+00f};
+
+// Quantisation: q = sign(c) floor(|c| / step + kRounding): a dead zone
+// of 1 - kRounding steps either side of 0 (the rate-distortion optimum for
+// the Laplacian-like detail coefficients is wider than plain rounding's).
+constexpr float kRounding = 0.34f;
+// Reconstruction of |q| >= 1 at (|q| + offset) steps, offset = (byte - 64) / 256
+// (with this dead zone the best of 0 to 3/32 on camera, astronaut and moon).
+constexpr int kOffsetByte = 64 + 8;
+// The largest |level| a file may hold.
+constexpr uint32_t kMaxLevel = 1u << 24;
+constexpr int kBlock = 8;  // zero blocks: kBlock x kBlock coefficients of a band
+
+constexpr int kGroups = 3;        // detail bands by level: 1, 2, 3 and coarser
+constexpr int kClasses = 10;      // of the neighbourhood's magnitude
+constexpr int kParentClasses = 3;  // of the parent's
+
+int magnitude_class(int s) {
+    static const uint8_t table[49] = {0, 1, 2, 3, 3, 4, 4, 5, 5, 5, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8,
+                                      8, 8, 8, 8, 8, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9, 9};
+    return table[std::min(s, 48)];
+}
+
+struct PlaneModels {
+    BitModel block[kGroups][6];
+    BitModel zero[kGroups][kClasses * kParentClasses];
+    BitModel sign[3][9];
+    BitModel above1[kGroups][kClasses], above2[kGroups][kClasses];
+    UIntModel rest[kGroups][2];
+    SIntModel low[4];  // the LL band's prediction residuals, by local gradient
+};
+
+struct Encoding {
+    RangeEncoder& rc;
+    int bit(BitModel& m, int b) {
+        rc.encode(m, b);
+        return b;
+    }
+    bool uint(UIntModel& m, uint32_t& v) {
+        encode_uint(rc, m, v);
+        return true;
+    }
+    bool sint(SIntModel& m, int32_t& v) {
+        encode_sint(rc, m, v);
+        return true;
+    }
+};
+
+struct Decoding {
+    RangeDecoder& rc;
+    int bit(BitModel& m, int) { return rc.decode(m); }
+    bool uint(UIntModel& m, uint32_t& v) { return decode_uint(rc, m, v); }
+    bool sint(SIntModel& m, int32_t& v) { return decode_sint(rc, m, v); }
+};
+
+inline int sgn(int32_t v) { return (v > 0) - (v < 0); }
+inline int cap(int32_t v, int c) { return std::min(std::abs(v), c); }
+
+// The LL band: each level predicted from its coded neighbours (the median
+// of west, north and west + north - north-west), the difference coded.
+template <class IO>
+bool code_low_band(IO& io, PlaneModels& m, int32_t* q, int stride, const BandRect& r) {
+    for (int y = 0; y < r.h; ++y)
+        for (int x = 0; x < r.w; ++x) {
+            int32_t* p = q + size_t(y) * stride + x;
+            const int32_t w = x > 0 ? p[-1] : (y > 0 ? p[-stride] : 0);
+            const int32_t n = y > 0 ? p[-stride] : w;
+            const int32_t nw = x > 0 && y > 0 ? p[-stride - 1] : n;
+            const int32_t pred = std::max(std::min(w, n), std::min(std::max(w, n), w + n - nw));
+            const int64_t grad = int64_t(std::abs(w - nw)) + std::abs(n - nw);
+            const int ctx = grad == 0 ? 0 : grad <= 2 ? 1 : grad <= 6 ? 2 : 3;
+            int32_t d = *p - pred;
+            if (!io.sint(m.low[ctx], d)) return false;
+            const int64_t v = int64_t(pred) + d;
+            if (v > int64_t(kMaxLevel) || v < -int64_t(kMaxLevel)) return false;
+            *p = int32_t(v);
+        }
+    return true;
+}
+
+// A detail band: its zero-block flags first, then its coefficients in raster
+// order, those of zero blocks skipped (0).
+template <class IO>
+bool code_detail_band(IO& io, PlaneModels& m, int32_t* q, int stride, const BandRect& r, int group,
+                      int orientation, const int32_t* parent, const BandRect* pr) {
+    const int bw = (r.w + kBlock - 1) / kBlock, bh = (r.h + kBlock - 1) / kBlock;
+    std::vector<uint8_t> nonzero(size_t(bw) * size_t(bh));
+    auto parent_at = [&](int x, int y) -> int32_t {
+        if (!parent) return 0;
+        return parent[size_t(std::min(y / 2, pr->h - 1)) * stride + std::min(x / 2, pr->w - 1)];
+    };
+    for (int by = 0; by < bh; ++by)
+        for (int bx = 0; bx < bw; ++bx) {
+            int any = 0;
+            for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !any; ++y)
+                for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); ++x)
+                    if (q[size_t(y) * stride + x]) {
+                        any = 1;
+                        break;
+                    }
+            int parent_any = 0;
+            if (parent)
+                for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !parent_any; y += 2)
+                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); x += 2)
+                        if (parent_at(x, y)) {
+                            parent_any = 1;
+                            break;
+                        }
+            const int ctx = (bx > 0 ? nonzero[size_t(by) * bw + bx - 1] : 0) +
+                            (by > 0 ? nonzero[size_t(by - 1) * bw + bx] : 0) + 3 * parent_any;
+            nonzero[size_t(by) * bw + bx] = uint8_t(io.bit(m.block[group][ctx], any));
+        }
+    for (int y = 0; y < r.h; ++y)
+        for (int x = 0; x < r.w; ++x) {
+            if (!nonzero[size_t(y / kBlock) * bw + x / kBlock]) continue;
+            int32_t* p = q + size_t(y) * stride + x;
+            const int32_t w = x > 0 ? p[-1] : 0, ww = x > 1 ? p[-2] : 0;
+            const int32_t n = y > 0 ? p[-stride] : 0, nn = y > 1 ? p[-2 * stride] : 0;
+            const int32_t nw = x > 0 && y > 0 ? p[-stride - 1] : 0;
+            const int32_t ne = x + 1 < r.w && y > 0 ? p[-stride + 1] : 0;
+            const int s = 2 * (cap(w, 7) + cap(n, 7)) + cap(nw, 7) + cap(ne, 7) + cap(ww, 3) + cap(nn, 3);
+            const int cls = magnitude_class(s);
+            const int pc = cap(parent_at(x, y), 2);
+            const int32_t v = *p;
+            if (!io.bit(m.zero[group][cls * kParentClasses + pc], v != 0)) {
+                *p = 0;
+                continue;
+            }
+            const int negative = io.bit(m.sign[orientation - 1][(sgn(w) + 1) * 3 + sgn(n) + 1], v < 0);
+            uint32_t mag = uint32_t(std::abs(v));
+            if (!io.bit(m.above1[group][cls], mag > 1)) {
+                mag = 1;
+            } else if (!io.bit(m.above2[group][cls], mag > 2)) {
+                mag = 2;
+            } else {
+                uint32_t rest = mag - 3;
+                if (!io.uint(m.rest[group][cls >= 4], rest)) return false;
+                if (rest > kMaxLevel) return false;
+                mag = rest + 3;
+            }
+            *p = negative ? -int32_t(mag) : int32_t(mag);
+        }
+    return true;
+}
+
+// Every band of one plane's levels, coarse to fine.
+template <class IO>
+bool code_plane(IO& io, int32_t* q, int w, int h, int levels) {
+    PlaneModels m;
+    for (int b = 0; b < band_count(levels); ++b) {
+        const BandRect r = band_rect(w, h, levels, b);
+        if (r.w <= 0 || r.h <= 0) continue;
+        int32_t* origin = q + size_t(r.y0) * w + r.x0;
+        if (b == 0) {
+            if (!code_low_band(io, m, origin, w, r)) return false;
+            continue;
+        }
+        const int level = band_level(levels, b);
+        const int group = std::min(level, kGroups) - 1;
+        BandRect pr;
+        const int32_t* parent = nullptr;
+        if (b >= 4) {
+            pr = band_rect(w, h, levels, b - 3);
+            parent = q + size_t(pr.y0) * w + pr.x0;
+        }
+        if (!code_detail_band(io, m, origin, w, r, group, band_orientation(levels, b), parent, &pr)) return false;
+    }
+    return true;
+}
+
+// The steps of every band of a plane at step code `code`.
+std::vector<float> band_steps(int levels, int code) {
+    std::vector<float> steps(size_t(band_count(levels)));
+    for (int b = 0; b < band_count(levels); ++b)
+        steps[size_t(b)] = float(double(texture_step(code)) / std::sqrt(band_energy(levels, b)));
+    return steps;
+}
+
+void put_varint(std::vector<uint8_t>& out, uint32_t v) {
+    while (v >= 0x80) {
+        out.push_back(uint8_t(v | 0x80));
+        v >>= 7;
+    }
+    out.push_back(uint8_t(v));
+}
+
+bool get_varint(const uint8_t* data, size_t size, size_t& pos, uint32_t& v) {
+    v = 0;
+    for (int shift = 0; shift < 28; shift += 7) {
+        if (pos >= size) return false;
+        const uint8_t b = data[pos++];
+        v |= uint32_t(b & 0x7F) << shift;
+        if (!(b & 0x80)) return true;
+    }
+    return false;
+}
+
+}  // namespace
+
+float texture_step(int code) {
+    return std::ldexp(kStepMantissa[code % 64], code / 64 - 32);
+}
+
+TextureCoefficients analyse_texture(const std::vector<float>& residual, int width, int height, int channels) {
+    TextureCoefficients t;
+    t.width = width;
+    t.height = height;
+    t.channels = channels;
+    t.levels = wavelet_levels(width, height);
+    t.coefficients = residual;
+    const size_t n = size_t(width) * size_t(height);
+    for (int c = 0; c < channels; ++c) forward_dwt97(t.coefficients.data() + size_t(c) * n, width, height, t.levels);
+    return t;
+}
+
+size_t encode_texture(const TextureCoefficients& t, const std::vector<int>& steps, std::vector<uint8_t>& out) {
+    const size_t start = out.size();
+    const size_t n = size_t(t.width) * size_t(t.height);
+    out.push_back(uint8_t(kOffsetByte));
+    for (int c = 0; c < t.channels; ++c) put_varint(out, uint32_t(steps[size_t(c)]));
+    RangeEncoder rc(out);
+    Encoding io{rc};
+    std::vector<int32_t> q(n);
+    for (int c = 0; c < t.channels; ++c) {
+        if (steps[size_t(c)] == 0) continue;
+        const std::vector<float> step = band_steps(t.levels, steps[size_t(c)]);
+        const float* coef = t.coefficients.data() + size_t(c) * n;
+        for (int b = 0; b < band_count(t.levels); ++b) {
+            const BandRect r = band_rect(t.width, t.height, t.levels, b);
+            const float inv = 1.0f / step[size_t(b)];
+            const float rounding = b == 0 ? 0.5f : kRounding;
+            for (int y = r.y0; y < r.y0 + r.h; ++y)
+                for (int x = r.x0; x < r.x0 + r.w; ++x) {
+                    const size_t i = size_t(y) * t.width + x;
+                    const float a = std::min(std::fabs(coef[i]) * inv + rounding, float(kMaxLevel));
+                    const int32_t level = int32_t(a);
+                    q[i] = coef[i] < 0 ? -level : level;
+                }
+        }
+        code_plane(io, q.data(), t.width, t.height, t.levels);
+    }
+    rc.finish();
+    return out.size() - start;
+}
+
+Status decode_texture(const uint8_t* data, size_t size, int width, int height, int channels, float* planes) {
+    auto corrupt = [](const std::string& what) { return Status::failure("corrupt gtri file: texture layer " + what); };
+    size_t pos = 0;
+    if (size < 1) return corrupt("is empty");
+    const float offset = float(int(data[pos++]) - 64) / 256.0f;
+    std::vector<int> steps(static_cast<size_t>(channels));
+    for (int c = 0; c < channels; ++c) {
+        uint32_t v;
+        if (!get_varint(data, size, pos, v)) return corrupt("ends in its steps");
+        if (v > uint32_t(kMaxTextureStep)) return corrupt("has a step out of range");
+        steps[size_t(c)] = int(v);
+    }
+    const int levels = wavelet_levels(width, height);
+    const size_t n = size_t(width) * size_t(height);
+    RangeDecoder rc(data + pos, size - pos);
+    Decoding io{rc};
+    std::vector<int32_t> q;
+    std::vector<float> plane;
+    for (int c = 0; c < channels; ++c) {
+        if (steps[size_t(c)] == 0) continue;
+        q.assign(n, 0);
+        if (!code_plane(io, q.data(), width, height, levels)) return corrupt("holds a level out of range");
+        if (rc.overrun()) return corrupt("is truncated");
+        const std::vector<float> step = band_steps(levels, steps[size_t(c)]);
+        plane.assign(n, 0.0f);
+        for (int b = 0; b < band_count(levels); ++b) {
+            const BandRect r = band_rect(width, height, levels, b);
+            const float s = step[size_t(b)];
+            const float off = b == 0 ? 0.0f : offset;
+            for (int y = r.y0; y < r.y0 + r.h; ++y)
+                for (int x = r.x0; x < r.x0 + r.w; ++x) {
+                    const size_t i = size_t(y) * width + x;
+                    const int32_t v = q[i];
+                    if (v) plane[i] = (v < 0 ? -1.0f : 1.0f) * (float(std::abs(v)) + off) * s;
+                }
+        }
+        inverse_dwt97(plane.data(), width, height, levels);
+        float* dst = planes + size_t(c) * n;
+        // (Within the half range, as every decoded value: a hostile layer cannot make infinities.)
+        for (size_t i = 0; i < n; ++i) dst[i] = std::clamp(dst[i] + plane[i], -65504.0f, 65504.0f);
+    }
+    return Status::success();
+}
+
+}  // namespace gtri
