@@ -136,6 +136,22 @@ def main(command):
             out.append("| %s | %g | %s |" % (image, bpp, " | ".join(c.get(k) or "—" for k in ("gtri", "j2k", "avif",
                                                                                              "avif2"))))
         out.append("")
+    photo_path = os.path.join(HERE, "heldout_photo_results.csv")
+    if os.path.exists(photo_path):
+        psnr_of = defaultdict(dict)
+        for r in csv.DictReader(open(photo_path)):
+            psnr_of[(r["image"], float(r["target_bpp"]))][r["codec"]] = r["psnr"]
+        out += ["## Held-out photographs", "",
+                "Photographs not in the corpus (`python3 bench/make_heldout_photos.py DIR`: chelsea, coins and grass "
+                "from python3-skimage, rubberwhale, baboon and fruits from opencv-doc; then `bench/rd_bench.py "
+                "--codecs gtri,j2k --corpus DIR --images chelsea.png,coins.png,grass.png,rubberwhale.png,baboon.png,"
+                "fruits.png`), measured as above.", "",
+                "| image | bpp | gtri | j2k | Δ j2k |", "|---|---|---|---|---|"]
+        for (image, bpp), c in sorted(psnr_of.items()):
+            g, j = c.get("gtri"), c.get("j2k")
+            d = "%+.2f" % (float(g) - float(j)) if g and j else "—"
+            out.append("| %s | %g | %s | %s | %s |" % (image, bpp, g or "—", j or "—", d))
+        out.append("")
     structure_path = os.path.join(HERE, "structure_results.csv")
     if os.path.exists(structure_path):
         rows = list(csv.DictReader(open(structure_path)))

@@ -11,6 +11,7 @@
 #include "common/crc32.h"
 #include "common/plane_resample.h"
 #include "common/wavelet.h"
+#include "enc/texture_layer.h"
 #include "format/container.h"
 #include "format/texture_coder.h"
 #include "gtri/codec.h"
@@ -289,4 +290,65 @@ TEST(Container, VersionTwelveTextureFilesDecodeAsRecorded) {
     ASSERT_TRUE(parse_container(file.data(), file.size(), c));
     ASSERT_TRUE(c.texture != nullptr);
     expect_decodes_as_recorded("v12_logo64.gtri", "v12_logo64_decoded.pgm", 12, false);
+}
+
+TEST(Texture, TheLayerTakesTheFinestStepThatFits) {
+    // add_texture_layer's search: the file within the budget, and the next
+    // finer step's layer would not have been.
+    const Image img = textured_image(96, 80);
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.mesh = MeshMode::Adaptive;
+    p.vertices = 4;
+    p.effort = 1;
+    p.texture = false;
+    std::vector<uint8_t> mesh_file;
+    ASSERT_TRUE(encode(in, p, mesh_file));
+    for (size_t budget : {size_t(300), size_t(700), size_t(1500), size_t(4000)}) {
+        TextureTrial t;
+        ASSERT_TRUE(add_texture_layer(mesh_file, in, budget, t)) << budget;
+        EXPECT_LE(t.file.size(), budget);
+        Container c;
+        ASSERT_TRUE(parse_container(t.file.data(), t.file.size(), c));
+        ASSERT_TRUE(c.texture != nullptr);
+        ByteReader r(c.texture, c.texture_size);
+        r.u8();
+        const int code = int(r.varint());
+        ASSERT_GT(code, 1);
+        // The same residual one code finer: too large for the room.
+        Image base;
+        FileInfo info;
+        ASSERT_TRUE(decode(mesh_file.data(), mesh_file.size(), base, info));
+        std::vector<float> residual(img.data.size());
+        for (size_t i = 0; i < residual.size(); ++i) residual[i] = img.data[i] - base.data[i];
+        std::vector<uint8_t> finer;
+        const size_t n = encode_texture(analyse_texture(residual, 96, 80, 1), {code - 1}, finer);
+        EXPECT_GT(mesh_file.size() + 1 + varint_size(n) + n + 4, budget) << budget;
+        EXPECT_GT(t.psnr, file_psnr(mesh_file, in));
+    }
+}
+
+TEST(Codec, UnderAQualityTheLayerGivesASmallerFileInTheWindow) {
+    const Image img = textured_image(128, 96);
+    EncodeInput in;
+    in.image = &img;
+    for (int q : {40, 60}) {
+        EncodeParams p;
+        p.quality = q;
+        p.effort = 1;
+        std::vector<uint8_t> with, without;
+        EncodeStats st;
+        ASSERT_TRUE(encode(in, p, with, &st));
+        p.texture = false;
+        ASSERT_TRUE(encode(in, p, without));
+        EXPECT_LT(with.size(), without.size()) << "Q " << q;
+        EXPECT_GT(st.texture_bits, 0u) << "Q " << q;
+        Image out;
+        FileInfo info;
+        ASSERT_TRUE(decode(with.data(), with.size(), out, info));
+        const double got = psnr_8bit(out, img);
+        EXPECT_GE(got, quality_psnr(q)) << "Q " << q;
+        EXPECT_LT(got, quality_psnr(q + 1)) << "Q " << q;
+    }
 }

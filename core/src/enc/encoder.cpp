@@ -230,6 +230,8 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
 // efforts 2 and 3 over the same candidate's mesh on kTextureMeshShare of the
 // budget (one candidate, not the search again); the best PSNR kept.
 constexpr double kTextureMeshShare = 0.7;
+constexpr double kPhotographMargin = 1.0;  // dB
+constexpr int kTextureUnits = 2;           // of progress: one a trial
 
 Status try_texture(const EncodeInput& in, const EncodeParams& params, const Candidate& picked, int threads,
                    ProgressMeter* progress, std::vector<uint8_t>& out, EncodeStats* stats) {
@@ -238,8 +240,9 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
     const size_t budget = params.target_bpp > 0
                               ? std::max(out.size(), size_t(std::floor(params.target_bpp * pixels / 8.0)))
                               : out.size();
-    double best_psnr = file_psnr(out, in);
-    if (best_psnr >= 99.0) return Status::success();
+    const double mesh_psnr = file_psnr(out, in);
+    if (mesh_psnr >= 99.0) return Status::success();
+    double best_psnr = mesh_psnr;
     TextureTrial best;
     EncodeStats best_stats;
     auto consider = [&](const std::vector<uint8_t>& mesh_file, const EncodeStats& mesh_stats) {
@@ -249,8 +252,7 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
         best = std::move(t);
         best_stats = mesh_stats;
     };
-    // Two more units of progress (the share's mesh reports its trials).
-    if (progress) progress->add_units(2);
+    // (Its two units of progress were reserved before the search.)
     auto run = [&](const EncodeParams& p, CandidateOptions o) {
         o.progress = progress;
         if (!(progress && progress->stopped())) {
@@ -276,7 +278,11 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
         o.inner_threads = threads;
         run(flat, o);
     }
-    if (params.effort < 2) {
+    // A photograph, where the layer over four corners beats the mesh by a
+    // margin: over a mesh it does worse still (bench/TRIED.md), so the
+    // second trial is skipped.
+    const bool photograph = !best.file.empty() && best_psnr > mesh_psnr + kPhotographMargin;
+    if (params.effort < 2 || photograph) {
         if (progress) progress->unit_done();
     } else {
         EncodeParams part = params;
@@ -303,6 +309,46 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
     return Status::success();
 }
 
+// Under a quality: the layer over four corners at the coarsest step that
+// reaches the quality's floor, kept when it ranks above the mesh's file (in
+// the window and smaller, or in it where the mesh's is not).
+Status try_texture_for_quality(const EncodeInput& in, const EncodeParams& params, int threads,
+                               ProgressMeter* progress, std::vector<uint8_t>& out, EncodeStats* stats) {
+    const int q = std::min(params.quality, 100);
+    const double floor_psnr = quality_psnr(q), ceiling = q >= 100 ? 1e9 : quality_psnr(q + 1);
+    auto rank = [&](double p) { return p < floor_psnr ? 2 : p >= ceiling ? 1 : 0; };
+    const double mesh_psnr = file_psnr(out, in);
+    if (mesh_psnr >= 99.0 || (progress && progress->stopped())) return Status::success();
+    EncodeParams flat = params;
+    flat.mesh = MeshMode::Adaptive;
+    flat.vertices = 4;
+    flat.target_bpp = 0;
+    flat.quality = -1;
+    flat.edges = flat.lines = false;
+    flat.effort = 1;
+    flat.position_shift = 0;
+    flat.progress = nullptr;
+    CandidateOptions o;
+    o.inner_threads = threads;
+    CandidateEncoder enc(in, flat, o);
+    std::vector<uint8_t> file;
+    EncodeStats st;
+    TextureTrial t;
+    const bool made = enc.encode(file, &st) && add_texture_layer_for_quality(file, in, floor_psnr, t);
+    if (progress) progress->unit_done();
+    if (!made) return Status::success();
+    const int rt = rank(t.psnr), rm = rank(mesh_psnr);
+    if (rt > rm || (rt == rm && (rt == 2 || t.file.size() >= out.size()))) return Status::success();
+    out = std::move(t.file);
+    if (stats) {
+        *stats = std::move(st);
+        stats->bytes = out.size();
+        stats->psnr = t.psnr;
+        stats->texture_bits = t.texture_bytes * 8;
+    }
+    return Status::success();
+}
+
 Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::vector<uint8_t>& out,
                    EncodeStats* stats) {
     EncodeParams params;
@@ -322,10 +368,13 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             s = enc.encode(out, stats);
         } else {
             Candidate picked{};
-            s = encode_auto(in, params, threads, progress.get(), out, stats, &picked);
             const bool by_quality = params.target_bpp <= 0 && params.quality > 0;
-            if (s && params.texture && params.vertices <= 0 && !by_quality && !(progress && progress->stopped()))
-                s = try_texture(in, params, picked, threads, progress.get(), out, stats);
+            const bool texture = params.texture && params.vertices <= 0;
+            if (texture && progress) progress->reserve_units(by_quality ? 1 : kTextureUnits);
+            s = encode_auto(in, params, threads, progress.get(), out, stats, &picked);
+            if (s && texture && !(progress && progress->stopped()))
+                s = by_quality ? try_texture_for_quality(in, params, threads, progress.get(), out, stats)
+                               : try_texture(in, params, picked, threads, progress.get(), out, stats);
         }
         if (progress && progress->stopped()) {
             out.clear();

@@ -6,7 +6,7 @@ namespace gtri {
 
 void ProgressMeter::start(int units) {
     std::lock_guard<std::mutex> lock(mutex_);
-    units_ = std::max(1, units);
+    units_ = std::max(1, units + reserved_);
     done_ = trials_ = 0;
     report_locked();
 }
@@ -14,6 +14,11 @@ void ProgressMeter::start(int units) {
 void ProgressMeter::add_units(int n) {
     std::lock_guard<std::mutex> lock(mutex_);
     units_ += n;
+}
+
+void ProgressMeter::reserve_units(int n) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    reserved_ += n;
 }
 
 void ProgressMeter::unit_done() {

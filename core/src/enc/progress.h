@@ -16,6 +16,9 @@ public:
     // The whole encode's units; reports 0.
     void start(int units);
     void add_units(int n);   // more units than planned (the lattice escalation)
+    // Units of a later stage (the texture layer's trials) that start() adds
+    // to the ones it is given.
+    void reserve_units(int n);
     void unit_done();
     void trial_done();
     void finish();           // reports 1 (unless stopped)
@@ -25,7 +28,7 @@ private:
     void report_locked();
     std::function<bool(float)> callback_;
     std::mutex mutex_;
-    int units_ = 1, done_ = 0, trials_ = 0;
+    int units_ = 1, done_ = 0, trials_ = 0, reserved_ = 0;
     float last_ = -1.0f;
     std::atomic<bool> stopped_{false};
 };

@@ -1,5 +1,6 @@
 #include "enc/texture_layer.h"
 
+#include <algorithm>
 #include <cmath>
 #include <stdexcept>
 
@@ -77,24 +78,83 @@ bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput&
     std::vector<float> residual = to_coded_planes(*in.image, L);
     for (size_t i = 0; i < residual.size(); ++i) residual[i] -= base[i];
     const TextureCoefficients t = analyse_texture(residual, L.grid_w, L.grid_h, L.channels);
-    // The finest step whose chunk fits (the size falls as the step grows).
+    // The finest step whose chunk fits. Sizes fall with the step code about
+    // exponentially (log2 of the size by about 1 every 40 codes at these
+    // rates), so each probe aims where the line through the last two probes
+    // (in log size) meets the room, inside the bracket; where that would not
+    // shrink it, the bracket's middle. Four to six encodes, not a bisection's
+    // twelve.
+    int bad = 0, good = kMaxTextureStep + 1;  // the largest code known not to fit, the smallest known to
+    std::vector<uint8_t> bytes, good_bytes;
+    double last_k = -1, last_log = 0;
+    int k = 1408;  // 2^-10
+    const double target = std::log2(double(room) * 0.99);
+    while (good - bad > 1) {
+        k = std::clamp(k, bad + 1, good - 1);
+        bytes.clear();
+        const size_t n = chunk_bytes(encode_texture(t, steps_for(L, k), bytes));
+        const double log_n = std::log2(double(n));
+        if (n <= room) {
+            good = k;
+            good_bytes.swap(bytes);
+        } else {
+            bad = k;
+        }
+        const double slope = last_k >= 0 && last_k != k && last_log != log_n ? (log_n - last_log) / (k - last_k)
+                                                                              : -1.0 / 40.0;
+        last_k = k;
+        last_log = log_n;
+        double next = slope < 0 ? k + (target - log_n) / slope : -1;
+        // (Aimed at the fitting side of the room's code, so that the bracket closes from both ends.)
+        next = n <= room ? std::floor(next) : std::ceil(next);
+        if (!(next > bad && next < good) || good - bad <= 4) next = bad + (good - bad) / 2;
+        k = int(next);
+    }
+    if (good > kMaxTextureStep) return false;
+    bytes.swap(good_bytes);
+    out.texture_bytes = bytes.size();
+    out.file = with_texture_chunk(mesh_file, bytes);
+    out.psnr = file_psnr(out.file, in);
+    return true;
+}
+
+bool add_texture_layer_for_quality(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, double floor_psnr,
+                                   TextureTrial& out) {
+    PlaneLayout L;
+    const std::vector<float> base = decoded_planes(mesh_file, L);
+    std::vector<float> residual = to_coded_planes(*in.image, L);
+    for (size_t i = 0; i < residual.size(); ++i) residual[i] -= base[i];
+    const TextureCoefficients t = analyse_texture(residual, L.grid_w, L.grid_h, L.channels);
+    std::vector<float> planes;
+    auto trial = [&](int k, std::vector<uint8_t>& bytes) {
+        bytes.clear();
+        encode_texture(t, steps_for(L, k), bytes);
+        planes = base;
+        if (!decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, planes.data()))
+            throw std::runtime_error("the texture layer does not decode");
+        return psnr_of(planes, L, in);
+    };
+    // The coarsest step that reaches the floor (the PSNR falls as the step
+    // grows, near enough for a bisection: what it finds is checked).
     int lo = 1, hi = kMaxTextureStep, best = 0;
-    std::vector<uint8_t> bytes;
+    std::vector<uint8_t> bytes, best_bytes;
+    double best_psnr = 0;
     while (lo <= hi) {
         const int mid = (lo + hi) / 2;
-        bytes.clear();
-        if (chunk_bytes(encode_texture(t, steps_for(L, mid), bytes)) <= room) {
+        const double p = trial(mid, bytes);
+        if (p >= floor_psnr) {
             best = mid;
-            hi = mid - 1;
-        } else {
+            best_psnr = p;
+            best_bytes.swap(bytes);
             lo = mid + 1;
+        } else {
+            hi = mid - 1;
         }
     }
     if (!best) return false;
-    bytes.clear();
-    out.texture_bytes = encode_texture(t, steps_for(L, best), bytes);
-    out.file = with_texture_chunk(mesh_file, bytes);
-    out.psnr = file_psnr(out.file, in);
+    out.texture_bytes = best_bytes.size();
+    out.file = with_texture_chunk(mesh_file, best_bytes);
+    out.psnr = best_psnr;
     return true;
 }
 

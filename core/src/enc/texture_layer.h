@@ -4,8 +4,9 @@
 // with the mesh over a share of the budget (none: four corners and the
 // image's mean plane, the photograph's best), the layer filling the rest at
 // the finest step that fits; the file with the highest PSNR is kept, the
-// mesh-only file among them, so no image gets worse. docs/ENCODER.md,
-// "The texture layer".
+// mesh-only file among them, so no image gets worse. Under a quality the
+// same over four corners: the smallest file in the quality's window.
+// docs/ENCODER.md, "The texture layer".
 #pragma once
 #include <cstdint>
 #include <vector>
@@ -29,5 +30,11 @@ double file_psnr(const std::vector<uint8_t>& file, const EncodeInput& in);
 // `budget` bytes; false when not even the coarsest step fits.
 bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, size_t budget,
                        TextureTrial& out);
+
+// Under a quality: `mesh_file` with the coarsest texture layer whose
+// decode reaches `floor_psnr` (so the smallest such file the layer gives);
+// false when not even the finest step reaches it.
+bool add_texture_layer_for_quality(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, double floor_psnr,
+                                   TextureTrial& out);
 
 }  // namespace gtri
