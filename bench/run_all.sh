@@ -19,5 +19,10 @@ heldout=$(mktemp -d)
 /usr/bin/python3 bench/rd_bench.py --codecs gtri,j2k,avif,avif2 --corpus "$heldout" --out "$heldout" \
   --images chart2.png,pie.png,icon.png,lineart.png,cartoon.png
 cp "$heldout/rd_results.csv" bench/heldout_results.csv
+photos=$(mktemp -d)
+/usr/bin/python3 bench/make_heldout_photos.py "$photos"
+/usr/bin/python3 bench/rd_bench.py --codecs gtri,j2k --corpus "$photos" --out "$photos" \
+  --images chelsea.png,coins.png,grass.png,rubberwhale.png,baboon.png,fruits.png
+cp "$photos/rd_results.csv" bench/heldout_photo_results.csv
 /usr/bin/python3 bench/resample_bench.py
 /usr/bin/python3 bench/report.py "bash bench/run_all.sh $*"
