@@ -31,13 +31,7 @@ static void fill_info(const Container& c, size_t size, FileInfo& info) {
     info.texture_bytes = c.texture_size;
 }
 
-static PlaneLayout layout_of(const Container& c) {
-    PlaneLayout L = plan_layout(int(c.header.width), int(c.header.height), c.header.channels,
-                                (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1);
-    L.ycocg = (c.header.flags & kFlagYCoCg) != 0;
-    L.log_channels = c.header.log_channels;
-    return L;
-}
+static PlaneLayout layout_of(const Container& c) { return plane_layout_of(c.header); }
 
 // Container, header checks and payload prefix: everything read_info reports,
 // and the parsed container for decode(), so the file is parsed once.

@@ -233,6 +233,21 @@ constexpr double kTextureMeshShare = 0.7;
 constexpr double kPhotographMargin = 1.0;  // dB
 constexpr int kTextureUnits = 2;           // of progress: one a trial
 
+// The mesh under a photograph's layer: the four corners, the image's best
+// plane, coded as plainly as the format allows.
+EncodeParams four_corner_params(const EncodeParams& params) {
+    EncodeParams flat = params;
+    flat.mesh = MeshMode::Adaptive;
+    flat.vertices = 4;
+    flat.target_bpp = 0;
+    flat.quality = -1;
+    flat.edges = flat.lines = false;
+    flat.effort = 1;
+    flat.position_shift = 0;
+    flat.progress = nullptr;
+    return flat;
+}
+
 Status try_texture(const EncodeInput& in, const EncodeParams& params, const Candidate& picked, int threads,
                    ProgressMeter* progress, std::vector<uint8_t>& out, EncodeStats* stats) {
     const Image& img = *in.image;
@@ -264,19 +279,9 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
         if (progress) progress->unit_done();
     };
     {
-        // Four corners: the image's best plane under the layer.
-        EncodeParams flat = params;
-        flat.mesh = MeshMode::Adaptive;
-        flat.vertices = 4;
-        flat.target_bpp = 0;
-        flat.quality = -1;
-        flat.edges = flat.lines = false;
-        flat.effort = 1;
-        flat.position_shift = 0;
-        flat.progress = nullptr;
         CandidateOptions o;
         o.inner_threads = threads;
-        run(flat, o);
+        run(four_corner_params(params), o);
     }
     // A photograph, where the layer over four corners beats the mesh by a
     // margin: over a mesh it does worse still (bench/TRIED.md), so the
@@ -319,18 +324,9 @@ Status try_texture_for_quality(const EncodeInput& in, const EncodeParams& params
     auto rank = [&](double p) { return p < floor_psnr ? 2 : p >= ceiling ? 1 : 0; };
     const double mesh_psnr = file_psnr(out, in);
     if (mesh_psnr >= 99.0 || (progress && progress->stopped())) return Status::success();
-    EncodeParams flat = params;
-    flat.mesh = MeshMode::Adaptive;
-    flat.vertices = 4;
-    flat.target_bpp = 0;
-    flat.quality = -1;
-    flat.edges = flat.lines = false;
-    flat.effort = 1;
-    flat.position_shift = 0;
-    flat.progress = nullptr;
     CandidateOptions o;
     o.inner_threads = threads;
-    CandidateEncoder enc(in, flat, o);
+    CandidateEncoder enc(in, four_corner_params(params), o);
     std::vector<uint8_t> file;
     EncodeStats st;
     TextureTrial t;

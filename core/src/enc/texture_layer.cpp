@@ -15,21 +15,13 @@ namespace gtri {
 
 namespace {
 
-PlaneLayout layout_of(const Container& c) {
-    PlaneLayout L = plan_layout(int(c.header.width), int(c.header.height), c.header.channels,
-                                (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1);
-    L.ycocg = (c.header.flags & kFlagYCoCg) != 0;
-    L.log_channels = c.header.log_channels;
-    return L;
-}
-
 // What the decoder renders before it leaves the coded domain: the payload's
 // spline plus the texture layer if there is one.
 std::vector<float> decoded_planes(const std::vector<uint8_t>& file, PlaneLayout& L) {
     Container c;
     Status s = parse_container(file.data(), file.size(), c);
     if (!s) throw std::runtime_error(s.message);
-    L = layout_of(c);
+    L = plane_layout_of(c.header);
     Payload p;
     TriMesh mesh;
     Wedges wedges;

@@ -17,6 +17,13 @@ static constexpr bool kSkipCrcForFuzzing = true;
 static constexpr bool kSkipCrcForFuzzing = false;
 #endif
 
+PlaneLayout plane_layout_of(const Header& h) {
+    PlaneLayout L = plan_layout(int(h.width), int(h.height), h.channels, (h.flags & kFlagAlpha) ? h.channels - 1 : -1);
+    L.ycocg = (h.flags & kFlagYCoCg) != 0;
+    L.log_channels = h.log_channels;
+    return L;
+}
+
 std::vector<std::string> standard_channel_names(int channels) {
     switch (channels) {
     case 1: return {"Y"};

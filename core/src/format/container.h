@@ -5,6 +5,7 @@
 #include <string>
 #include <vector>
 
+#include "common/planes.h"
 #include "gtri/codec.h"
 
 namespace gtri {
@@ -81,6 +82,10 @@ struct Container {
 };
 
 std::vector<std::string> standard_channel_names(int channels);
+
+// The coded planes' layout a header describes (size, alpha, YCoCg, the log
+// transfer's channels): what the decoder renders and the encoder measures.
+PlaneLayout plane_layout_of(const Header& h);
 
 // Appends a whole file: header, optional 'N' and 'M' chunks, the payload.
 void write_container(const Header& h, const std::vector<std::string>& names,
