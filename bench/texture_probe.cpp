@@ -9,11 +9,13 @@
 #include <string>
 
 #include "common/planes.h"
+#include "enc/texture_layer.h"
 #include "format/texture_coder.h"
 #include "gtri/codec.h"
 #include "probe_image.h"
 
 using namespace gtri;
+
 
 static double psnr8(const Image& a, const Image& b) {
     double se = 0;
@@ -79,9 +81,7 @@ int main(int argc, char** argv) {
         while (lo <= hi && room > 0) {
             const int mid = (lo + hi) / 2;
             bytes.clear();
-            std::vector<int> steps(size_t(L.channels), mid);
-            if (L.ycocg && getenv("CO")) steps[1] += atoi(getenv("CO"));
-            if (L.ycocg && getenv("CG")) steps[2] += atoi(getenv("CG"));
+            const std::vector<int> steps = texture_steps(L, mid);
             if (encode_texture(t, steps, bytes) <= room) {
                 best = mid;
                 hi = mid - 1;
@@ -93,10 +93,7 @@ int main(int argc, char** argv) {
         size_t tex = 0;
         std::vector<float> out = base;
         if (best) {
-            std::vector<int> steps(size_t(L.channels), best);
-            if (L.ycocg && getenv("CO")) steps[1] += atoi(getenv("CO"));
-            if (L.ycocg && getenv("CG")) steps[2] += atoi(getenv("CG"));
-            tex = encode_texture(t, steps, bytes);
+            tex = encode_texture(t, texture_steps(L, best), bytes);
             Status s = decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, out.data());
             if (!s) {
                 std::fprintf(stderr, "%s\n", s.message.c_str());

@@ -41,19 +41,17 @@ double psnr_of(const std::vector<float>& planes, const PlaneLayout& L, const Enc
     return mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
 }
 
-// The layer's step codes for a base code k: the Co plane of a YCoCg image
-// a little coarser (its errors weigh 2 in the RGB error against 3 for Y and
-// Cg: steps in proportion to 1 / sqrt of the weight, about 19 codes).
-std::vector<int> steps_for(const PlaneLayout& L, int k) {
-    std::vector<int> steps(size_t(L.channels), k);
-    if (L.ycocg) steps[1] = std::min(k + 19, kMaxTextureStep);
-    return steps;
-}
 
 // Bytes of an 'X' chunk around a body of n bytes.
 size_t chunk_bytes(size_t n) { return 1 + varint_size(n) + n + 4; }
 
 }  // namespace
+
+std::vector<int> texture_steps(const PlaneLayout& L, int k) {
+    std::vector<int> steps(size_t(L.channels), k);
+    if (L.ycocg) steps[1] = std::min(k + 19, kMaxTextureStep);
+    return steps;
+}
 
 double file_psnr(const std::vector<uint8_t>& file, const EncodeInput& in) {
     PlaneLayout L;
@@ -84,7 +82,7 @@ bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput&
     while (good - bad > 1) {
         k = std::clamp(k, bad + 1, good - 1);
         bytes.clear();
-        const size_t n = chunk_bytes(encode_texture(t, steps_for(L, k), bytes));
+        const size_t n = chunk_bytes(encode_texture(t, texture_steps(L, k), bytes));
         const double log_n = std::log2(double(n));
         if (n <= room) {
             good = k;
@@ -106,7 +104,12 @@ bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput&
     bytes.swap(good_bytes);
     out.texture_bytes = bytes.size();
     out.file = with_texture_chunk(mesh_file, bytes);
-    out.psnr = file_psnr(out.file, in);
+    // The decode is the mesh's planes plus the layer: measured so, without
+    // decoding the mesh again.
+    std::vector<float> planes = base;
+    if (!decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, planes.data()))
+        throw std::runtime_error("the texture layer does not decode");
+    out.psnr = psnr_of(planes, L, in);
     return true;
 }
 
@@ -120,7 +123,7 @@ bool add_texture_layer_for_quality(const std::vector<uint8_t>& mesh_file, const 
     std::vector<float> planes;
     auto trial = [&](int k, std::vector<uint8_t>& bytes) {
         bytes.clear();
-        encode_texture(t, steps_for(L, k), bytes);
+        encode_texture(t, texture_steps(L, k), bytes);
         planes = base;
         if (!decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, planes.data()))
             throw std::runtime_error("the texture layer does not decode");

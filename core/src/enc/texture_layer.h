@@ -11,6 +11,7 @@
 #include <cstdint>
 #include <vector>
 
+#include "common/planes.h"
 #include "gtri/codec.h"
 
 namespace gtri {
@@ -21,6 +22,11 @@ struct TextureTrial {
     double psnr = 0;            // of the whole file's decode, as EncodeStats::psnr
     size_t texture_bytes = 0;
 };
+
+// The layer's step codes for a base code k: the Co plane of a YCoCg image
+// a little coarser (its errors weigh 2 in the RGB error against 3 for Y and
+// Cg: steps in proportion to 1 / sqrt of the weight, about 19 codes).
+std::vector<int> texture_steps(const PlaneLayout& L, int k);
 
 // The PSNR (EncodeStats::psnr's: peak 1, the file's pixel type) of a file
 // against the image it was encoded from.
