@@ -23,6 +23,14 @@ def fnum(x, fmt="%.2f"):
     return "—" if x in (None, "") else fmt % float(x)
 
 
+def psnr_by_point(path):
+    """(image, rate) -> codec -> PSNR text, from an rd_bench.py CSV."""
+    points = defaultdict(dict)
+    for r in csv.DictReader(open(path)):
+        points[(r["image"], float(r["target_bpp"]))][r["codec"]] = r["psnr"]
+    return points
+
+
 def update_readme(data, rates):
     """Rewrites the README's rate-distortion table (between its rd-table
     markers): gtri / j2k / avif per image and rate."""
@@ -124,9 +132,7 @@ def main(command):
                     "![%s wireframe](%s)" % (r["image"], r["picture"]), ""]
     heldout_path = os.path.join(HERE, "heldout_results.csv")
     if os.path.exists(heldout_path):
-        psnr_of = defaultdict(dict)
-        for r in csv.DictReader(open(heldout_path)):
-            psnr_of[(r["image"], float(r["target_bpp"]))][r["codec"]] = r["psnr"]
+        psnr_of = psnr_by_point(heldout_path)
         out += ["## Held-out drawings", "",
                 "Drawings not in the corpus (`python3 bench/make_heldout.py DIR`, then `bench/rd_bench.py "
                 "--codecs gtri,j2k,avif,avif2 --corpus DIR --images chart2.png,pie.png,icon.png,lineart.png,"
@@ -138,9 +144,7 @@ def main(command):
         out.append("")
     photo_path = os.path.join(HERE, "heldout_photo_results.csv")
     if os.path.exists(photo_path):
-        psnr_of = defaultdict(dict)
-        for r in csv.DictReader(open(photo_path)):
-            psnr_of[(r["image"], float(r["target_bpp"]))][r["codec"]] = r["psnr"]
+        psnr_of = psnr_by_point(photo_path)
         out += ["## Held-out photographs", "",
                 "Photographs not in the corpus (`python3 bench/make_heldout_photos.py DIR`: chelsea, coins and grass "
                 "from python3-skimage, rubberwhale, baboon and fruits from opencv-doc; then `bench/rd_bench.py "

@@ -41,9 +41,34 @@ double psnr_of(const std::vector<float>& planes, const PlaneLayout& L, const Enc
     return mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
 }
 
-
 // Bytes of an 'X' chunk around a body of n bytes.
 size_t chunk_bytes(size_t n) { return 1 + varint_size(n) + n + 4; }
+
+// A mesh file's decode and the transform of what it leaves of the image:
+// what every layer over that mesh is coded from and measured against.
+struct MeshResidual {
+    PlaneLayout layout;
+    std::vector<float> base;  // the mesh's coded planes
+    TextureCoefficients coefficients;
+};
+
+MeshResidual mesh_residual(const std::vector<uint8_t>& mesh_file, const EncodeInput& in) {
+    MeshResidual r;
+    r.base = decoded_planes(mesh_file, r.layout);
+    std::vector<float> residual = to_coded_planes(*in.image, r.layout);
+    for (size_t i = 0; i < residual.size(); ++i) residual[i] -= r.base[i];
+    r.coefficients = analyse_texture(residual, r.layout.grid_w, r.layout.grid_h, r.layout.channels);
+    return r;
+}
+
+// The PSNR of the mesh's planes plus the layer `bytes`, as the decoder makes them.
+double psnr_with_layer(const MeshResidual& r, const std::vector<uint8_t>& bytes, const EncodeInput& in) {
+    const PlaneLayout& L = r.layout;
+    std::vector<float> planes = r.base;
+    if (!decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, planes.data()))
+        throw std::runtime_error("the texture layer does not decode");
+    return psnr_of(planes, L, in);
+}
 
 }  // namespace
 
@@ -61,13 +86,11 @@ double file_psnr(const std::vector<uint8_t>& file, const EncodeInput& in) {
 
 bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, size_t budget,
                        TextureTrial& out) {
-    PlaneLayout L;
-    const std::vector<float> base = decoded_planes(mesh_file, L);
     if (budget <= mesh_file.size() + chunk_bytes(16)) return false;
     const size_t room = budget - mesh_file.size();
-    std::vector<float> residual = to_coded_planes(*in.image, L);
-    for (size_t i = 0; i < residual.size(); ++i) residual[i] -= base[i];
-    const TextureCoefficients t = analyse_texture(residual, L.grid_w, L.grid_h, L.channels);
+    const MeshResidual r = mesh_residual(mesh_file, in);
+    const PlaneLayout& L = r.layout;
+    const TextureCoefficients& t = r.coefficients;
     // The finest step whose chunk fits. Sizes fall with the step code about
     // exponentially (log2 of the size by about 1 every 40 codes at these
     // rates), so each probe aims where the line through the last two probes
@@ -104,30 +127,18 @@ bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput&
     bytes.swap(good_bytes);
     out.texture_bytes = bytes.size();
     out.file = with_texture_chunk(mesh_file, bytes);
-    // The decode is the mesh's planes plus the layer: measured so, without
-    // decoding the mesh again.
-    std::vector<float> planes = base;
-    if (!decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, planes.data()))
-        throw std::runtime_error("the texture layer does not decode");
-    out.psnr = psnr_of(planes, L, in);
+    // (The mesh's planes plus the layer: the mesh is not decoded again.)
+    out.psnr = psnr_with_layer(r, bytes, in);
     return true;
 }
 
 bool add_texture_layer_for_quality(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, double floor_psnr,
                                    TextureTrial& out) {
-    PlaneLayout L;
-    const std::vector<float> base = decoded_planes(mesh_file, L);
-    std::vector<float> residual = to_coded_planes(*in.image, L);
-    for (size_t i = 0; i < residual.size(); ++i) residual[i] -= base[i];
-    const TextureCoefficients t = analyse_texture(residual, L.grid_w, L.grid_h, L.channels);
-    std::vector<float> planes;
+    const MeshResidual r = mesh_residual(mesh_file, in);
     auto trial = [&](int k, std::vector<uint8_t>& bytes) {
         bytes.clear();
-        encode_texture(t, texture_steps(L, k), bytes);
-        planes = base;
-        if (!decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, planes.data()))
-            throw std::runtime_error("the texture layer does not decode");
-        return psnr_of(planes, L, in);
+        encode_texture(r.coefficients, texture_steps(r.layout, k), bytes);
+        return psnr_with_layer(r, bytes, in);
     };
     // The coarsest step that reaches the floor (the PSNR falls as the step
     // grows, near enough for a bisection: what it finds is checked).
