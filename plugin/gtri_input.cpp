@@ -86,6 +86,12 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     }
     TypeDesc native = gtri_plugin::typedesc_of(m_info.pixel_type);
     m_spec = ImageSpec(m_info.width, m_info.height, m_info.channels, native);
+    // (Version 13: channels of different types, each presented in its own.)
+    for (gtri::PixelType t : m_info.channel_types)
+        if (t != m_info.pixel_type) {
+            for (gtri::PixelType u : m_info.channel_types) m_spec.channelformats.push_back(gtri_plugin::typedesc_of(u));
+            break;
+        }
     m_spec.channelnames = m_info.channel_names;
     m_spec.alpha_channel = m_info.alpha_channel;
     // A file marks alpha only when it is the last channel; elsewhere (a
@@ -204,7 +210,7 @@ bool GtriInput::decode_level(int level) {
         return false;
     }
     if (m_hints.wireframe) gtri_plugin::draw_wireframe(mesh, img, m_info.width, m_info.height);
-    gtri_plugin::planar_to_native(img, m_file_spec.format, m_pixels[size_t(level)], nthreads);
+    gtri_plugin::planar_to_native(img, gtri_plugin::channel_formats(m_file_spec), m_pixels[size_t(level)], nthreads);
     m_ready[size_t(level)] = true;
     return true;
 }

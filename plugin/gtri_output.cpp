@@ -1,6 +1,7 @@
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/strutil.h>
 
+#include <algorithm>
 #include <cstring>
 
 #include "file_replace.h"
@@ -13,7 +14,7 @@ OIIO_NAMESPACE_BEGIN
 int GtriOutput::supports(string_view feature) const {
     return feature == "tiles" || feature == "alpha" || feature == "nchannels" || feature == "ioproxy" ||
            feature == "origin" || feature == "negativeorigin" || feature == "displaywindow" ||
-           feature == "arbitrary_metadata" || feature == "exif" || feature == "iptc";
+           feature == "arbitrary_metadata" || feature == "exif" || feature == "iptc" || feature == "channelformats";
 }
 
 bool GtriOutput::open(const std::string& name, const ImageSpec& userspec, OpenMode mode) {
@@ -51,8 +52,9 @@ bool GtriOutput::open(const std::string& name, const ImageSpec& userspec, OpenMo
         errorfmt("{}", problem);
         return false;
     }
-    m_spec.set_format(gtri_plugin::native_type_for(m_spec.format));
-    m_spec.channelformats.clear();
+    // (Each channel in its own type where they differ: a render's half
+    // colour beside float depth, version 13.)
+    gtri_plugin::set_native_formats(m_spec);
     m_spec.depth = 1;
     m_spec.z = 0;
     m_filename = name;
@@ -129,8 +131,21 @@ bool GtriOutput::write_tile(int x, int y, int z, TypeDesc format, const void* da
         errorfmt("gtri: no tile starts at ({}, {})", x, y);
         return fail();
     }
-    if (!copy_tile_to_image_buffer(x, y, z, format, data, xstride, ystride, zstride, m_pixels.data()))
-        return fail();
+    if (m_spec.channelformats.empty()) {
+        if (!copy_tile_to_image_buffer(x, y, z, format, data, xstride, ystride, zstride, m_pixels.data()))
+            return fail();
+    } else {
+        // OIIO's copy into the buffer assumes one type for every channel:
+        // the tile in the file's per-channel layout first, then its rows.
+        const uint8_t* native = static_cast<const uint8_t*>(
+            to_native_tile(format, data, xstride, ystride, zstride, m_scratch, 0, x, y, z));
+        const size_t pixel = m_spec.pixel_bytes(true);
+        const size_t cols = size_t(std::min(m_spec.tile_width, m_spec.width - tx));
+        const size_t rows = size_t(std::min(m_spec.tile_height, m_spec.height - ty));
+        for (size_t r = 0; r < rows; ++r)
+            std::memcpy(m_pixels.data() + ((size_t(ty) + r) * size_t(m_spec.width) + size_t(tx)) * pixel,
+                        native + r * size_t(m_spec.tile_width) * pixel, cols * pixel);
+    }
     const size_t tiles_x = size_t((m_spec.width + m_spec.tile_width - 1) / m_spec.tile_width);
     return mark_received(size_t(ty / m_spec.tile_height) * tiles_x + size_t(tx / m_spec.tile_width));
 }
@@ -147,12 +162,15 @@ bool GtriOutput::write_image(TypeDesc format, const void* data, stride_t xstride
 
 bool GtriOutput::encode_and_write() {
     gtri::Image img;
-    gtri_plugin::native_to_planar(m_pixels.data(), m_spec.format, m_spec.width, m_spec.height, m_spec.nchannels, img);
+    const std::vector<TypeDesc> types = gtri_plugin::channel_formats(m_spec);
+    gtri_plugin::native_to_planar(m_pixels.data(), types, m_spec.width, m_spec.height, img);
     m_pixels.clear();
     m_pixels.shrink_to_fit();
     gtri::EncodeInput in;
     in.image = &img;
     in.pixel_type = gtri_plugin::pixel_type_of(m_spec.format);
+    if (!m_spec.channelformats.empty())
+        for (TypeDesc t : types) in.channel_types.push_back(gtri_plugin::pixel_type_of(t));
     in.channel_names = m_spec.channelnames;
     in.alpha_channel = m_spec.alpha_channel;
     in.metadata = gtri_plugin::metadata_from_spec(m_spec, m_options.metadata);

@@ -43,31 +43,69 @@ TypeDesc typedesc_of(gtri::PixelType p) {
     }
 }
 
-void native_to_planar(const uint8_t* native, TypeDesc type, int w, int h, int nch, gtri::Image& out) {
+std::vector<TypeDesc> channel_formats(const OIIO::ImageSpec& spec) {
+    if (int(spec.channelformats.size()) == spec.nchannels) return spec.channelformats;
+    return std::vector<TypeDesc>(size_t(std::max(spec.nchannels, 0)), spec.format);
+}
+
+void set_native_formats(OIIO::ImageSpec& spec) {
+    std::vector<TypeDesc> types = channel_formats(spec);
+    gtri::PixelType widest = gtri::PixelType::UInt8;
+    bool mixed = false;
+    for (TypeDesc& t : types) {
+        t = native_type_for(t);
+        widest = std::max(widest, pixel_type_of(t));
+        mixed |= t != types[0];
+    }
+    if (types.empty()) return;
+    spec.set_format(typedesc_of(widest));
+    spec.channelformats.clear();
+    if (mixed) spec.channelformats = types;
+}
+
+namespace {
+// Byte offset of each channel's sample within a pixel, and the pixel's size.
+size_t sample_offsets(const std::vector<TypeDesc>& types, std::vector<size_t>& offsets) {
+    offsets.clear();
+    size_t at = 0;
+    for (TypeDesc t : types) {
+        offsets.push_back(at);
+        at += t.size();
+    }
+    return at;
+}
+}  // namespace
+
+void native_to_planar(const uint8_t* native, const std::vector<TypeDesc>& types, int w, int h, gtri::Image& out) {
+    const int nch = int(types.size());
     out.resize(w, h, nch);
+    std::vector<size_t> offsets;
+    const size_t pixel = sample_offsets(types, offsets);
     const size_t n = size_t(w) * size_t(h);
-    for (size_t i = 0; i < n; ++i)
-        for (int c = 0; c < nch; ++c) {
-            size_t k = i * size_t(nch) + size_t(c);
+    for (int c = 0; c < nch; ++c) {
+        float* dst = out.plane(c);
+        const uint8_t* src = native + offsets[size_t(c)];
+        for (size_t i = 0; i < n; ++i, src += pixel) {
             float v;
-            switch (type.basetype) {
-            case TypeDesc::UINT8: v = native[k] / 255.0f; break;
+            switch (types[size_t(c)].basetype) {
+            case TypeDesc::UINT8: v = *src / 255.0f; break;
             case TypeDesc::UINT16: {
                 uint16_t u;
-                std::memcpy(&u, native + 2 * k, 2);
+                std::memcpy(&u, src, 2);
                 v = u / 65535.0f;
                 break;
             }
             case TypeDesc::HALF: {
                 Imath::half hv;
-                std::memcpy(&hv, native + 2 * k, 2);
+                std::memcpy(&hv, src, 2);
                 v = float(hv);
                 break;
             }
-            default: std::memcpy(&v, native + 4 * k, 4); break;
+            default: std::memcpy(&v, src, 4); break;
             }
-            out.plane(c)[i] = v;
+            dst[i] = v;
         }
+    }
 }
 
 namespace {
@@ -81,38 +119,43 @@ inline uint32_t round_unit(float v, float quantum) {
     return i + (x - float(i) >= 0.5f ? 1u : 0u);
 }
 
-// Rows [y0, y1) of the planes into interleaved samples of type T.
+// Rows [y0, y1) of plane c into its samples (type T) of the interleaved pixels.
 template <class T, class Convert>
-void rows_to_native(const gtri::Image& in, int64_t y0, int64_t y1, uint8_t* native, Convert convert) {
-    const size_t w = size_t(in.width), nch = size_t(in.channels);
-    for (size_t c = 0; c < nch; ++c) {
-        const float* src = in.plane(int(c));
-        for (size_t y = size_t(y0); y < size_t(y1); ++y)
-            for (size_t x = 0; x < w; ++x) {
-                const T t = convert(src[y * w + x]);
-                std::memcpy(native + ((y * w + x) * nch + c) * sizeof(T), &t, sizeof(T));
-            }
-    }
+void rows_to_native(const gtri::Image& in, int c, int64_t y0, int64_t y1, uint8_t* native, size_t pixel,
+                    Convert convert) {
+    const size_t w = size_t(in.width);
+    const float* src = in.plane(c);
+    for (size_t y = size_t(y0); y < size_t(y1); ++y)
+        for (size_t x = 0; x < w; ++x) {
+            const T t = convert(src[y * w + x]);
+            std::memcpy(native + (y * w + x) * pixel, &t, sizeof(T));
+        }
 }
 }  // namespace
 
-void planar_to_native(const gtri::Image& in, TypeDesc type, std::vector<uint8_t>& native, int threads) {
+void planar_to_native(const gtri::Image& in, const std::vector<TypeDesc>& types, std::vector<uint8_t>& native,
+                      int threads) {
     const size_t n = size_t(in.width) * size_t(in.height);
-    native.resize(n * size_t(in.channels) * type.size());
-    uint8_t* out = native.data();
+    std::vector<size_t> offsets;
+    const size_t pixel = sample_offsets(types, offsets);
+    native.resize(n * pixel);
     auto rows = [&](int64_t y0, int64_t y1) {
-        switch (type.basetype) {
-        case TypeDesc::UINT8:
-            rows_to_native<uint8_t>(in, y0, y1, out, [](float v) { return uint8_t(round_unit(v, 255.0f)); });
-            break;
-        case TypeDesc::UINT16:
-            rows_to_native<uint16_t>(in, y0, y1, out, [](float v) { return uint16_t(round_unit(v, 65535.0f)); });
-            break;
-        case TypeDesc::HALF:
-            rows_to_native<Imath::half>(in, y0, y1, out,
-                                        [](float v) { return Imath::half(std::clamp(v, -65504.0f, 65504.0f)); });
-            break;
-        default: rows_to_native<float>(in, y0, y1, out, [](float v) { return v; }); break;
+        for (int c = 0; c < in.channels; ++c) {
+            uint8_t* out = native.data() + offsets[size_t(c)];
+            switch (types[size_t(c)].basetype) {
+            case TypeDesc::UINT8:
+                rows_to_native<uint8_t>(in, c, y0, y1, out, pixel, [](float v) { return uint8_t(round_unit(v, 255.0f)); });
+                break;
+            case TypeDesc::UINT16:
+                rows_to_native<uint16_t>(in, c, y0, y1, out, pixel,
+                                         [](float v) { return uint16_t(round_unit(v, 65535.0f)); });
+                break;
+            case TypeDesc::HALF:
+                rows_to_native<Imath::half>(in, c, y0, y1, out, pixel,
+                                            [](float v) { return Imath::half(std::clamp(v, -65504.0f, 65504.0f)); });
+                break;
+            default: rows_to_native<float>(in, c, y0, y1, out, pixel, [](float v) { return v; }); break;
+            }
         }
     };
     // Rows are independent; below a megapixel the pool's hand-off costs

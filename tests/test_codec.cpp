@@ -616,7 +616,7 @@ TEST(Codec, ManyChannelsShareOneMesh) {
         FileInfo info;
         s = decode(file.data(), file.size(), out, info);
         ASSERT_TRUE(s) << s.message;
-        EXPECT_EQ(info.version, 12);
+        EXPECT_EQ(info.version, int(kVersion));
         ASSERT_EQ(out.channels, nc);
         EXPECT_EQ(info.channel_names, in.channel_names);
         for (int c = 0; c < nc; ++c) {
@@ -686,4 +686,58 @@ TEST(Codec, LogTransferKeepsShadowsAndHighlights) {
     // (Measured: a mean of 0.10 against 1.00: linear, the shadows decode to 0.)
     EXPECT_LT(log_err, 0.2) << "log " << log_err << " linear " << linear_err;
     EXPECT_GT(linear_err, 0.6) << "log " << log_err << " linear " << linear_err;
+}
+
+// Channels of different types (version 13): each kept in the file, and
+// each deciding its own coding: the log transfer for the half and float
+// colour and depth, not for the 8-bit channel of the same name family; the
+// decoded values close to the original.
+TEST(Codec, ChannelTypesAreKeptAndEachDecidesItsCoding) {
+    Image img = gtri_test::make_image(48, 40, 4, [](int x, int y, int c) {
+        const bool lit = (x - 30) * (x - 30) + (y - 18) * (y - 18) < 10 * 10;
+        if (c == 3) return 5.0f + 0.1f * float(x);   // Z, float
+        if (c == 2) return lit ? 1.0f : 0.25f;        // B, 8-bit
+        return lit ? 12.0f : 0.01f * (1.0f + float(y) / 40.0f);
+    });
+    const std::vector<PixelType> types = {PixelType::Half, PixelType::Half, PixelType::UInt8, PixelType::Float};
+    EncodeInput in;
+    in.image = &img;
+    in.pixel_type = PixelType::Half;  // (the per-channel list overrides it)
+    in.channel_types = types;
+    in.channel_names = {"R", "G", "B", "Z"};
+    EncodeParams p;
+    p.quality = 80;
+    std::vector<uint8_t> file;
+    EncodeStats st;
+    Status s = encode(in, p, file, &st);
+    ASSERT_TRUE(s) << s.message;
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    EXPECT_EQ(c.header.version, 13);
+    EXPECT_EQ(c.header.pixel_type, PixelType::Float);  // the widest
+    EXPECT_EQ(c.header.log_channels, 0b1011u);        // R, G and Z; not the 8-bit B
+    Image out;
+    FileInfo info;
+    s = decode(file.data(), file.size(), out, info);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(info.channel_types, types);
+    EXPECT_EQ(info.pixel_type, PixelType::Float);
+    double z_err = 0, b_err = 0;
+    for (size_t i = 0; i < size_t(48 * 40); ++i) {
+        z_err += std::fabs(double(out.plane(3)[i]) / img.plane(3)[i] - 1.0) / (48 * 40);
+        b_err = std::max(b_err, std::fabs(double(out.plane(2)[i]) - img.plane(2)[i]));
+    }
+    EXPECT_LT(z_err, 0.1);  // (the mean relative error: about 0.04 at this quality)
+    EXPECT_LT(b_err, 0.2);
+    // One type for all: no list in the file, the header's type that one.
+    in.channel_types.assign(4, PixelType::Float);
+    ASSERT_TRUE(encode(in, p, file));
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    EXPECT_TRUE(c.header.channel_types.empty());
+    EXPECT_EQ(c.header.pixel_type, PixelType::Float);
+    // A list of the wrong length is an error.
+    in.channel_types.assign(3, PixelType::Float);
+    s = encode(in, p, file);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("channel type count"), std::string::npos) << s.message;
 }

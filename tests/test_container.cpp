@@ -498,3 +498,80 @@ TEST(Container, HostileTransferChunksAreErrors) {
         EXPECT_NE(s.message.find(says), std::string::npos) << s.message;
     }
 }
+
+// The 'C' chunk: one type per channel, mixed, the header's type the widest;
+// present exactly with flag bit 4, and only from version 13.
+TEST(Container, ChannelTypesRoundTripAndHostileChunksAreErrors) {
+    auto file_with = [](uint8_t version, PixelType header_type, std::vector<PixelType> types, int flag) {
+        Header h;
+        h.width = 40;
+        h.height = 30;
+        h.channels = 4;
+        h.version = version;
+        h.pixel_type = header_type;
+        h.channel_types = std::move(types);  // (written as given, checked or not)
+        std::vector<uint8_t> file;
+        write_container(h, {}, {}, {1, 2, 3}, file);
+        if (flag >= 0) {  // the flag byte rewritten, then the header CRC
+            file[8] = uint8_t(flag);
+            const uint32_t crc = crc32(file.data(), 9);
+            for (int i = 0; i < 4; ++i) file[9 + size_t(i)] = uint8_t(crc >> (8 * i));
+        }
+        return file;
+    };
+    const PixelType H = PixelType::Half, F = PixelType::Float, U8 = PixelType::UInt8, U16 = PixelType::UInt16;
+    Container c;
+    std::vector<uint8_t> good = file_with(13, F, {H, H, H, F}, -1);
+    Status s = parse_container(good.data(), good.size(), c);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(c.header.channel_types, (std::vector<PixelType>{H, H, H, F}));
+    EXPECT_EQ(channel_type(c.header, 0), H);
+    EXPECT_EQ(channel_type(c.header, 3), F);
+    // set_channel_types: one type goes to the header alone, mixed ones are kept with the widest.
+    Header h;
+    set_channel_types(h, {U16, U16, U16, U16});
+    EXPECT_TRUE(h.channel_types.empty());
+    EXPECT_EQ(h.pixel_type, U16);
+    set_channel_types(h, {U8, U16, H, U8});
+    EXPECT_EQ(h.pixel_type, H);
+    EXPECT_EQ(h.channel_types.size(), 4u);
+    for (const auto& [file, says] : std::vector<std::pair<std::vector<uint8_t>, const char*>>{
+             {file_with(13, F, {H, H, F}, -1), "bad channel types chunk"},             // a channel short
+             {file_with(13, H, {H, H, H, H}, -1), "bad channel types chunk"},          // not mixed
+             {file_with(13, F, {H, U8, H, H}, -1), "bad channel types chunk"},         // the header's not the widest
+             {file_with(13, PixelType(5), {H, PixelType(5), H, H}, -1), "bad"},        // no such type
+             {file_with(13, F, {H, H, H, F}, 0), "bad channel types chunk"},           // a chunk without the flag
+             {file_with(13, F, {}, kFlagChannelTypes), "channel types chunk missing"},
+             {file_with(12, F, {H, H, H, F}, -1), "unknown header flags"}}) {
+        s = parse_container(file.data(), file.size(), c);
+        EXPECT_FALSE(s) << says;
+        EXPECT_NE(s.message.find(says), std::string::npos) << s.message;
+    }
+}
+
+TEST(Container, VersionThirteenChannelTypeFilesDecodeAsRecorded) {
+    // Written by the first version 13 encoder through the plugin (a 32 x 24
+    // image R, G, B half, Z float, matte 8-bit, 60 vertices); the recorded
+    // values are its five planes as the plugin returned them (each channel
+    // rounded to its type), as floats, little-endian, one after the other.
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v13_types32.gtri");
+    const std::vector<uint8_t> raw = gtri_test::read_testimage("v13_types32_decoded.f32");
+    ASSERT_EQ(raw.size(), size_t(32 * 24 * 5 * 4));
+    Image out;
+    FileInfo info;
+    Status s = decode(file.data(), file.size(), out, info);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(info.version, 13);
+    EXPECT_EQ(info.pixel_type, PixelType::Float);
+    EXPECT_EQ(info.channel_types, (std::vector<PixelType>{PixelType::Half, PixelType::Half, PixelType::Half,
+                                                          PixelType::Float, PixelType::UInt8}));
+    EXPECT_EQ(info.channel_names, (std::vector<std::string>{"R", "G", "B", "Z", "matte"}));
+    ASSERT_EQ(out.channels, 5);
+    for (size_t i = 0; i < out.data.size(); ++i) {
+        float want;
+        std::memcpy(&want, raw.data() + 4 * i, 4);  // (little-endian hosts)
+        const int c = int(i / (32 * 24));
+        const float tolerance = c < 3 ? 1e-3f * std::fabs(want) + 1e-7f : c == 3 ? 1e-6f * std::fabs(want) : 0.5f / 255.0f + 1e-6f;
+        EXPECT_NEAR(c == 4 ? std::clamp(out.data[i], 0.0f, 1.0f) : out.data[i], want, tolerance) << "sample " << i;
+    }
+}

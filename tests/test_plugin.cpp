@@ -2,12 +2,14 @@
 // threads reading many files through one ImageCache.
 #include <gtest/gtest.h>
 
+#include <Imath/half.h>
 #include <OpenImageIO/filesystem.h>
 #include <OpenImageIO/imagecache.h>
 #include <OpenImageIO/imageio.h>
 
 #include <algorithm>
 #include <cmath>
+#include <cstring>
 #include <memory>
 #include <thread>
 #include <tuple>
@@ -505,7 +507,7 @@ TEST(Plugin, ThirtySixChannelsKeepTheirNamesAndValues) {
         ASSERT_TRUE(out->write_image(TypeDesc::FLOAT, px.data())) << out->geterror();
         ASSERT_TRUE(out->close()) << out->geterror();
     }
-    ASSERT_EQ(bytes[4], 12);  // the version written (from 11 on, more than four channels)
+    ASSERT_EQ(bytes[4], 13);  // the version written (from 11 on, more than four channels)
     Filesystem::IOMemReader reader(bytes.data(), bytes.size());
     const ImageSpec config = proxy_config(reader);
     auto in = ImageInput::open("mem.gtri", &config);
@@ -532,4 +534,71 @@ TEST(Plugin, ThirtySixChannelsKeepTheirNamesAndValues) {
     ImageSpec wide(8, 8, 65, TypeDesc::HALF);
     EXPECT_FALSE(out->open(Filesystem::temp_directory_path() + "/gtri_65.gtri", wide));
     EXPECT_NE(out->geterror().find("1 to 64 channels"), std::string::npos);
+}
+
+// Per-channel formats (a render's half colour beside float depth and an
+// 8-bit matte): written by scanlines or tiles, from float or native data,
+// they come back as the same list, and a native read gives each channel's
+// samples in its own type.
+TEST(Plugin, PerChannelFormatsSurviveScanlinesAndTiles) {
+    use_plugin();
+    const int w = 40, h = 30, nc = 5;
+    const std::vector<TypeDesc> formats = {TypeDesc::HALF, TypeDesc::HALF, TypeDesc::HALF, TypeDesc::FLOAT,
+                                           TypeDesc::UINT8};
+    std::vector<float> px(size_t(w) * h * nc);
+    for (int y = 0; y < h; ++y)
+        for (int x = 0; x < w; ++x) {
+            const bool inside = (x - 18) * (x - 18) + (y - 14) * (y - 14) < 9 * 9;
+            float* p = &px[(size_t(y) * w + x) * nc];
+            p[0] = inside ? 3.0f : 0.05f;
+            p[1] = 0.2f + 0.01f * x;
+            p[2] = 0.4f;
+            p[3] = inside ? 1000.0f + x : 5000.0f;  // depth beyond half's precision
+            p[4] = inside ? 1.0f : 0.0f;
+        }
+    for (bool tiled : {false, true}) {
+        std::vector<uint8_t> bytes;
+        {
+            Filesystem::IOVecOutput proxy(bytes);
+            auto out = ImageOutput::create("mem.gtri");
+            ASSERT_TRUE(out);
+            ASSERT_TRUE(out->supports("channelformats"));
+            ImageSpec spec(w, h, nc, TypeDesc::FLOAT);
+            spec.channelformats = formats;
+            spec.channelnames = {"R", "G", "B", "Z", "matte"};
+            if (tiled) spec.tile_width = spec.tile_height = 16;  // (edge tiles overhang)
+            spec.attribute("compression", "gtri:95");
+            void* p = &proxy;
+            spec.attribute("oiio:ioproxy", TypeDesc::PTR, &p);
+            ASSERT_TRUE(out->open("mem.gtri", spec)) << out->geterror();
+            ASSERT_TRUE(out->write_image(TypeDesc::FLOAT, px.data())) << out->geterror();
+            ASSERT_TRUE(out->close()) << out->geterror();
+        }
+        ASSERT_EQ(bytes[4], 13);
+        Filesystem::IOMemReader reader(bytes.data(), bytes.size());
+        const ImageSpec config = proxy_config(reader);
+        auto in = ImageInput::open("mem.gtri", &config);
+        ASSERT_TRUE(in) << OIIO::geterror();
+        const ImageSpec& spec = in->spec();
+        EXPECT_EQ(spec.format, TypeDesc::FLOAT) << "the widest";
+        EXPECT_EQ(spec.channelformats, formats);
+        EXPECT_EQ(spec.pixel_bytes(true), size_t(3 * 2 + 4 + 1));
+        std::vector<float> back(px.size());
+        ASSERT_TRUE(in->read_image(0, 0, 0, nc, TypeDesc::FLOAT, back.data()));
+        std::vector<uint8_t> native(spec.image_bytes(true));
+        ASSERT_TRUE(in->read_image(0, 0, 0, nc, TypeDesc::UNKNOWN, native.data()));
+        double z_rel = 0;
+        for (size_t i = 0; i < size_t(w) * h; ++i) {
+            const uint8_t* n = native.data() + i * spec.pixel_bytes(true);
+            Imath::half r;
+            std::memcpy(&r, n, 2);
+            float z;
+            std::memcpy(&z, n + 6, 4);
+            EXPECT_EQ(float(r), back[i * nc]) << "R as half, pixel " << i;
+            EXPECT_EQ(z, back[i * nc + 3]) << "Z as float, pixel " << i;
+            EXPECT_NEAR(float(n[10]) / 255.0f, back[i * nc + 4], 1e-6f) << "matte as 8 bits, pixel " << i;
+            z_rel = std::max(z_rel, std::fabs(double(z) / px[i * nc + 3] - 1.0));
+        }
+        EXPECT_LT(z_rel, 0.05) << (tiled ? "tiled" : "scanlines");
+    }
 }

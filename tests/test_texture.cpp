@@ -231,7 +231,7 @@ TEST(Codec, TexturedImagesGetTheLayerUnderARate) {
     Image a, b;
     FileInfo info;
     ASSERT_TRUE(decode(with.data(), with.size(), a, info));
-    EXPECT_EQ(info.version, 12);
+    EXPECT_EQ(info.version, int(kVersion));
     ASSERT_TRUE(decode(without.data(), without.size(), b, info));
     const double pa = psnr_8bit(a, img), pb = psnr_8bit(b, img);
     EXPECT_GT(pa, pb + 1.0);

@@ -117,10 +117,10 @@ check "a half-size read of a texture file is its box-filtered decode ($p_half dB
 check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
 
 # Quality and vertex count options.
-check "gtri:edges off and on both write version 12, and both decode" bash -c "
+check "gtri:edges off and on both write version 13, and both decode" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges off -o e_off.gtri &&
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
-    iinfo -v e_off.gtri | grep -q 'gtri:version: 12' && iinfo -v e_on.gtri | grep -q 'gtri:version: 12' &&
+    iinfo -v e_off.gtri | grep -q 'gtri:version: 13' && iinfo -v e_on.gtri | grep -q 'gtri:version: 13' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
 # (No metadata, so that the files differ only where the option acts.)
@@ -185,6 +185,13 @@ check "an 8-channel EXR through gtri and back keeps its channel list, and back.e
     oiiotool p8.exr -o p8.gtri && iinfo -v p8.gtri | grep -q 'channel list: R, G, B, A, Z, N.x, N.y, N.z' &&
     oiiotool p8.gtri -o p8b.exr && iinfo -v p8b.exr | grep -q 'channel list: R, G, B, A, Z, N.x, N.y, N.z' &&
     ! iinfo -v p8b.exr | grep -q MIP"
+check "per-channel types (-d R=half,...): half colour, float depth kept through gtri and back to EXR" bash -c "
+    oiiotool --pattern fill:topleft=0.1,0.2,0.3,1,5:bottomright=0.9,0.5,0.1,1,50 40x30 5 --chnames R,G,B,A,Z -o t5.exr &&
+    oiiotool t5.exr -d R=half,G=half,B=half,A=half,Z=float -o t5.gtri &&
+    iinfo -v t5.gtri | grep -q 'channel list: R (half), G (half), B (half), A (half), Z (float)' &&
+    iinfo -v t5.gtri | grep -q 'gtri:version: 13' &&
+    oiiotool t5.gtri -d R=half,G=half,B=half,A=half,Z=float -o t5b.exr &&
+    iinfo -v t5b.exr | grep -q 'channel list: R (half), G (half), B (half), A (half), Z (float)'"
 check "the MIP chain on request: GTRI_MIPMAP=1 iinfo lists 6 levels, --selectmip 2 reads 8x6" bash -c "
     oiiotool --pattern checker:width=4:height=4 32x24 3 -o ch.png && oiiotool ch.png --attrib gtri:bpp 2 -o ch.gtri &&
     GTRI_MIPMAP=1 iinfo -v ch.gtri | grep -q 'MIP-map levels: 32x24 16x12 8x6 4x3 2x2 1x1' &&

@@ -65,7 +65,8 @@ struct Mesh {
 // What the header and the payload prefix say, without decoding pixels.
 struct FileInfo {
     int width = 0, height = 0, channels = 0;
-    PixelType pixel_type = PixelType::UInt8;
+    PixelType pixel_type = PixelType::UInt8;   // the widest of channel_types
+    std::vector<PixelType> channel_types;      // one per channel (format version 13 lets them differ)
     std::vector<std::string> channel_names;
     int alpha_channel = -1;
     std::vector<MetaItem> metadata;
@@ -176,10 +177,19 @@ struct EncodeStats {
 struct EncodeInput {
     const Image* image = nullptr;
     PixelType pixel_type = PixelType::UInt8;   // the original type, remembered in the file
+    // Per channel (a render's half colour beside float depth), remembered
+    // in the file: it decides, like pixel_type, which channels take the log
+    // transfer and how the error is measured. Empty: every channel pixel_type.
+    std::vector<PixelType> channel_types;
     std::vector<std::string> channel_names;    // empty: standard names
     int alpha_channel = -1;
     std::vector<MetaItem> metadata;
 };
+
+// Channel c's pixel type in an input.
+inline PixelType channel_type(const EncodeInput& in, int c) {
+    return in.channel_types.empty() ? in.pixel_type : in.channel_types[size_t(c)];
+}
 
 Status encode(const EncodeInput& in, const EncodeParams& params,
               std::vector<uint8_t>& out, EncodeStats* stats = nullptr);

@@ -122,9 +122,14 @@ void finish_in_place(const PlaneLayout& L, Image& out) {
     inverse_log_transfer(L, out);
 }
 
-double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref, PixelType as) {
+double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref,
+                     const std::vector<PixelType>& types) {
     const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
-    const float quantum = as == PixelType::UInt8 ? 255.0f : as == PixelType::UInt16 ? 65535.0f : 0.0f;
+    float quantum[kMaxPlaneChannels];
+    for (int c = 0; c < L.channels; ++c) {
+        const PixelType as = types[size_t(c)];
+        quantum[c] = as == PixelType::UInt8 ? 255.0f : as == PixelType::UInt16 ? 65535.0f : 0.0f;
+    }
     double sse = 0;
     for (int y = 0; y < L.height; ++y)
         for (int x = 0; x < L.width; ++x) {
@@ -139,7 +144,7 @@ double squared_error(const std::vector<float>& coded, const PlaneLayout& L, cons
             }
             // (Channels of the log transfer are measured in its domain.)
             for (int c = 0; c < L.channels; ++c) {
-                if (quantum > 0) v[c] = float(std::lround(std::clamp(v[c], 0.0f, 1.0f) * quantum)) / quantum;
+                if (quantum[c] > 0) v[c] = float(std::lround(std::clamp(v[c], 0.0f, 1.0f) * quantum[c])) / quantum[c];
                 const float r = sanitize(ref.plane(c)[ri]);
                 double d = double(v[c]) - double(has_log(L, c) ? to_log_transfer(r) : r);
                 sse += d * d;

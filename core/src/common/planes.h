@@ -48,8 +48,10 @@ void allocate_image(Image& out, int w, int h, int channels);
 
 // Sum of squared errors against `ref`, in the image domain (after the
 // inverse transform), over the image's own pixels, of the values a reader
-// gets as pixel type `as`: integer types clamped to [0, 1] and rounded to
-// their quantum as the plugin rounds them, float types as rendered.
-double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref, PixelType as);
+// gets in each channel's pixel type (`types`, one per channel): integer
+// types clamped to [0, 1] and rounded to their quantum as the plugin rounds
+// them, float types as rendered.
+double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref,
+                     const std::vector<PixelType>& types);
 
 }  // namespace gtri

@@ -23,6 +23,8 @@ static void fill_info(const Container& c, size_t size, FileInfo& info) {
     info.height = int(c.header.height);
     info.channels = c.header.channels;
     info.pixel_type = c.header.pixel_type;
+    info.channel_types.clear();
+    for (int k = 0; k < c.header.channels; ++k) info.channel_types.push_back(channel_type(c.header, k));
     info.channel_names = c.channel_names;
     info.alpha_channel = (c.header.flags & kFlagAlpha) ? c.header.channels - 1 : -1;
     info.metadata = c.metadata;

@@ -23,6 +23,7 @@ CandidateSetup::CandidateSetup(const EncodeInput& input, const EncodeParams& p, 
     header.height = uint32_t(img.height);
     header.channels = uint8_t(img.channels);
     header.pixel_type = input.pixel_type;
+    set_channel_types(header, input.channel_types);
     header.flags = 0;
     if (L.alpha >= 0) header.flags |= kFlagAlpha;
     if (L.ycocg) header.flags |= kFlagYCoCg;

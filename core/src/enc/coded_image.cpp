@@ -8,11 +8,12 @@
 namespace gtri {
 
 uint64_t log_transfer_channels(const EncodeInput& in) {
-    if (in.pixel_type != PixelType::Half && in.pixel_type != PixelType::Float) return 0;
     const int n = in.image->channels;
     const std::vector<std::string> names = in.channel_names.empty() ? standard_channel_names(n) : in.channel_names;
     uint64_t mask = 0;
     for (int c = 0; c < n; ++c) {
+        const PixelType type = channel_type(in, c);
+        if (type != PixelType::Half && type != PixelType::Float) continue;
         const std::string& name = names[size_t(c)];
         const size_t dot = name.rfind('.');
         const std::string last = dot == std::string::npos ? name : name.substr(dot + 1);
@@ -20,6 +21,12 @@ uint64_t log_transfer_channels(const EncodeInput& in) {
             if (last == kind && c != in.alpha_channel) mask |= uint64_t(1) << c;
     }
     return mask;
+}
+
+std::vector<PixelType> channel_types_of(const EncodeInput& in) {
+    std::vector<PixelType> types;
+    for (int c = 0; c < in.image->channels; ++c) types.push_back(channel_type(in, c));
+    return types;
 }
 
 CodedImage::CodedImage(const EncodeInput& in, bool snaps, bool log_transfer) {

@@ -22,6 +22,9 @@ namespace gtri {
 // stay linear.
 uint64_t log_transfer_channels(const EncodeInput& in);
 
+// Each channel's pixel type (EncodeInput::channel_types, else pixel_type).
+std::vector<PixelType> channel_types_of(const EncodeInput& in);
+
 // The prefix sums are 24 bytes a pixel and channel (100 MB for a grey
 // 2048² image): one copy for all candidates.
 struct CodedImage {

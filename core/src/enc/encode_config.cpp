@@ -75,6 +75,11 @@ Status validate_request(const EncodeInput& in, const EncodeParams& requested, En
         return Status::failure("gtri: pixel buffer does not match the image size");
     if (!in.channel_names.empty() && int(in.channel_names.size()) != img.channels)
         return Status::failure("gtri: channel name count does not match the channel count");
+    if (!in.channel_types.empty() && int(in.channel_types.size()) != img.channels)
+        return Status::failure("gtri: channel type count does not match the channel count");
+    for (PixelType t : in.channel_types)
+        if (uint8_t(t) > uint8_t(PixelType::Float)) return Status::failure("gtri: unknown channel pixel type");
+    if (uint8_t(in.pixel_type) > uint8_t(PixelType::Float)) return Status::failure("gtri: unknown pixel type");
     Status values = check_values(in);
     if (!values) return values;
     if (requested.target_bpp < 0 || !std::isfinite(requested.target_bpp))

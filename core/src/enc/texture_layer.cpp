@@ -6,6 +6,7 @@
 
 #include "common/planes.h"
 #include "common/byte_io.h"
+#include "enc/coded_image.h"
 #include "format/container.h"
 #include "format/payload.h"
 #include "format/texture_coder.h"
@@ -36,7 +37,7 @@ std::vector<float> decoded_planes(const std::vector<uint8_t>& file, PlaneLayout&
 }
 
 double psnr_of(const std::vector<float>& planes, const PlaneLayout& L, const EncodeInput& in) {
-    const double mse = squared_error(planes, L, *in.image, in.pixel_type) /
+    const double mse = squared_error(planes, L, *in.image, channel_types_of(in)) /
                        (double(L.width) * double(L.height) * double(L.channels));
     return mse > 0 ? 10.0 * std::log10(1.0 / mse) : 99.0;
 }

@@ -200,7 +200,7 @@ bool TrialCoder::run(int m, uint8_t qy, bool measure, Trial& t, FitKind kind, co
     TrialMemo& r = it->second;
     if (measure && !r.measured) {
         r.trial.sse = squared_error(render_payload(r.fit->mesh, r.payload, nullptr, inner_threads_), L_, *s_.in.image,
-                                    s_.in.pixel_type);
+                                    channel_types_of(s_.in));
         r.measured = true;
         r.payload = Payload();
         r.fit.reset();

@@ -1,5 +1,6 @@
 #include "format/container.h"
 
+#include <algorithm>
 #include <cstring>
 #include <stdexcept>
 
@@ -22,6 +23,13 @@ PlaneLayout plane_layout_of(const Header& h) {
     L.ycocg = (h.flags & kFlagYCoCg) != 0;
     L.log_channels = h.log_channels;
     return L;
+}
+
+void set_channel_types(Header& h, const std::vector<PixelType>& types) {
+    h.channel_types.clear();
+    if (types.empty()) return;
+    h.pixel_type = *std::max_element(types.begin(), types.end());
+    if (std::any_of(types.begin(), types.end(), [&](PixelType t) { return t != types[0]; })) h.channel_types = types;
 }
 
 std::vector<std::string> standard_channel_names(int channels) {
@@ -59,7 +67,9 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     w.varint(h.height);
     // Channel count - 1: its low 3 bits in bits 0-2, the high 3 in bits 5-7 (version 11).
     w.u8(uint8_t(((h.channels - 1) & 7) | (uint8_t(h.pixel_type) << 3) | (((h.channels - 1) >> 3) << 5)));
-    w.u8(uint8_t(h.log_channels ? h.flags | kFlagLogTransfer : h.flags & ~kFlagLogTransfer));
+    uint8_t flags = uint8_t(h.log_channels ? h.flags | kFlagLogTransfer : h.flags & ~kFlagLogTransfer);
+    flags = uint8_t(h.channel_types.empty() ? flags & ~kFlagChannelTypes : flags | kFlagChannelTypes);
+    w.u8(flags);
     w.u32le(crc32(out.data() + start, out.size() - start));
     if (h.flags & kFlagCustomNames) {
         std::vector<uint8_t> body;
@@ -71,6 +81,11 @@ void write_container(const Header& h, const std::vector<std::string>& names,
         std::vector<uint8_t> body;
         ByteWriter(body).varint(h.log_channels);
         write_chunk(out, 'T', body);
+    }
+    if (!h.channel_types.empty()) {
+        std::vector<uint8_t> body;
+        for (PixelType t : h.channel_types) body.push_back(uint8_t(t));
+        write_chunk(out, 'C', body);
     }
     if (!metadata.empty()) {
         std::vector<uint8_t> body;
@@ -156,7 +171,8 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     h.height = uint32_t(hh);
     h.channels = uint8_t(channels);
     uint8_t ptype = uint8_t((fmt >> 3) & 3);
-    if ((h.flags & 0xF0) || ((h.flags & kFlagLogTransfer) && h.version < kManyChannelsVersion))
+    if ((h.flags & 0xE0) || ((h.flags & kFlagLogTransfer) && h.version < kManyChannelsVersion) ||
+        ((h.flags & kFlagChannelTypes) && h.version < kChannelTypesVersion))
         return Status::failure("corrupt gtri file: unknown header flags");
     h.pixel_type = PixelType(ptype);
 
@@ -167,6 +183,7 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     c.texture_size = 0;
     bool have_names = false, have_meta = false, have_transfer = false;
     h.log_channels = 0;
+    h.channel_types.clear();
     while (r.remaining() > 0) {
         uint8_t tag = uint8_t(r.u8());
         uint64_t len = r.varint();
@@ -195,6 +212,19 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
                 (h.log_channels & ~all))
                 return Status::failure("corrupt gtri file: bad transfer chunk");
             have_transfer = true;
+        } else if (tag == 'C') {
+            // One type per channel, in the header's form: mixed, the header's the widest.
+            bool ok = !(h.channel_types.size() || !(h.flags & kFlagChannelTypes) || len != h.channels);
+            for (size_t i = 0; ok && i < size_t(len); ++i) ok = body[i] <= uint8_t(PixelType::Float);
+            if (ok) {
+                std::vector<PixelType> types;
+                for (size_t i = 0; i < size_t(len); ++i) types.push_back(PixelType(body[i]));
+                Header check = h;
+                set_channel_types(check, types);
+                ok = check.pixel_type == h.pixel_type && !check.channel_types.empty();
+                if (ok) h.channel_types = std::move(types);
+            }
+            if (!ok) return Status::failure("corrupt gtri file: bad channel types chunk");
         } else if (tag == 'M') {
             if (have_meta) return Status::failure("corrupt gtri file: two metadata chunks");
             Status s = parse_metadata(body, size_t(len), h.version, c.metadata);
@@ -219,6 +249,8 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     if ((h.flags & kFlagCustomNames) && !have_names) return Status::failure("corrupt gtri file: names chunk missing");
     if ((h.flags & kFlagLogTransfer) && !have_transfer)
         return Status::failure("corrupt gtri file: transfer chunk missing");
+    if ((h.flags & kFlagChannelTypes) && h.channel_types.empty())
+        return Status::failure("corrupt gtri file: channel types chunk missing");
     return Status::success();
 }
 

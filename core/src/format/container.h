@@ -24,10 +24,12 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // vertices (antialias.h). Version 10 range-codes the metadata chunk
 // (metadata.h, text_coder.h). Version 11 allows up to 64 channels (the
 // format byte's bits 5-7 are the high bits of the count). Version 12 adds
-// the texture layer, an 'X' chunk before the payload (texture_coder.h); it
-// is what the encoder writes. Readers read all twelve.
-constexpr uint8_t kVersion = 12;
+// the texture layer, an 'X' chunk before the payload (texture_coder.h).
+// Version 13 lets channels differ in pixel type (a 'C' chunk); it is what
+// the encoder writes. Readers read all thirteen.
+constexpr uint8_t kVersion = 13;
 constexpr int kTextureVersion = 12;
+constexpr int kChannelTypesVersion = 13;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.
@@ -58,6 +60,7 @@ enum HeaderFlags : uint8_t {
     kFlagAlpha = 1 << 1,        // the last channel is alpha
     kFlagYCoCg = 1 << 2,        // channels 0..2 are coded as Y, Co, Cg
     kFlagLogTransfer = 1 << 3,  // some channels coded through the log transfer: a 'T' chunk says which (version 11)
+    kFlagChannelTypes = 1 << 4, // channels of different pixel types: a 'C' chunk lists them (version 13)
 };
 
 struct Header {
@@ -69,7 +72,19 @@ struct Header {
     // Bit c: channel c is coded through the log transfer (planes.h). Written
     // as the 'T' chunk, kFlagLogTransfer set exactly when it is not 0.
     uint64_t log_channels = 0;
+    // Empty: every channel is pixel_type. Else one per channel, not all the
+    // same, and pixel_type is the widest of them (the largest PixelType):
+    // the 'C' chunk, kFlagChannelTypes set exactly when it is not empty.
+    std::vector<PixelType> channel_types;
 };
+
+// Channel c's pixel type.
+inline PixelType channel_type(const Header& h, int c) {
+    return h.channel_types.empty() ? h.pixel_type : h.channel_types[size_t(c)];
+}
+// One type per channel in the header's form: empty when they are all the
+// same (that one goes to pixel_type), else the list with pixel_type the widest.
+void set_channel_types(Header& h, const std::vector<PixelType>& types);
 
 struct Container {
     Header header;
