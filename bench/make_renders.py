@@ -9,6 +9,7 @@ OpenEXR per camera, the way a renderer writes its AOVs:
   N.x N.y N.z  shading normal
   id        object number (0 sky, 1 ground, 2.. objects)
   matte     coverage of one object, anti-aliased
+Colour, A, N and the matte are stored as half, Z and id as float.
 Every pixel is the mean of 3 x 3 sub-samples, so object edges are
 anti-aliased as a renderer's are (Z and id take the nearest sub-sample).
 Usage: make_renders.py OUT_DIR [--size WxH] [--seeds 1,2]
@@ -165,6 +166,9 @@ def main():
         path = os.path.join(a.out, "render%d.exr" % seed)
         spec = oiio.ImageSpec(w, h, len(names), oiio.FLOAT)
         spec.channelnames = names
+        # As a renderer writes them: colour, coverage, normals and the matte
+        # half, depth and ids float.
+        spec.channelformats = tuple(oiio.TypeDesc("float" if n in ("Z", "id") else "half") for n in names)
         spec.alpha_channel = 3
         spec.z_channel = 4
         spec.attribute("compression", "zip")

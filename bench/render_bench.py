@@ -9,8 +9,12 @@ On the scenes of make_renders.py (render1 the benchmark's, render2 held out):
    bisected) and the smallest gtri file whose RMS relative error
    sqrt(mean(((z' - z) / z)^2)) is at most 0.1 %; lossless zip.
 3. The whole file (10 channels) through oiiotool to gtri at its default
-   and back: the channel list kept, the time.
-Usage: render_bench.py [--out bench/render_results.md] [--work DIR]
+   and back: the channel list (names and types) kept, the time.
+4. The corpus's coffee_hdr.exr as a beauty (1.) and aloe_depth.png as a
+   float depth (2.; Z = 100 / disparity).
+5. 4 and 36 channels of render1 through oiiotool and back: the time per
+   channel.
+Usage: render_bench.py [--out bench/render_results.md] [--work DIR] [--corpus ../shared/corpus]
 """
 import argparse
 import os
@@ -153,18 +157,78 @@ def depth_row(src, work):
             "ratio to zip": gsize / os.path.getsize(zp) if gsize else None}
 
 
+def channel_list(path):
+    """Each channel's name and type, as iinfo lists them."""
+    inp = oiio.ImageInput.open(path)
+    spec = inp.spec()
+    inp.close()
+    types = list(spec.channelformats) or [spec.format] * spec.nchannels
+    return [(n, str(t)) for n, t in zip(spec.channelnames, types)]
+
+
+def types_arg(channels):
+    """oiiotool's -d for one type per channel (it writes one type otherwise)."""
+    return ",".join("%s=%s" % (n, t) for n, t in channels)
+
+
 def whole_row(src, work):
     g, back = os.path.join(work, "all.gtri"), os.path.join(work, "all_back.exr")
+    channels = channel_list(src)
     t0 = time.time()
-    ok, log = run(["oiiotool", src, "-o", g])
+    ok, log = run(["oiiotool", src, "-d", types_arg(channels), "-o", g])
     enc = time.time() - t0
     if not ok:
         return {"ok": False, "log": log[-300:]}
-    run(["oiiotool", g, "-o", back])
-    names_in = oiio.ImageInput.open(src).spec().channelnames
-    names_out = oiio.ImageInput.open(back).spec().channelnames
-    return {"channels": len(names_in), "names kept": list(names_in) == list(names_out), "gtri bytes": os.path.getsize(g),
+    run(["oiiotool", g, "-d", types_arg(channels), "-o", back])
+    out = channel_list(back)
+    return {"channels": len(channels), "names kept": [n for n, _ in channels] == [n for n, _ in out],
+            "types kept": channels == out and channel_list(g) == channels, "gtri bytes": os.path.getsize(g),
             "zip bytes": os.path.getsize(src), "encode s": enc}
+
+
+def channels_row(src, work, count):
+    """The render's first `count` channels (past its ten, more AOVs made from
+    them: each a scaled copy of one, as a light group is of the beauty),
+    through oiiotool to gtri at its default and back: the time per channel."""
+    inp = oiio.ImageInput.open(src)
+    spec = inp.spec()
+    px = np.asarray(inp.read_image(oiio.FLOAT), np.float32)
+    inp.close()
+    names, planes = [], []
+    for k in range(count):
+        base = k % spec.nchannels
+        names.append(spec.channelnames[base] if k < spec.nchannels else "aov%d.%s" % (k // spec.nchannels,
+                                                                                        spec.channelnames[base]))
+        planes.append(px[:, :, base] * (1.0 + 0.1 * (k // spec.nchannels)))
+    path = os.path.join(work, "ch%d.exr" % count)
+    out_spec = oiio.ImageSpec(spec.width, spec.height, count, oiio.HALF)
+    out_spec.channelnames = names
+    out = oiio.ImageOutput.create(path)
+    if not out or not out.open(path, out_spec) or not out.write_image(np.stack(planes, -1)) or not out.close():
+        raise SystemExit("cannot write %s" % path)
+    g, back = os.path.join(work, "ch%d.gtri" % count), os.path.join(work, "ch%d_back.exr" % count)
+    t0 = time.time()
+    ok, _ = run(["oiiotool", "--nosoftwareattrib", path, "-o", g])
+    ok = ok and run(["oiiotool", g, "-o", back])[0]
+    total = time.time() - t0
+    kept = ok and [n for n, _ in channel_list(back)] == names
+    return {"channels": count, "names kept": kept, "gtri bytes": os.path.getsize(g) if ok else None,
+            "round trip s": total, "s per channel": total / count}
+
+
+def float_depth(png, path):
+    """A depth map as a stereo rig measures it: Z = 100 / d for the 8-bit
+    disparity d of the PNG, its holes (d = 0) at the far plane Z = 100."""
+    inp = oiio.ImageInput.open(png)
+    d = np.asarray(inp.read_image(oiio.UINT8), np.float64)[:, :, 0]
+    spec = inp.spec()
+    inp.close()
+    z = (100.0 / np.maximum(d, 1.0)).astype(np.float32)
+    out_spec = oiio.ImageSpec(spec.width, spec.height, 1, oiio.FLOAT)
+    out_spec.channelnames = ("Z",)
+    out = oiio.ImageOutput.create(path)
+    if not out or not out.open(path, out_spec) or not out.write_image(z[:, :, None]) or not out.close():
+        raise SystemExit("cannot write %s" % path)
 
 
 def fmt(v):
@@ -188,11 +252,12 @@ def main():
     ap = argparse.ArgumentParser()
     ap.add_argument("--out", default=os.path.join(HERE, "render_results.md"))
     ap.add_argument("--work", default=None)
+    ap.add_argument("--corpus", default=os.path.join(REPO, "..", "shared", "corpus"))
     a = ap.parse_args()
     work = a.work or tempfile.mkdtemp(prefix="gtri_render_")
     scenes = os.path.join(work, "scenes")
     subprocess.run([sys.executable, os.path.join(HERE, "make_renders.py"), scenes, "--seeds", "1,2"], check=True)
-    beauty, depth, whole = [], [], []
+    beauty, depth, whole, channels = [], [], [], []
     for seed in (1, 2):
         src = os.path.join(scenes, "render%d.exr" % seed)
         d = os.path.join(work, str(seed))
@@ -202,6 +267,17 @@ def main():
         depth.append(dict(scene=label, **depth_row(src, d)))
         whole.append(dict(scene=label, **whole_row(src, d)))
         print(beauty[-1], depth[-1], whole[-1], flush=True)
+    # The corpus's HDR photograph and its depth map as float.
+    d = os.path.join(work, "corpus")
+    os.makedirs(d, exist_ok=True)
+    beauty.append(dict(scene="coffee_hdr.exr (corpus)", **beauty_row(os.path.join(a.corpus, "coffee_hdr.exr"), d)))
+    aloe = os.path.join(d, "aloe_depth_float.exr")
+    float_depth(os.path.join(a.corpus, "aloe_depth.png"), aloe)
+    depth.append(dict(scene="aloe_depth, float (corpus)", **depth_row(aloe, d)))
+    print(beauty[-1], depth[-1], flush=True)
+    for count in (4, 36):
+        channels.append(channels_row(os.path.join(scenes, "render1.exr"), os.path.join(work, "1"), count))
+        print(channels[-1], flush=True)
     text = "\n".join([
         "## Render passes and HDR (bench/render_bench.py)", "",
         "Command: `GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/render_bench.py` ("
@@ -213,7 +289,13 @@ def main():
         table(depth, ["scene", "zfp bytes", "gtri bytes", "gtri rel rms %", "ratio to zfp", "zip bytes",
                       "ratio to zip"]), "",
         "### The whole file (10 channels) through oiiotool at gtri's default", "",
-        table(whole, ["scene", "channels", "names kept", "gtri bytes", "zip bytes", "encode s"]), ""])
+        "Each channel's type given to oiiotool (`-d R=half,...,Z=float,...`: it writes one type otherwise) "
+        "both ways; kept: the same names and types in the .gtri and back in the EXR.", "",
+        table(whole, ["scene", "channels", "names kept", "types kept", "gtri bytes", "zip bytes", "encode s"]), "",
+        "### Many channels: the time per channel", "",
+        "render1's channels (past its ten, scaled copies as further AOVs), half, through oiiotool to gtri at its "
+        "default and back to EXR; one run each.", "",
+        table(channels, ["channels", "names kept", "gtri bytes", "round trip s", "s per channel"]), ""])
     with open(a.out, "w") as f:
         f.write(text)
     print(text)
