@@ -18,7 +18,8 @@ from common import REPO, image_size, psnr, read_u8, run, tmpdir
 
 # Where each gtri file's bits go (bench/stream_probe.cpp), when it is built.
 STREAM_PROBE = os.environ.get("GTRI_STREAM_PROBE", os.path.join(REPO, "build", "bench", "gtri_stream_probe"))
-STREAM_FIELDS = ["file", "container", "positions", "connectivity", "sharp_edges", "coefficients", "lines", "texture"]
+STREAM_FIELDS = ["file", "container", "positions", "connectivity", "sharp_edges", "coefficients", "lines", "texture",
+                 "palette"]
 
 GEOMETRIC = ["phantom.png", "horse.png", "logo.png", "pic5.png", "pic6.png", "smarties.png", "aloe_depth.png", "plot.png"]
 NATURAL = ["camera.png", "astronaut.png", "coffee.png", "moon.png", "ml.png"]
@@ -209,7 +210,7 @@ def main():
                 key = (old["image"], float(old["target_bpp"]), old["codec"])
                 if key not in redone:
                     streams.append((old["image"], float(old["target_bpp"]), old["codec"],
-                                    ",".join(old[f] for f in STREAM_FIELDS)))
+                                    ",".join(old.get(f) or "0" for f in STREAM_FIELDS)))
             order = {n: i for i, n in enumerate(args.images.split(",") + NATURAL + GEOMETRIC)}
             streams.sort(key=lambda r: (order.get(r[0], 99), r[1], r[2]))
         with open(spath, "w") as f:

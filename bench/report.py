@@ -109,15 +109,17 @@ def main(command):
         out += ["## Where the bits go", "",
                 "Each default gtri file of the table above by part, in % of the file (`build/bench/gtri_stream_probe`, "
                 "run by rd_bench.py on every gtri file): the container (header, chunk framing, what metadata is left), "
-                "each payload section as the decoder reads it (to a byte) and the texture layer (format version 12).",
+                "each payload section as the decoder reads it (to a byte), the texture layer (format version 12) and "
+                "the palette layer (version 13: the whole image exactly).",
                 "", "| image | bpp | bytes | container | positions | connectivity | sharp edges | coefficients | "
-                "lines | texture |", "|---|---|---|---|---|---|---|---|---|---|"]
+                "lines | texture | palette |", "|---|---|---|---|---|---|---|---|---|---|---|"]
         for r in csv.DictReader(open(stream_path)):
             if r["codec"] != "gtri":
                 continue
             total = float(r["file"])
-            parts = ["%.1f" % (100.0 * float(r[k]) / total) for k in
-                     ("container", "positions", "connectivity", "sharp_edges", "coefficients", "lines", "texture")]
+            parts = ["%.1f" % (100.0 * float(r.get(k) or 0) / total) for k in
+                     ("container", "positions", "connectivity", "sharp_edges", "coefficients", "lines", "texture",
+                      "palette")]
             out.append("| %s | %s | %d | %s |" % (r["image"], r["target_bpp"], int(total) // 8, " | ".join(parts)))
         out.append("")
     wire_path = os.path.join(HERE, "wire_results.csv")

@@ -1,7 +1,7 @@
 // Where a .gtri file's bits go: the container (header, names, metadata,
 // chunk framing), each payload section as the decoder reads it, and the
-// texture layer. One CSV line: file,container,positions,connectivity,
-// sharp_edges,coefficients,lines,texture (bits).
+// texture and palette layers. One CSV line: file,container,positions,
+// connectivity,sharp_edges,coefficients,lines,texture,palette (bits).
 // gtri_stream_probe FILE.gtri
 #include <cstdio>
 #include <fstream>
@@ -31,10 +31,11 @@ int main(int argc, char** argv) {
         if (s) {
             const Payload::ReadBits& b = p.read_bits;
             const size_t sections = b.positions + b.connectivity + b.sharp_edges + b.coefficients + b.lines;
-            const size_t payload = 8 * c.payload_size, texture = 8 * c.texture_size;
-            std::printf("%zu,%zu,%zu,%zu,%zu,%zu,%zu,%zu\n", 8 * file.size(), 8 * file.size() - payload - texture,
+            const size_t payload = 8 * c.payload_size, texture = 8 * c.texture_size, palette = 8 * c.palette_size;
+            std::printf("%zu,%zu,%zu,%zu,%zu,%zu,%zu,%zu,%zu\n", 8 * file.size(),
+                        8 * file.size() - payload - texture - palette,
                         b.positions + (payload > sections ? payload - sections : 0), b.connectivity, b.sharp_edges,
-                        b.coefficients, b.lines, texture);
+                        b.coefficients, b.lines, texture, palette);
             return 0;
         }
     }

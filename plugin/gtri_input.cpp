@@ -114,6 +114,8 @@ bool GtriInput::open(const std::string& name, ImageSpec& newspec, const ImageSpe
     m_spec.attribute("gtri:flip_count", int(m_info.flips));
     // (Version 12: the texture layer's share of the file, when it has one.)
     if (m_info.texture_bytes > 0) m_spec.attribute("gtri:texture_bytes", int(m_info.texture_bytes));
+    // (Version 13: the palette layer's, when every pixel is held exactly.)
+    if (m_info.palette_bytes > 0) m_spec.attribute("gtri:palette_bytes", int(m_info.palette_bytes));
     m_spec.attribute("gtri:file_bpp", float(double(m_file.size()) * 8.0 / (double(m_info.width) * m_info.height)));
     m_spec.attribute("gtri:version", m_info.version);
     if (m_hints.wireframe) m_spec.attribute("gtri:wireframe", 1);

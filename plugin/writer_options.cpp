@@ -15,14 +15,15 @@ namespace {
 // them into the writer of a re-encode, where they mean nothing.
 bool is_reader_attribute(string_view name) {
     for (const char* r : {"gtri:vertex_count", "gtri:triangle_count", "gtri:flip_count", "gtri:file_bpp", "gtri:texture_bytes",
-                          "gtri:version", "gtri:wireframe"})
+                          "gtri:palette_bytes", "gtri:version", "gtri:wireframe"})
         if (Strutil::iequals(name, r)) return true;
     return false;
 }
 
 bool is_option(string_view name) {
     for (const char* o : {"gtri:bpp", "gtri:vertices", "gtri:anisotropy", "gtri:mesh", "gtri:edges", "gtri:lines",
-                          "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata", "gtri:transfer", "gtri:texture"})
+                          "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata", "gtri:transfer", "gtri:texture",
+                          "gtri:palette"})
         if (Strutil::iequals(name, o)) return true;
     return false;
 }
@@ -39,7 +40,7 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
             return r.fail(Strutil::fmt::format(
                 "unknown option {} (the options are gtri:bpp, gtri:vertices, gtri:anisotropy, gtri:mesh, "
                 "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort, gtri:metadata, gtri:transfer, "
-                "gtri:texture and "
+                "gtri:texture, gtri:palette and "
                 "compression gtri:Q)",
                 p.name()));
 
@@ -78,7 +79,8 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
                                        : gtri::MeshMode::Auto;
 
     if (!r.on_off("gtri:edges", params.edges) || !r.on_off("gtri:lines", params.lines) ||
-        !r.on_off("gtri:snaps", params.snaps) || !r.on_off("gtri:texture", params.texture))
+        !r.on_off("gtri:snaps", params.snaps) || !r.on_off("gtri:texture", params.texture) ||
+        !r.on_off("gtri:palette", params.palette))
         return false;
 
     std::string lattice = "auto";

@@ -16,6 +16,7 @@ add_executable(gtri_unit_tests
   test_resample.cpp
   test_structure.cpp
   test_texture.cpp
+  test_palette.cpp
   test_sharp_edge_rd.cpp
   test_spline.cpp
   test_quantizer.cpp

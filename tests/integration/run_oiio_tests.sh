@@ -185,6 +185,12 @@ check "an 8-channel EXR through gtri and back keeps its channel list, and back.e
     oiiotool p8.exr -o p8.gtri && iinfo -v p8.gtri | grep -q 'channel list: R, G, B, A, Z, N.x, N.y, N.z' &&
     oiiotool p8.gtri -o p8b.exr && iinfo -v p8b.exr | grep -q 'channel list: R, G, B, A, Z, N.x, N.y, N.z' &&
     ! iinfo -v p8b.exr | grep -q MIP"
+check "phantom at 0.1 bpp is exact (the palette layer: idiff passes, iinfo gtri:palette_bytes); gtri:palette off is not" bash -c "
+    oiiotool $IMAGES/phantom.png --eraseattrib '.*' --attrib gtri:bpp 0.1 -o pal.gtri &&
+    test \$(stat -c %s pal.gtri) -le \$((400 * 400 / 80)) && iinfo -v pal.gtri | grep -q 'gtri:palette_bytes' &&
+    idiff -fail 0 $IMAGES/phantom.png pal.gtri &&
+    oiiotool $IMAGES/phantom.png --eraseattrib '.*' --attrib gtri:bpp 0.1 --attrib gtri:palette off -o nopal.gtri &&
+    ! iinfo -v nopal.gtri | grep -q 'gtri:palette_bytes' && ! idiff -fail 0 $IMAGES/phantom.png nopal.gtri > /dev/null"
 check "per-channel types (-d R=half,...): half colour, float depth kept through gtri and back to EXR" bash -c "
     oiiotool --pattern fill:topleft=0.1,0.2,0.3,1,5:bottomright=0.9,0.5,0.1,1,50 40x30 5 --chnames R,G,B,A,Z -o t5.exr &&
     oiiotool t5.exr -d R=half,G=half,B=half,A=half,Z=float -o t5.gtri &&

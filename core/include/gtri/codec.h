@@ -73,6 +73,7 @@ struct FileInfo {
     uint32_t vertices = 0, triangles = 0, flips = 0;
     size_t file_bytes = 0;
     size_t texture_bytes = 0;  // the texture layer's chunk body (version 12), 0 without one
+    size_t palette_bytes = 0;  // the palette layer's chunk body (version 13), 0 without one
     int version = 0;
 };
 
@@ -132,6 +133,13 @@ struct EncodeParams {
     // spline (the mesh on none or part of the budget), kept when its PSNR is
     // higher: photographs and textured regions. Off: the mesh alone.
     bool texture = true;
+    // The palette layer (format version 13): an image of at most 256
+    // distinct pixels (a mask, an id pass, a flat drawing) written exactly,
+    // as its colours and a map of them, when that file fits: under a rate
+    // before the mesh search (nothing can beat it), without a rate or a
+    // quality when it is no larger than the search's file. Not under a
+    // quality (its PSNR is above every quality's window). Off: never.
+    bool palette = true;
     // Vertex lattice (format version 7): the vertices on every
     // 2^position_shift-th pixel column and row (and the last), which saves
     // about two bits a vertex where single-pixel placement is not needed.
@@ -166,6 +174,7 @@ struct EncodeStats {
     size_t bytes = 0;
     size_t position_bits = 0, connectivity_bits = 0, coefficient_bits = 0, sharp_edge_bits = 0, line_bits = 0;
     size_t texture_bits = 0;  // the texture layer's chunk body (format version 12), 0 without one
+    size_t palette_bits = 0;  // the palette layer's chunk body (format version 13), 0 without one
     uint32_t unknowns = 0;  // coded values per channel: vertices + extra wedges
     double psnr = 0.0;  // of the decoded result against the input, peak 1
     bool mesh_fallback = false;  // the geodesic dual needed the fallback (meshing.h)

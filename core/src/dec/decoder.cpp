@@ -14,6 +14,7 @@
 #include "common/plane_resample.h"
 #include "common/planes.h"
 #include "common/raster.h"
+#include "format/palette_coder.h"
 #include "format/texture_coder.h"
 
 namespace gtri {
@@ -31,6 +32,7 @@ static void fill_info(const Container& c, size_t size, FileInfo& info) {
     info.file_bytes = size;
     info.version = c.header.version;
     info.texture_bytes = c.texture_size;
+    info.palette_bytes = c.palette_size;
 }
 
 static PlaneLayout layout_of(const Container& c) { return plane_layout_of(c.header); }
@@ -100,6 +102,11 @@ static Status render_into(const Container& c, const PlaneLayout& L, const TriMes
         if (!s) return s;
         from_coded_planes(planes, L, out);
     }
+    // (Version 13: a palette layer holds every pixel exactly.)
+    if (c.palette) {
+        Status s = decode_palette(c.palette, c.palette_size, L.width, L.height, L.channels, &out);
+        if (!s) return s;
+    }
     if (mesh_out) *mesh_out = public_mesh(mesh, p);
     return Status::success();
 }
@@ -131,6 +138,8 @@ Status parse(const uint8_t* data, size_t size, ParsedFilePtr& out) {
         s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, f->payload,
                          f->mesh, &f->wedges, render_threads(0));
         if (!s) return s;
+        if (c.palette && !(s = decode_palette(c.palette, c.palette_size, L.width, L.height, L.channels, nullptr)))
+            return s;
         out = std::move(f);
         return Status::success();
     } catch (const std::bad_alloc&) {
@@ -159,6 +168,17 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
                                "x" + std::to_string(out_h));
     try {
         const PlaneLayout& L = f.layout;
+        if (f.container.palette) {
+            // Exact at the file's size: that image box-filtered or
+            // interpolated (the rules of the texture layer, plane_resample.h).
+            Image full;
+            Status s = render_into(f.container, L, f.mesh, f.payload, f.wedges, render_threads(threads), false, full,
+                                   mesh);
+            if (!s) return s;
+            allocate_image(out, out_w, out_h, L.channels);
+            add_resampled(full.data.data(), L.width, L.height, L.channels, out_w, out_h, out.data.data());
+            return Status::success();
+        }
         allocate_image(out, out_w, out_h, L.channels);
         // No larger in either direction: the decode box-filtered, as OIIO
         // would filter it; else the spline's own means, sharp edges where

@@ -5,6 +5,7 @@
 // The file never depends on the thread count: candidates are chosen exactly
 // as a serial run in plan order would choose them. docs/ENCODER.md.
 #include <algorithm>
+#include <cstring>
 #include <atomic>
 #include <cmath>
 #include <functional>
@@ -20,6 +21,8 @@
 #include "enc/encode_config.h"
 #include "enc/encoder_testing.h"
 #include "enc/texture_layer.h"
+#include "format/container.h"
+#include "format/palette_coder.h"
 #include "gtri/codec.h"
 
 namespace gtri {
@@ -314,6 +317,34 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
     return Status::success();
 }
 
+// The palette layer (palette_coder.h) over the four-corner mesh, when the
+// image has a palette form: `file` gets it, and `stats` its figures, only
+// when its decode gives back every sample bit for bit.
+bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads, std::vector<uint8_t>& file,
+                  EncodeStats& stats) {
+    PaletteImage palette;
+    if (!make_palette_image(*in.image, palette)) return false;
+    CandidateOptions o;
+    o.inner_threads = threads;
+    CandidateEncoder enc(in, four_corner_params(params), o);
+    std::vector<uint8_t> mesh;
+    if (!enc.encode(mesh, &stats)) return false;
+    std::vector<uint8_t> body;
+    encode_palette(palette, body);
+    file = with_palette_chunk(mesh, body);
+    Image back;
+    FileInfo info;
+    const Image& img = *in.image;
+    if (!decode(file.data(), file.size(), back, info, nullptr, threads) || back.data.size() != img.data.size() ||
+        std::memcmp(back.data.data(), img.data.data(), img.data.size() * sizeof(float)) != 0)
+        return false;
+    stats.bytes = file.size();
+    stats.psnr = 99.0;  // (every sample as it was: the convention for exact)
+    stats.texture_bits = 0;
+    stats.palette_bits = body.size() * 8;
+    return true;
+}
+
 // Under a quality: the layer over four corners at the coarsest step that
 // reaches the quality's floor, kept when it ranks above the mesh's file (in
 // the window and smaller, or in it where the mesh's is not).
@@ -366,11 +397,33 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             Candidate picked{};
             const bool by_quality = params.target_bpp <= 0 && params.quality > 0;
             const bool texture = params.texture && params.vertices <= 0;
+            const bool palette = params.palette && params.vertices <= 0 && !by_quality;
+            // Under a rate an exact palette file that fits ends the encode
+            // before it starts: nothing can beat it.
+            std::vector<uint8_t> exact;
+            EncodeStats exact_stats;
+            const bool have_exact = palette && palette_file(in, params, threads, exact, exact_stats);
+            if (have_exact && params.target_bpp > 0 &&
+                exact.size() <= size_t(std::floor(params.target_bpp * double(in.image->width) *
+                                                  double(in.image->height) / 8.0))) {
+                out = std::move(exact);
+                if (stats) *stats = std::move(exact_stats);
+                if (progress) {
+                    progress->start(1);
+                    progress->finish();
+                }
+                return Status::success();
+            }
             if (texture && progress) progress->reserve_units(by_quality ? 1 : kTextureUnits);
             s = encode_auto(in, params, threads, progress.get(), out, stats, &picked);
             if (s && texture && !(progress && progress->stopped()))
                 s = by_quality ? try_texture_for_quality(in, params, threads, progress.get(), out, stats)
                                : try_texture(in, params, picked, threads, progress.get(), out, stats);
+            // Without a rate the search's file is the size to meet.
+            if (s && have_exact && params.target_bpp <= 0 && exact.size() <= out.size()) {
+                out = std::move(exact);
+                if (stats) *stats = std::move(exact_stats);
+            }
         }
         if (progress && progress->stopped()) {
             out.clear();

@@ -103,27 +103,38 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     write_chunk(out, 'P', payload);
 }
 
-std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture) {
+// A whole file with a chunk inserted before its payload chunk, its version
+// raised to `version` if below.
+static std::vector<uint8_t> with_chunk_before_payload(const std::vector<uint8_t>& file, uint8_t tag,
+                                                      const std::vector<uint8_t>& chunk_body, uint8_t version) {
     Container c;
-    if (!parse_container(file.data(), file.size(), c)) throw std::invalid_argument("with_texture_chunk: not a gtri file");
+    if (!parse_container(file.data(), file.size(), c)) throw std::invalid_argument("with_chunk_before_payload: not a gtri file");
     // The payload chunk: its tag, its length's varint, its body.
     const size_t body = size_t(c.payload - file.data());
     const size_t chunk = body - 1 - varint_size(c.payload_size);
     std::vector<uint8_t> out(file.begin(), file.begin() + ptrdiff_t(chunk));
-    if (out[4] < kTextureVersion) {
+    if (out[4] < version) {
         // The version byte is under the header's CRC: both rewritten.
         ByteReader r(out.data(), out.size());
         r.pos = 5;
         r.varint();
         r.varint();
         const size_t header_end = r.pos + 2;
-        out[4] = kTextureVersion;
+        out[4] = version;
         const uint32_t crc = crc32(out.data(), header_end);
         for (int i = 0; i < 4; ++i) out[header_end + size_t(i)] = uint8_t(crc >> (8 * i));
     }
-    write_chunk(out, 'X', texture);
+    write_chunk(out, tag, chunk_body);
     out.insert(out.end(), file.begin() + ptrdiff_t(chunk), file.end());
     return out;
+}
+
+std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture) {
+    return with_chunk_before_payload(file, 'X', texture, kTextureVersion);
+}
+
+std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette) {
+    return with_chunk_before_payload(file, 'L', palette, kPaletteVersion);
 }
 
 // A chunk tag for an error message: the letter in quotes when it is a
@@ -181,6 +192,8 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     c.payload = nullptr;
     c.texture = nullptr;
     c.texture_size = 0;
+    c.palette = nullptr;
+    c.palette_size = 0;
     bool have_names = false, have_meta = false, have_transfer = false;
     h.log_channels = 0;
     h.channel_types.clear();
@@ -235,6 +248,11 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
                 return Status::failure("corrupt gtri file: unexpected texture chunk");
             c.texture = body;
             c.texture_size = size_t(len);
+        } else if (tag == 'L') {
+            if (h.version < kPaletteVersion || c.palette || len == 0)
+                return Status::failure("corrupt gtri file: unexpected palette chunk");
+            c.palette = body;
+            c.palette_size = size_t(len);
         } else if (tag == 'P') {
             c.payload = body;
             c.payload_size = size_t(len);
@@ -249,6 +267,7 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     if ((h.flags & kFlagCustomNames) && !have_names) return Status::failure("corrupt gtri file: names chunk missing");
     if ((h.flags & kFlagLogTransfer) && !have_transfer)
         return Status::failure("corrupt gtri file: transfer chunk missing");
+    if (c.palette && c.texture) return Status::failure("corrupt gtri file: a palette and a texture layer together");
     if ((h.flags & kFlagChannelTypes) && h.channel_types.empty())
         return Status::failure("corrupt gtri file: channel types chunk missing");
     return Status::success();

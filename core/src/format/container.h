@@ -25,11 +25,13 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // (metadata.h, text_coder.h). Version 11 allows up to 64 channels (the
 // format byte's bits 5-7 are the high bits of the count). Version 12 adds
 // the texture layer, an 'X' chunk before the payload (texture_coder.h).
-// Version 13 lets channels differ in pixel type (a 'C' chunk); it is what
-// the encoder writes. Readers read all thirteen.
+// Version 13 lets channels differ in pixel type (a 'C' chunk) and adds the
+// palette layer, an 'L' chunk before the payload (palette_coder.h); it is
+// what the encoder writes. Readers read all thirteen.
 constexpr uint8_t kVersion = 13;
 constexpr int kTextureVersion = 12;
 constexpr int kChannelTypesVersion = 13;
+constexpr int kPaletteVersion = 13;
 constexpr uint8_t kMinVersion = 1;
 
 // Hard limits a file must respect, checked before any allocation.
@@ -94,6 +96,8 @@ struct Container {
     size_t payload_size = 0;
     const uint8_t* texture = nullptr;  // 'X' chunk body (version 12), or null
     size_t texture_size = 0;
+    const uint8_t* palette = nullptr;  // 'L' chunk body (version 13), or null
+    size_t palette_size = 0;
 };
 
 std::vector<std::string> standard_channel_names(int channels);
@@ -111,6 +115,8 @@ void write_container(const Header& h, const std::vector<std::string>& names,
 // `texture` inserted before its payload chunk, its version raised to
 // kTextureVersion if below. `file` must parse.
 std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture);
+// The same with an 'L' chunk holding `palette` (version kPaletteVersion).
+std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette);
 
 // Parses and checks (magic, version, limits, every CRC). On failure the
 // message says what is wrong.

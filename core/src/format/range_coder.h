@@ -120,4 +120,30 @@ struct SIntModel {
 void encode_sint(RangeEncoder& rc, SIntModel& m, int32_t v);
 bool decode_sint(RangeDecoder& rc, SIntModel& m, int32_t& v);
 
+// One coding routine for both directions (template <class IO>): `bit`
+// codes b and returns it when encoding, returns the decoded bit when
+// decoding; `uint` / `sint` code v in place and fail on a corrupt value.
+struct RangeEncoding {
+    RangeEncoder& rc;
+    int bit(BitModel& m, int b) {
+        rc.encode(m, b);
+        return b;
+    }
+    bool uint(UIntModel& m, uint32_t& v) {
+        encode_uint(rc, m, v);
+        return true;
+    }
+    bool sint(SIntModel& m, int32_t& v) {
+        encode_sint(rc, m, v);
+        return true;
+    }
+};
+
+struct RangeDecoding {
+    RangeDecoder& rc;
+    int bit(BitModel& m, int) { return rc.decode(m); }
+    bool uint(UIntModel& m, uint32_t& v) { return decode_uint(rc, m, v); }
+    bool sint(SIntModel& m, int32_t& v) { return decode_sint(rc, m, v); }
+};
+
 }  // namespace gtri

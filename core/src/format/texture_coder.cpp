@@ -56,28 +56,8 @@ struct PlaneModels {
     SIntModel low[4];  // the LL band's prediction residuals, by local gradient
 };
 
-struct Encoding {
-    RangeEncoder& rc;
-    int bit(BitModel& m, int b) {
-        rc.encode(m, b);
-        return b;
-    }
-    bool uint(UIntModel& m, uint32_t& v) {
-        encode_uint(rc, m, v);
-        return true;
-    }
-    bool sint(SIntModel& m, int32_t& v) {
-        encode_sint(rc, m, v);
-        return true;
-    }
-};
-
-struct Decoding {
-    RangeDecoder& rc;
-    int bit(BitModel& m, int) { return rc.decode(m); }
-    bool uint(UIntModel& m, uint32_t& v) { return decode_uint(rc, m, v); }
-    bool sint(SIntModel& m, int32_t& v) { return decode_sint(rc, m, v); }
-};
+using Encoding = RangeEncoding;
+using Decoding = RangeDecoding;
 
 inline int sgn(int32_t v) { return (v > 0) - (v < 0); }
 inline int cap(int32_t v, int c) { return std::min(std::abs(v), c); }

@@ -1,0 +1,176 @@
+#include "format/palette_coder.h"
+
+#include <array>
+#include <cmath>
+#include <cstring>
+#include <string>
+#include <unordered_map>
+
+#include "common/byte_io.h"
+#include "format/range_coder.h"
+
+namespace gtri {
+
+namespace {
+
+// The largest magnitude a colour may have (the coder's range, planes.h).
+constexpr float kMaxColour = 65504.0f;
+
+struct LabelModels {
+    // By the context of the neighbours' agreement (label_context).
+    std::array<BitModel, 8> same_west, same_north, same_north_east, same_north_west;
+    std::array<BitModel, 2 * kMaxPaletteColours> tree;  // the label itself, MSB first
+};
+
+// Which of the neighbours agree: W = N, N = NE, W = NW (missing neighbours
+// are taken from the ones there, as the labels are).
+inline int label_context(int a, int b, int c, int d) { return (a == b) | (b == c) << 1 | (a == d) << 2; }
+
+inline int label_bits(int k) {
+    int bits = 0;
+    while ((1 << bits) < k) ++bits;
+    return bits;
+}
+
+// One pass over the map for both directions: `label(x, y, a, b, tested_b)`
+// gives (encoding) or takes (decoding) the pixel's label, the west label a
+// and the north label b; the coder codes it against them. Returns false on
+// a label the decoder cannot accept.
+template <class IO, class Label>
+bool code_labels(IO& io, int w, int h, int k, Label&& label) {
+    if (k <= 1) {
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                if (!label(x, y, 0)) return false;
+        return true;
+    }
+    LabelModels m;
+    const int bits = label_bits(k);
+    std::vector<uint8_t> rows(2 * size_t(w), 0);  // the previous row and this one
+    for (int y = 0; y < h; ++y) {
+        uint8_t* cur = rows.data() + size_t(y & 1) * w;
+        const uint8_t* up = rows.data() + size_t((y + 1) & 1) * w;
+        for (int x = 0; x < w; ++x) {
+            const int a = x > 0 ? cur[x - 1] : (y > 0 ? up[x] : 0);
+            const int b = y > 0 ? up[x] : a;
+            const int c = y > 0 && x + 1 < w ? up[x + 1] : b;
+            const int d = y > 0 && x > 0 ? up[x - 1] : b;
+            const int ctx = label_context(a, b, c, d);
+            int v = 0;
+            label(x, y, -1);  // (encoding: fetches the label into `want`)
+            const int want = io.want();
+            // The neighbours in turn, each once: W, N, NE, NW; else the label.
+            const bool try_c = c != a && c != b, try_d = d != a && d != b && d != c;
+            if (io.bit(m.same_west[size_t(ctx)], want == a)) {
+                v = a;
+            } else if (b != a && io.bit(m.same_north[size_t(ctx)], want == b)) {
+                v = b;
+            } else if (try_c && io.bit(m.same_north_east[size_t(ctx)], want == c)) {
+                v = c;
+            } else if (try_d && io.bit(m.same_north_west[size_t(ctx)], want == d)) {
+                v = d;
+            } else {
+                int node = 1;
+                for (int i = bits - 1; i >= 0; --i) node = 2 * node + io.bit(m.tree[size_t(node)], (want >> i) & 1);
+                v = node - (1 << bits);
+                if (v >= k || v == a || v == b || (try_c && v == c) || (try_d && v == d)) return false;
+            }
+            cur[x] = uint8_t(v);
+            if (!label(x, y, v)) return false;
+        }
+    }
+    return true;
+}
+
+struct LabelEncoding : RangeEncoding {
+    int current = 0;
+    int want() const { return current; }
+};
+struct LabelDecoding : RangeDecoding {
+    int want() const { return 0; }  // (the decoder does not know it: the bits say)
+};
+
+inline uint64_t mix(uint64_t h, uint32_t v) {
+    h ^= v;
+    return h * 0x100000001B3ull;
+}
+
+}  // namespace
+
+bool make_palette_image(const Image& img, PaletteImage& out) {
+    const size_t n = size_t(img.width) * size_t(img.height);
+    const int nc = img.channels;
+    out = PaletteImage();
+    out.width = img.width;
+    out.height = img.height;
+    out.channels = nc;
+    out.labels.resize(n);
+    // Hash of the pixel's bits -> its colour (bit-for-bit compared on a hit).
+    std::unordered_map<uint64_t, std::vector<int>> seen;
+    std::vector<uint32_t> bits(static_cast<size_t>(nc));
+    for (size_t i = 0; i < n; ++i) {
+        uint64_t h = 0xCBF29CE484222325ull;
+        for (int c = 0; c < nc; ++c) {
+            std::memcpy(&bits[size_t(c)], img.plane(c) + i, 4);
+            h = mix(h, bits[size_t(c)]);
+        }
+        std::vector<int>& slot = seen[h];
+        int found = -1;
+        for (int k : slot)
+            if (std::memcmp(&out.colours[size_t(k) * nc], bits.data(), size_t(nc) * 4) == 0) found = k;
+        if (found < 0) {
+            found = out.size();
+            if (found >= kMaxPaletteColours) return false;
+            for (int c = 0; c < nc; ++c) out.colours.push_back(img.plane(c)[i]);
+            slot.push_back(found);
+        }
+        out.labels[i] = uint8_t(found);
+    }
+    return true;
+}
+
+void encode_palette(const PaletteImage& p, std::vector<uint8_t>& out) {
+    ByteWriter w(out);
+    w.varint(uint64_t(p.size()));
+    for (float v : p.colours) {
+        uint32_t u;
+        std::memcpy(&u, &v, 4);
+        w.u32le(u);
+    }
+    RangeEncoder rc(out);
+    LabelEncoding io{{rc}};
+    const size_t width = size_t(p.width);
+    code_labels(io, p.width, p.height, p.size(), [&](int x, int y, int v) {
+        if (v < 0) io.current = p.labels[size_t(y) * width + size_t(x)];
+        return true;
+    });
+    rc.finish();
+}
+
+Status decode_palette(const uint8_t* data, size_t size, int w, int h, int channels, Image* out) {
+    ByteReader r(data, size);
+    const uint64_t k = r.varint();
+    if (!r.ok || k < 1 || k > uint64_t(kMaxPaletteColours) || k > uint64_t(w) * uint64_t(h))
+        return Status::failure("corrupt gtri file: bad palette size");
+    if (r.remaining() < k * uint64_t(channels) * 4) return Status::failure("truncated gtri file (palette colours)");
+    std::vector<float> colours(size_t(k) * size_t(channels));
+    for (float& v : colours) {
+        const uint32_t u = r.u32le();
+        std::memcpy(&v, &u, 4);
+        if (!std::isfinite(v) || std::fabs(v) > kMaxColour) return Status::failure("corrupt gtri file: bad palette colour");
+    }
+    RangeDecoder rc(data + r.pos, r.remaining());
+    LabelDecoding io{{rc}};
+    const size_t plane = size_t(w) * size_t(h);
+    const bool ok = code_labels(io, w, h, int(k), [&](int x, int y, int v) {
+        if (v >= 0 && out)
+            for (int c = 0; c < channels; ++c)
+                out->data[size_t(c) * plane + size_t(y) * size_t(w) + size_t(x)] = colours[size_t(v) * channels + c];
+        return true;
+    });
+    if (!ok) return Status::failure("corrupt gtri file: bad palette label");
+    if (rc.overrun()) return Status::failure("truncated gtri file (palette labels)");
+    return Status::success();
+}
+
+}  // namespace gtri

@@ -1,0 +1,239 @@
+// The palette layer (format version 13, palette_coder.h): images of few
+// distinct pixels held exactly, the 'L' chunk's rules, damaged bodies, and
+// the encoder's use of it.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstring>
+#include <random>
+
+#include "common/crc32.h"
+#include "format/container.h"
+#include "format/palette_coder.h"
+#include "gtri/codec.h"
+#include "test_util.h"
+
+using namespace gtri;
+
+namespace {
+
+// Ellipses of flat values, as the Shepp-Logan phantom: `k` values in all.
+Image flat_regions(int w, int h, int channels, int k, unsigned seed) {
+    std::mt19937 rng(seed);
+    std::vector<std::array<double, 4>> blobs;
+    for (int i = 0; i < 6; ++i)
+        blobs.push_back({std::uniform_real_distribution<double>(0, w)(rng), std::uniform_real_distribution<double>(0, h)(rng),
+                         std::uniform_real_distribution<double>(2, w / 2.0 + 2)(rng),
+                         std::uniform_real_distribution<double>(2, h / 2.0 + 2)(rng)});
+    return gtri_test::make_image(w, h, channels, [&](int x, int y, int c) {
+        int label = 0;
+        for (size_t i = 0; i < blobs.size(); ++i) {
+            const double dx = (x - blobs[i][0]) / blobs[i][2], dy = (y - blobs[i][1]) / blobs[i][3];
+            if (dx * dx + dy * dy < 1) label = int(i + 1) % k;
+        }
+        if (k > 7) label = (label * 37 + (x / 3) * 11 + (y / 5) * 5) % k;  // more values than blobs
+        return float(label) / float(k) * (1.0f + 0.25f * float(c)) - 0.1f * float(c);
+    });
+}
+
+bool same_bits(const Image& a, const Image& b) {
+    return a.data.size() == b.data.size() && std::memcmp(a.data.data(), b.data.data(), a.data.size() * 4) == 0;
+}
+
+}  // namespace
+
+TEST(Palette, RoundTripsEveryPixelExactly) {
+    for (auto [w, h, channels, k] : std::vector<std::array<int, 4>>{
+             {1, 1, 1, 1}, {7, 1, 2, 2}, {1, 9, 3, 3}, {40, 30, 1, 6}, {64, 48, 4, 256}, {33, 17, 5, 40}}) {
+        const Image img = flat_regions(w, h, channels, k, unsigned(w * 31 + k));
+        PaletteImage p;
+        ASSERT_TRUE(make_palette_image(img, p)) << w << "x" << h;
+        EXPECT_LE(p.size(), k);
+        std::vector<uint8_t> body;
+        encode_palette(p, body);
+        Image out;
+        out.resize(w, h, channels);
+        Status s = decode_palette(body.data(), body.size(), w, h, channels, &out);
+        ASSERT_TRUE(s) << s.message;
+        EXPECT_TRUE(same_bits(out, img)) << w << "x" << h << " k " << k;
+        EXPECT_TRUE(decode_palette(body.data(), body.size(), w, h, channels, nullptr));
+    }
+    // Flat regions cost little: the phantom-like image under a byte a row.
+    const Image img = flat_regions(200, 160, 1, 6, 3);
+    PaletteImage p;
+    ASSERT_TRUE(make_palette_image(img, p));
+    std::vector<uint8_t> body;
+    encode_palette(p, body);
+    EXPECT_LT(body.size(), 160u * 2) << body.size();
+    // Past 256 distinct pixels there is no palette form.
+    const Image many = gtri_test::make_image(40, 30, 1, [](int x, int y, int) { return float(y * 40 + x) / 1200.0f; });
+    EXPECT_FALSE(make_palette_image(many, p));
+}
+
+TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
+    const Image img = flat_regions(48, 40, 3, 9, 5);
+    PaletteImage p;
+    ASSERT_TRUE(make_palette_image(img, p));
+    std::vector<uint8_t> body;
+    encode_palette(p, body);
+    Image out;
+    out.resize(48, 40, 3);
+    // Every cut is an error (the labels' coder runs out).
+    for (size_t n = 0; n < body.size(); ++n) EXPECT_FALSE(decode_palette(body.data(), n, 48, 40, 3, &out)) << n;
+    // Every flipped byte: an error, or a paint of finite colours in range.
+    std::mt19937 rng(7);
+    for (size_t i = 0; i < body.size(); ++i) {
+        std::vector<uint8_t> bad = body;
+        bad[i] ^= uint8_t(1 + rng() % 255);
+        if (decode_palette(bad.data(), bad.size(), 48, 40, 3, &out)) {
+            for (float v : out.data) EXPECT_TRUE(std::isfinite(v) && std::fabs(v) <= 65504.0f);
+        }
+    }
+    // Sizes and colours a body may not have.
+    auto with_header = [&](uint64_t k, float colour) {
+        std::vector<uint8_t> b;
+        b.push_back(uint8_t(k & 0x7F) | (k > 127 ? 0x80 : 0));
+        if (k > 127) b.push_back(uint8_t(k >> 7));
+        for (uint64_t i = 0; i < k * 3 && i < 3000; ++i) {
+            uint32_t u;
+            std::memcpy(&u, &colour, 4);
+            for (int j = 0; j < 4; ++j) b.push_back(uint8_t(u >> (8 * j)));
+        }
+        b.insert(b.end(), 16, 0);
+        return b;
+    };
+    for (const auto& [bad, says] : std::vector<std::pair<std::vector<uint8_t>, const char*>>{
+             {with_header(0, 0.5f), "bad palette size"},
+             {with_header(257, 0.5f), "bad palette size"},
+             {with_header(2, NAN), "bad palette colour"},
+             {with_header(2, 1e6f), "bad palette colour"},
+             {std::vector<uint8_t>{5, 0, 0}, "truncated"}}) {
+        Status s = decode_palette(bad.data(), bad.size(), 48, 40, 3, &out);
+        EXPECT_FALSE(s) << says;
+        EXPECT_NE(s.message.find(says), std::string::npos) << s.message;
+    }
+    // More colours than pixels.
+    std::vector<uint8_t> three = with_header(3, 0.5f);
+    EXPECT_FALSE(decode_palette(three.data(), three.size(), 2, 1, 3, &out));
+}
+
+// The 'L' chunk: only from version 13, at most once, not empty, never
+// beside a texture layer.
+TEST(Palette, ChunkRules) {
+    Header h;
+    h.width = 40;
+    h.height = 30;
+    h.channels = 1;
+    h.version = 12;
+    std::vector<uint8_t> file;
+    write_container(h, {}, {}, {1, 2, 3}, file);
+    const std::vector<uint8_t> body = {1, 0, 0, 0, 0, 9, 9, 9, 9};
+    const std::vector<uint8_t> with = with_palette_chunk(file, body);
+    Container c;
+    ASSERT_TRUE(parse_container(with.data(), with.size(), c));
+    EXPECT_EQ(c.header.version, 13);
+    ASSERT_TRUE(c.palette != nullptr);
+    EXPECT_EQ(std::vector<uint8_t>(c.palette, c.palette + c.palette_size), body);
+    for (const auto& [bad, says] : std::vector<std::pair<std::vector<uint8_t>, const char*>>{
+             {with_palette_chunk(with, body), "unexpected palette chunk"},
+             {with_palette_chunk(file, {}), "unexpected palette chunk"},
+             {with_texture_chunk(with, {1, 2}), "a palette and a texture layer together"}}) {
+        Status s = parse_container(bad.data(), bad.size(), c);
+        EXPECT_FALSE(s) << says;
+        EXPECT_NE(s.message.find(says), std::string::npos) << s.message;
+    }
+    // The same chunk in a version 12 file is an error.
+    std::vector<uint8_t> old = with;
+    old[4] = 12;
+    const uint32_t crc = crc32(old.data(), 9);
+    for (int i = 0; i < 4; ++i) old[9 + size_t(i)] = uint8_t(crc >> (8 * i));
+    Status s = parse_container(old.data(), old.size(), c);
+    EXPECT_FALSE(s);
+    EXPECT_NE(s.message.find("unexpected palette chunk"), std::string::npos) << s.message;
+}
+
+// The encoder: a flat image under a rate it fits is written exactly (its
+// decode every sample as it was, at every size a box of that); off, or
+// under a quality, the mesh as before; a photograph-like image has none.
+TEST(Palette, EncoderWritesFlatImagesExactly) {
+    const Image img = flat_regions(96, 72, 1, 6, 11);
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.target_bpp = 0.4;
+    std::vector<uint8_t> file;
+    EncodeStats st;
+    Status s = encode(in, p, file, &st);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_GT(st.palette_bits, 0u);
+    EXPECT_EQ(st.psnr, 99.0);
+    EXPECT_LE(file.size(), size_t(0.4 * 96 * 72 / 8));
+    Image out;
+    FileInfo info;
+    ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+    EXPECT_TRUE(same_bits(out, img));
+    EXPECT_EQ(info.palette_bytes * 8, st.palette_bits);
+    EXPECT_EQ(info.version, 13);
+    // Half size: the box mean of the exact image.
+    ParsedFilePtr f;
+    ASSERT_TRUE(parse(file.data(), file.size(), f));
+    Image half;
+    ASSERT_TRUE(render_resampled(*f, 48, 36, half));
+    for (int y = 0; y < 36; ++y)
+        for (int x = 0; x < 48; ++x) {
+            const float* q = img.plane(0);
+            const double mean = (double(q[(2 * y) * 96 + 2 * x]) + q[(2 * y) * 96 + 2 * x + 1] +
+                                 q[(2 * y + 1) * 96 + 2 * x] + q[(2 * y + 1) * 96 + 2 * x + 1]) / 4;
+            ASSERT_NEAR(half.plane(0)[size_t(y) * 48 + x], mean, 1e-6) << x << "," << y;
+        }
+    // Off: the mesh.
+    p.palette = false;
+    ASSERT_TRUE(encode(in, p, file, &st));
+    EXPECT_EQ(st.palette_bits, 0u);
+    ASSERT_TRUE(read_info(file.data(), file.size(), info));
+    EXPECT_EQ(info.palette_bytes, 0u);
+    // A rate it does not fit: the mesh.
+    p.palette = true;
+    p.target_bpp = 0.01;
+    s = encode(in, p, file, &st);
+    if (s) {
+        EXPECT_EQ(st.palette_bits, 0u);
+    }
+    // Under a quality: the mesh (an exact file is above every window).
+    p.target_bpp = 0;
+    p.quality = 50;
+    ASSERT_TRUE(encode(in, p, file, &st));
+    EXPECT_EQ(st.palette_bits, 0u);
+    // Without a rate or a quality: the palette, smaller than the mesh's file.
+    p.quality = -1;
+    ASSERT_TRUE(encode(in, p, file, &st));
+    EXPECT_GT(st.palette_bits, 0u);
+    // A smooth image has no palette form, and gets none.
+    const Image smooth = gtri_test::disc_image(64, 48);
+    in.image = &smooth;
+    p.target_bpp = 1.0;
+    ASSERT_TRUE(encode(in, p, file, &st));
+    EXPECT_EQ(st.palette_bits, 0u);
+}
+
+TEST(Palette, VersionThirteenPaletteFilesDecodeAsRecorded) {
+    // Written by the first palette encoder through the plugin (a 64 x 48
+    // crop of the Shepp-Logan phantom, testimages/phantom.png from (168,
+    // 176), 8-bit grey, at 0.5 bpp): every pixel of the crop exactly (as
+    // the plugin's 8-bit to float conversion gave it: to within a float ulp).
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v13_phantom_palette64.gtri");
+    Image ref;
+    ASSERT_TRUE(gtri_test::load_test_image("phantom.png", ref));
+    Image out;
+    FileInfo info;
+    Status s = decode(file.data(), file.size(), out, info);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(info.version, 13);
+    EXPECT_GT(info.palette_bytes, 0u);
+    ASSERT_EQ(out.width, 64);
+    ASSERT_EQ(out.height, 48);
+    for (int y = 0; y < 48; ++y)
+        for (int x = 0; x < 64; ++x)
+            ASSERT_NEAR(out.plane(0)[size_t(y) * 64 + x], ref.plane(0)[size_t(176 + y) * ref.width + 168 + x], 1e-7)
+                << x << "," << y;
+}
