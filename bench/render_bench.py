@@ -253,12 +253,17 @@ def main():
     ap.add_argument("--out", default=os.path.join(HERE, "render_results.md"))
     ap.add_argument("--work", default=None)
     ap.add_argument("--corpus", default=os.path.join(REPO, "..", "shared", "corpus"))
+    # (DWAA keeps coffee_hdr at about 17 bpp: gtri's bisection from 24 bpp
+    # down runs for hours at the default effort.)
+    ap.add_argument("--skip-hdr-beauty", action="store_true", help="leave out coffee_hdr.exr's beauty row")
+    ap.add_argument("--scenes", default="1,2", help="render seeds (1 is the benchmark's, others held out)")
     a = ap.parse_args()
     work = a.work or tempfile.mkdtemp(prefix="gtri_render_")
     scenes = os.path.join(work, "scenes")
+    seeds = [int(v) for v in a.scenes.split(",") if v]
     subprocess.run([sys.executable, os.path.join(HERE, "make_renders.py"), scenes, "--seeds", "1,2"], check=True)
     beauty, depth, whole, channels = [], [], [], []
-    for seed in (1, 2):
+    for seed in seeds:
         src = os.path.join(scenes, "render%d.exr" % seed)
         d = os.path.join(work, str(seed))
         os.makedirs(d, exist_ok=True)
@@ -270,11 +275,12 @@ def main():
     # The corpus's HDR photograph and its depth map as float.
     d = os.path.join(work, "corpus")
     os.makedirs(d, exist_ok=True)
-    beauty.append(dict(scene="coffee_hdr.exr (corpus)", **beauty_row(os.path.join(a.corpus, "coffee_hdr.exr"), d)))
+    if not a.skip_hdr_beauty:
+        beauty.append(dict(scene="coffee_hdr.exr (corpus)", **beauty_row(os.path.join(a.corpus, "coffee_hdr.exr"), d)))
     aloe = os.path.join(d, "aloe_depth_float.exr")
     float_depth(os.path.join(a.corpus, "aloe_depth.png"), aloe)
     depth.append(dict(scene="aloe_depth, float (corpus)", **depth_row(aloe, d)))
-    print(beauty[-1], depth[-1], flush=True)
+    print(beauty[-1] if beauty else "", depth[-1], flush=True)
     for count in (4, 36):
         channels.append(channels_row(os.path.join(scenes, "render1.exr"), os.path.join(work, "1"), count))
         print(channels[-1], flush=True)
