@@ -5,9 +5,10 @@
 // The file never depends on the thread count: candidates are chosen exactly
 // as a serial run in plan order would choose them. docs/ENCODER.md.
 #include <algorithm>
-#include <cstring>
 #include <atomic>
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <functional>
 #include <memory>
 #include <mutex>
@@ -318,19 +319,22 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
 }
 
 // The palette layer (palette_coder.h) over the four-corner mesh, when the
-// image has a palette form: `file` gets it, and `stats` its figures, only
-// when its decode gives back every sample bit for bit.
-bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads, std::vector<uint8_t>& file,
-                  EncodeStats& stats) {
+// image has a palette form and the layer alone is below `limit` bytes:
+// `file` gets it, and `stats` its figures, only when its decode gives back
+// every sample bit for bit. (The mesh and the check cost more than the
+// layer: a layer that cannot fit is not taken further.)
+bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t limit,
+                  std::vector<uint8_t>& file, EncodeStats& stats) {
     PaletteImage palette;
     if (!make_palette_image(*in.image, palette)) return false;
+    std::vector<uint8_t> body;
+    encode_palette(palette, body);
+    if (body.size() >= limit) return false;
     CandidateOptions o;
     o.inner_threads = threads;
     CandidateEncoder enc(in, four_corner_params(params), o);
     std::vector<uint8_t> mesh;
     if (!enc.encode(mesh, &stats)) return false;
-    std::vector<uint8_t> body;
-    encode_palette(palette, body);
     file = with_palette_chunk(mesh, body);
     Image back;
     FileInfo info;
@@ -400,12 +404,14 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             const bool palette = params.palette && params.vertices <= 0 && !by_quality;
             // Under a rate an exact palette file that fits ends the encode
             // before it starts: nothing can beat it.
+            const size_t budget =
+                params.target_bpp > 0
+                    ? size_t(std::floor(params.target_bpp * double(in.image->width) * double(in.image->height) / 8.0))
+                    : SIZE_MAX;
             std::vector<uint8_t> exact;
             EncodeStats exact_stats;
-            const bool have_exact = palette && palette_file(in, params, threads, exact, exact_stats);
-            if (have_exact && params.target_bpp > 0 &&
-                exact.size() <= size_t(std::floor(params.target_bpp * double(in.image->width) *
-                                                  double(in.image->height) / 8.0))) {
+            const bool have_exact = palette && palette_file(in, params, threads, budget, exact, exact_stats);
+            if (have_exact && params.target_bpp > 0 && exact.size() <= budget) {
                 out = std::move(exact);
                 if (stats) *stats = std::move(exact_stats);
                 if (progress) {
