@@ -637,6 +637,27 @@ TEST(Codec, ManyChannelsShareOneMesh) {
     EXPECT_NE(s.message.find("1 to 64 channels"), std::string::npos) << s.message;
 }
 
+// The default budget is for every group of up to four channels: noise
+// fills whatever it is given, so 8 channels get twice the bytes of 4 and
+// neither more than its share (at 96x96 the 512-byte floor rules).
+TEST(Codec, DefaultBudgetGrowsWithChannelGroups) {
+    std::mt19937 rng(11);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    size_t sizes[2] = {0, 0};
+    for (int k = 0; k < 2; ++k) {
+        const int nc = 4 * (k + 1);
+        Image img = gtri_test::make_image(96, 96, nc, [&](int, int, int) { return u(rng); });
+        EncodeInput in;
+        in.image = &img;
+        std::vector<uint8_t> file;
+        Status s = encode(in, EncodeParams(), file);
+        ASSERT_TRUE(s) << s.message;
+        sizes[k] = file.size();
+        EXPECT_LE(file.size(), size_t(512 * (k + 1) + 64)) << nc << " channels";
+    }
+    EXPECT_GT(sizes[1], sizes[0] + 400);
+}
+
 // The log transfer: a half image's colour from 0.002 to 40 keeps its
 // shadows (error relative to the value), where linear coding at the same
 // quality loses them; normals stay linear; the transfer round-trips.

@@ -94,7 +94,8 @@ double quality_psnr(int quality);
 struct EncodeParams {
     // 1..100, higher is better (quality_psnr); -1: none. Without a rate,
     // a quality or a vertex count the encoder aims at 0.16 bpp for the
-    // pixels (at least 512 bytes) plus the metadata's bytes.
+    // pixels (at least 512 bytes), each for every group of up to four
+    // channels, plus the metadata's bytes.
     int quality = -1;
     double target_bpp = 0.0;   // > 0: the file never exceeds bpp*w*h/8 bytes
     int vertices = 0;          // > 0: exact vertex count

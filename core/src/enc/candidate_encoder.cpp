@@ -87,7 +87,7 @@ Status CandidateEncoder::encode(std::vector<uint8_t>& out, EncodeStats* stats, b
         }
     } else {
         const bool by_default = setup_.params.target_bpp <= 0;
-        double bpp = by_default ? default_bpp(int64_t(L.width) * L.height) : setup_.params.target_bpp;
+        double bpp = by_default ? default_bpp(int64_t(L.width) * L.height, L.channels) : setup_.params.target_bpp;
         double bits = bpp * double(L.width) * double(L.height);
         size_t budget = size_t(std::floor(bits / 8.0));
         if (by_default) {

@@ -9,7 +9,10 @@
 
 namespace gtri {
 
-double default_bpp(int64_t pixels) { return std::max(kDefaultBpp, double(kMinDefaultBytes) * 8.0 / double(pixels)); }
+double default_bpp(int64_t pixels, int channels) {
+    const double groups = double((std::max(channels, 1) + 3) / 4);
+    return groups * std::max(kDefaultBpp, double(kMinDefaultBytes) * 8.0 / double(pixels));
+}
 
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 

@@ -34,10 +34,12 @@ constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
 // --- What is asked for -----------------------------------------------------
 // With neither a rate, a quality nor a vertex count: this rate for the
 // pixels, at least kMinDefaultBytes, and the metadata on top, so a small or
-// thin image is not left a handful of bytes.
+// thin image is not left a handful of bytes. Both are for each group of up
+// to four channels, so a render's many passes do not share one picture's
+// budget (36 channels get nine times an RGBA image's bytes).
 constexpr double kDefaultBpp = 0.16;
 constexpr size_t kMinDefaultBytes = 512;
-double default_bpp(int64_t pixels);
+double default_bpp(int64_t pixels, int channels);
 // Mean squared error (unit range) below which a reconstruction counts as
 // exact: PSNR 90 dB, far below the 16-bit quantum.
 constexpr double kExactMse = 1e-9;

@@ -74,7 +74,7 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
     const int64_t pixels = int64_t(img.width) * img.height;
     const double target_bpp = params.target_bpp > 0                       ? params.target_bpp
                               : params.vertices > 0 || params.quality > 0 ? 0.0
-                                                                          : default_bpp(pixels);
+                                                                          : default_bpp(pixels, img.channels);
     CandidatePlan plan = plan_candidates(params, target_bpp);
     std::vector<Candidate>& candidates = plan.candidates;
     std::vector<CandidateResult> results(candidates.size());
