@@ -79,7 +79,6 @@ def smallest(lo, hi, good, steps=9, log_scale=True):
             best, hi = mid, mid
         else:
             lo = mid
-    good(best)  # leave the chosen file in place
     return best
 
 
@@ -97,16 +96,27 @@ def beauty_row(src, work):
     reached = {}
 
     def good(bpp):
-        if not gtri_file(ref_path, "R,G,B", "half", bpp, g):
-            return False
-        run(["oiiotool", g, "-o", gd])
-        reached[bpp] = (pq_psnr(ref, pixels(gd)), os.path.getsize(g))
+        if bpp not in reached:
+            if not gtri_file(ref_path, "R,G,B", "half", bpp, g):
+                return False
+            run(["oiiotool", g, "-o", gd])
+            reached[bpp] = (pq_psnr(ref, pixels(gd)), os.path.getsize(g))
         return reached[bpp][0] >= dwaa_db
 
-    bpp = smallest(0.05, 24.0, good)
+    # The target first: gtri at a third of DWAA's size. Reaching DWAA's PSNR
+    # there, the smallest such file below it (down to a quarter of it);
+    # missing it, the smallest up to DWAA's own size. (Bisecting from a
+    # fixed 24 bpp cost hours on coffee_hdr, which DWAA keeps at ~17 bpp.)
+    h, w = ref.shape[:2]
+    third = os.path.getsize(dw) / 3 * 8 / (w * h)
+    if good(third):
+        bpp = smallest(third / 4, third, good, steps=6)
+    else:
+        bpp = smallest(third, 3 * third, good, steps=5)
     gsize, gdb = (reached[bpp][1], reached[bpp][0]) if bpp else (None, max(v[0] for v in reached.values()))
     return {"dwaa bytes": os.path.getsize(dw), "dwaa PQ dB": dwaa_db, "gtri bytes": gsize, "gtri PQ dB": gdb,
-            "ratio": gsize / os.path.getsize(dw) if gsize else None, "zip bytes": os.path.getsize(zp)}
+            "ratio": gsize / os.path.getsize(dw) if gsize else None, "zip bytes": os.path.getsize(zp),
+            "PQ dB at a third": reached[third][0]}
 
 
 def depth_row(src, work):
@@ -142,18 +152,26 @@ def depth_row(src, work):
     reached = {}
 
     def good(bpp):
-        if not gtri_file(ref_path, "Z", "float", bpp, g):
-            return False
-        run(["oiiotool", g, "-o", gd])
-        reached[bpp] = (rel_rms(z, pixels(gd)[:, :, 0]), os.path.getsize(g))
+        if bpp not in reached:
+            if not gtri_file(ref_path, "Z", "float", bpp, g):
+                return False
+            run(["oiiotool", g, "-o", gd])
+            reached[bpp] = (rel_rms(z, pixels(gd)[:, :, 0]), os.path.getsize(g))
         return reached[bpp][0] <= 1e-3
 
-    bpp = smallest(0.02, 24.0, good)
+    # As for the beauty: the target first (a tenth of zfp's size), then the
+    # smallest file below it or, missing it, up to zfp's size.
+    if tol is not None:
+        tenth = zfp_size[tol] / 10 * 8 / (w * h)
+        bpp = smallest(tenth / 4, tenth, good, steps=6) if good(tenth) else smallest(tenth, 10 * tenth, good, steps=6)
+    else:
+        bpp = smallest(0.02, 24.0, good)
     gsize = reached[bpp][1] if bpp else None
     best_err = min(v[0] for v in reached.values()) if reached else None
     return {"zfp bytes": zfp_size.get(tol), "gtri bytes": gsize,
             "gtri rel rms %": 100 * (reached[bpp][0] if bpp else best_err),
             "ratio to zfp": gsize / zfp_size[tol] if gsize and tol else None, "zip bytes": os.path.getsize(zp),
+            "rel rms % at a tenth": 100 * reached[tenth][0] if tol is not None and tenth in reached else None,
             "ratio to zip": gsize / os.path.getsize(zp) if gsize else None}
 
 
@@ -253,8 +271,8 @@ def main():
     ap.add_argument("--out", default=os.path.join(HERE, "render_results.md"))
     ap.add_argument("--work", default=None)
     ap.add_argument("--corpus", default=os.path.join(REPO, "..", "shared", "corpus"))
-    # (DWAA keeps coffee_hdr at about 17 bpp: gtri's bisection from 24 bpp
-    # down runs for hours at the default effort.)
+    # (DWAA keeps coffee_hdr at about 17 bpp: its encodes at those rates
+    # take minutes each.)
     ap.add_argument("--skip-hdr-beauty", action="store_true", help="leave out coffee_hdr.exr's beauty row")
     ap.add_argument("--scenes", default="1,2", help="render seeds (1 is the benchmark's, others held out)")
     a = ap.parse_args()
@@ -290,10 +308,11 @@ def main():
         "scenes by bench/make_renders.py, 512x384; gtri at its default effort, `--nosoftwareattrib`, metadata "
         "erased).", "",
         "### Beauty: gtri at the PQ-space PSNR of OpenEXR DWAA:45", "",
-        table(beauty, ["scene", "dwaa bytes", "dwaa PQ dB", "gtri bytes", "gtri PQ dB", "ratio", "zip bytes"]), "",
+        table(beauty, ["scene", "dwaa bytes", "dwaa PQ dB", "gtri bytes", "gtri PQ dB", "ratio", "PQ dB at a third",
+                       "zip bytes"]), "",
         "### Depth: gtri and zfp at 0.1 % RMS relative error", "",
-        table(depth, ["scene", "zfp bytes", "gtri bytes", "gtri rel rms %", "ratio to zfp", "zip bytes",
-                      "ratio to zip"]), "",
+        table(depth, ["scene", "zfp bytes", "gtri bytes", "gtri rel rms %", "ratio to zfp", "rel rms % at a tenth",
+                      "zip bytes", "ratio to zip"]), "",
         "### The whole file (10 channels) through oiiotool at gtri's default", "",
         "Each channel's type given to oiiotool (`-d R=half,...,Z=float,...`: it writes one type otherwise) "
         "both ways; kept: the same names and types in the .gtri and back in the EXR.", "",

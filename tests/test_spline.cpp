@@ -230,6 +230,29 @@ TEST(Spline, ReproducesAnAffineImage) {
     for (size_t i = 0; i < out.size(); ++i) EXPECT_NEAR(out[i], img.plane(0)[i], 1e-5);
 }
 
+// Past four channels the fit factorises its matrix once for all of them
+// (spd_solver.h); each channel's coefficients are those it gets alone, by
+// conjugate gradients.
+TEST(Spline, ManyChannelsFitAsEachDoesAlone) {
+    const int w = 72, h = 56, nc = 9;
+    std::mt19937 rng(5);
+    std::uniform_real_distribution<float> u(0.0f, 1.0f);
+    gtri::Image img = gtri_test::make_image(w, h, nc, [&](int x, int y, int c) {
+        return float(std::sin(0.1 * x * (c + 1)) * 0.3 + 0.002 * y * c) + 0.1f * u(rng);
+    });
+    TriMesh m = some_mesh(w, h, 150, 8);
+    std::vector<const float*> planes;
+    for (int c = 0; c < nc; ++c) planes.push_back(img.plane(c));
+    std::vector<std::vector<double>> all;
+    ASSERT_TRUE(fit_spline(m, w, h, planes, all));
+    ASSERT_EQ(all.size(), size_t(nc));
+    for (int c = 0; c < nc; ++c) {
+        std::vector<std::vector<double>> one;
+        ASSERT_TRUE(fit_spline(m, w, h, {img.plane(c)}, one));
+        for (size_t v = 0; v < m.vertices.size(); ++v) ASSERT_NEAR(all[size_t(c)][v], one[0][v], 1e-7) << c << " " << v;
+    }
+}
+
 TEST(Spline, AffineImageSurvivesTheCodecUpToQuantisation) {
     const int w = 80, h = 60;
     gtri::Image img = gtri_test::make_image(w, h, 1, [](int x, int y, int) { return float(0.05 + 0.009 * x + 0.004 * y); });

@@ -110,7 +110,7 @@ bool refit_merged(const TriMesh& mesh, const Wedges& w, const Wedges& merged, Sh
     // Conjugate gradients from the merged values: the change is local, so a
     // few iterations land where a factorisation would (Jacobi scaling keeps
     // the pixel-less wedges' weak ties in range).
-    SpdSolver solver(G, 1e-9, 400);
+    SpdSolver solver(G, 1e-9, 400, int(s.coefficients.size()));
     const Eigen::VectorXd diag = s.gram.diagonal();
     const Eigen::VectorXd weight = P.transpose() * diag;
     for (auto& a : s.coefficients) {

@@ -2,7 +2,13 @@
 
 namespace gtri {
 
-SpdSolver::SpdSolver(const Eigen::SparseMatrix<double>& G, double tolerance, int max_iterations) : G_(G) {
+SpdSolver::SpdSolver(const Eigen::SparseMatrix<double>& G, double tolerance, int max_iterations, int right_hand_sides)
+    : G_(G) {
+    if (right_hand_sides > kDirectAbove) {
+        direct_ = std::make_unique<Eigen::SimplicialLDLT<Eigen::SparseMatrix<double>>>(G_);
+        if (direct_->info() == Eigen::Success) return;  // (cg_ok_ stays false: every solve is direct)
+        direct_.reset();
+    }
     cg_.setTolerance(tolerance);
     cg_.setMaxIterations(max_iterations);
     cg_.compute(G_);

@@ -1,7 +1,10 @@
 // Sparse symmetric positive definite solves for the L2 fits (spline_fit.cpp,
 // sharp_edge_rd.cpp): Jacobi-preconditioned conjugate gradients, and a
 // sparse LDLT factorisation, made on first need, for a right-hand side on
-// which they stall.
+// which they stall. With more right-hand sides than kDirectAbove (one a
+// channel: a render's passes) the factorisation is made up front and serves
+// them all: on a mesh's mass matrix it costs a few CG solves, and a
+// back-substitution is ten times cheaper than a CG solve.
 #pragma once
 #include <memory>
 
@@ -13,8 +16,11 @@ namespace gtri {
 
 class SpdSolver {
 public:
+    static constexpr int kDirectAbove = 4;
     // G must outlive the solver. tolerance: CG's relative residual.
-    SpdSolver(const Eigen::SparseMatrix<double>& G, double tolerance, int max_iterations);
+    // right_hand_sides: how many solves will follow (above kDirectAbove:
+    // the factorisation, and `guess` is not needed).
+    SpdSolver(const Eigen::SparseMatrix<double>& G, double tolerance, int max_iterations, int right_hand_sides = 1);
     // x with G x = b, the iterations starting at `guess` (nullptr: zero).
     // false if the factorisation fails too.
     bool solve(const Eigen::VectorXd& b, Eigen::VectorXd& x, const Eigen::VectorXd* guess = nullptr);

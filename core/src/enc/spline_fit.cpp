@@ -206,7 +206,7 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sum
     // 1987), so 17-20 iterations reach 1e-10 at any size (130-160 with
     // pixel-less wedges) where a factorisation's ordering and fill grow
     // faster than the vertex count. A factorisation if it stalls.
-    SpdSolver solver(Phi, 1e-10, 500);
+    SpdSolver solver(Phi, 1e-10, 500, nc);
     Eigen::MatrixXd a(nv, nc);
     for (int c = 0; c < nc; ++c) {
         Eigen::VectorXd x;
@@ -262,7 +262,7 @@ bool refit_with_swap(const Eigen::SparseMatrix<double>& gram, const std::vector<
     delta.setFromTriplets(trip.begin(), trip.end());
     out_gram = gram + delta;
     out_gram.prune(0.0);
-    SpdSolver solver(out_gram, 1e-10, 500);
+    SpdSolver solver(out_gram, 1e-10, 500, nc);
     out.assign(size_t(nc), std::vector<double>(size_t(nv)));
     double after = 0;
     for (int c = 0; c < nc; ++c) {
