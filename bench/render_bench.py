@@ -271,14 +271,17 @@ def main():
     ap.add_argument("--out", default=os.path.join(HERE, "render_results.md"))
     ap.add_argument("--work", default=None)
     ap.add_argument("--corpus", default=os.path.join(REPO, "..", "shared", "corpus"))
-    # (DWAA keeps coffee_hdr at about 17 bpp: its encodes at those rates
-    # take minutes each.)
-    ap.add_argument("--skip-hdr-beauty", action="store_true", help="leave out coffee_hdr.exr's beauty row")
+    # (DWAA keeps coffee_hdr at about 17 bpp: gtri's encodes at a third of
+    # that take minutes each.)
+    ap.add_argument("--rows", default="scenes,hdr,aloe,channels",
+                    help="which rows: scenes (beauty, depth and whole file of each render), hdr (coffee_hdr's "
+                         "beauty), aloe (aloe_depth as float depth), channels (4 and 36 channels)")
     ap.add_argument("--scenes", default="1,2", help="render seeds (1 is the benchmark's, others held out)")
     a = ap.parse_args()
+    rows = set(a.rows.split(","))
     work = a.work or tempfile.mkdtemp(prefix="gtri_render_")
     scenes = os.path.join(work, "scenes")
-    seeds = [int(v) for v in a.scenes.split(",") if v]
+    seeds = [int(v) for v in a.scenes.split(",") if v] if "scenes" in rows else []
     subprocess.run([sys.executable, os.path.join(HERE, "make_renders.py"), scenes, "--seeds", "1,2"], check=True)
     beauty, depth, whole, channels = [], [], [], []
     for seed in seeds:
@@ -293,34 +296,41 @@ def main():
     # The corpus's HDR photograph and its depth map as float.
     d = os.path.join(work, "corpus")
     os.makedirs(d, exist_ok=True)
-    if not a.skip_hdr_beauty:
+    if "hdr" in rows:
         beauty.append(dict(scene="coffee_hdr.exr (corpus)", **beauty_row(os.path.join(a.corpus, "coffee_hdr.exr"), d)))
-    aloe = os.path.join(d, "aloe_depth_float.exr")
-    float_depth(os.path.join(a.corpus, "aloe_depth.png"), aloe)
-    depth.append(dict(scene="aloe_depth, float (corpus)", **depth_row(aloe, d)))
-    print(beauty[-1] if beauty else "", depth[-1], flush=True)
-    for count in (4, 36):
+        print(beauty[-1], flush=True)
+    if "aloe" in rows:
+        aloe = os.path.join(d, "aloe_depth_float.exr")
+        float_depth(os.path.join(a.corpus, "aloe_depth.png"), aloe)
+        depth.append(dict(scene="aloe_depth, float (corpus)", **depth_row(aloe, d)))
+        print(depth[-1], flush=True)
+    for count in (4, 36) if "channels" in rows else ():
         channels.append(channels_row(os.path.join(scenes, "render1.exr"), os.path.join(work, "1"), count))
         print(channels[-1], flush=True)
-    text = "\n".join([
-        "## Render passes and HDR (bench/render_bench.py)", "",
-        "Command: `GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/render_bench.py` ("
-        "scenes by bench/make_renders.py, 512x384; gtri at its default effort, `--nosoftwareattrib`, metadata "
-        "erased).", "",
-        "### Beauty: gtri at the PQ-space PSNR of OpenEXR DWAA:45", "",
-        table(beauty, ["scene", "dwaa bytes", "dwaa PQ dB", "gtri bytes", "gtri PQ dB", "ratio", "PQ dB at a third",
-                       "zip bytes"]), "",
-        "### Depth: gtri and zfp at 0.1 % RMS relative error", "",
-        table(depth, ["scene", "zfp bytes", "gtri bytes", "gtri rel rms %", "ratio to zfp", "rel rms % at a tenth",
-                      "zip bytes", "ratio to zip"]), "",
-        "### The whole file (10 channels) through oiiotool at gtri's default", "",
-        "Each channel's type given to oiiotool (`-d R=half,...,Z=float,...`: it writes one type otherwise) "
-        "both ways; kept: the same names and types in the .gtri and back in the EXR.", "",
-        table(whole, ["scene", "channels", "names kept", "types kept", "gtri bytes", "zip bytes", "encode s"]), "",
-        "### Many channels: the time per channel", "",
-        "render1's channels (past its ten, scaled copies as further AOVs), half, through oiiotool to gtri at its "
-        "default and back to EXR; one run each.", "",
-        table(channels, ["channels", "names kept", "gtri bytes", "round trip s", "s per channel"]), ""])
+    parts = ["## Render passes and HDR (bench/render_bench.py)", "",
+             "Command: `GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/render_bench.py --rows %s` ("
+             "scenes by bench/make_renders.py, 512x384; gtri at its default effort, `--nosoftwareattrib`, metadata "
+             "erased)." % a.rows, ""]
+    if beauty:
+        parts += ["### Beauty: gtri at the PQ-space PSNR of OpenEXR DWAA:45", "",
+                  table(beauty, ["scene", "dwaa bytes", "dwaa PQ dB", "gtri bytes", "gtri PQ dB", "ratio",
+                                 "PQ dB at a third", "zip bytes"]), ""]
+    if depth:
+        parts += ["### Depth: gtri and zfp at 0.1 % RMS relative error", "",
+                  table(depth, ["scene", "zfp bytes", "gtri bytes", "gtri rel rms %", "ratio to zfp",
+                                "rel rms % at a tenth", "zip bytes", "ratio to zip"]), ""]
+    if whole:
+        parts += ["### The whole file (10 channels) through oiiotool at gtri's default", "",
+                  "Each channel's type given to oiiotool (`-d R=half,...,Z=float,...`: it writes one type otherwise) "
+                  "both ways; kept: the same names and types in the .gtri and back in the EXR.", "",
+                  table(whole, ["scene", "channels", "names kept", "types kept", "gtri bytes", "zip bytes",
+                                "encode s"]), ""]
+    if channels:
+        parts += ["### Many channels: the time per channel", "",
+                  "render1's channels (past its ten, scaled copies as further AOVs), half, through oiiotool to gtri "
+                  "at its default and back to EXR; one run each.", "",
+                  table(channels, ["channels", "names kept", "gtri bytes", "round trip s", "s per channel"]), ""]
+    text = "\n".join(parts)
     with open(a.out, "w") as f:
         f.write(text)
     print(text)
