@@ -67,6 +67,9 @@ def gtri_file(src, channels, dtype, bpp, out):
     return ok
 
 
+TARGET_ONLY = False  # (--target-only)
+
+
 def smallest(lo, hi, good, steps=9, log_scale=True):
     """The smallest parameter in [lo, hi] with good(p) (good is monotone), by bisection."""
     best = None
@@ -109,7 +112,9 @@ def beauty_row(src, work):
     # fixed 24 bpp cost hours on coffee_hdr, which DWAA keeps at ~17 bpp.)
     h, w = ref.shape[:2]
     third = os.path.getsize(dw) / 3 * 8 / (w * h)
-    if good(third):
+    if TARGET_ONLY:
+        bpp = third if good(third) else None
+    elif good(third):
         bpp = smallest(third / 4, third, good, steps=6)
     else:
         bpp = smallest(third, 3 * third, good, steps=5)
@@ -163,7 +168,10 @@ def depth_row(src, work):
     # smallest file below it or, missing it, up to zfp's size.
     if tol is not None:
         tenth = zfp_size[tol] / 10 * 8 / (w * h)
-        bpp = smallest(tenth / 4, tenth, good, steps=6) if good(tenth) else smallest(tenth, 10 * tenth, good, steps=6)
+        if TARGET_ONLY:
+            bpp = tenth if good(tenth) else None
+        else:
+            bpp = smallest(tenth / 4, tenth, good, steps=6) if good(tenth) else smallest(tenth, 10 * tenth, good, steps=6)
     else:
         bpp = smallest(0.02, 24.0, good)
     gsize = reached[bpp][1] if bpp else None
@@ -277,7 +285,12 @@ def main():
                     help="which rows: scenes (beauty, depth and whole file of each render), hdr (coffee_hdr's "
                          "beauty), aloe (aloe_depth as float depth), channels (4 and 36 channels)")
     ap.add_argument("--scenes", default="1,2", help="render seeds (1 is the benchmark's, others held out)")
+    ap.add_argument("--target-only", action="store_true",
+                    help="beauty and depth: only the file at the target size (a third of DWAA's, a tenth of zfp's), "
+                         "no bisection (ratio: the target's where it holds, none where it does not)")
     a = ap.parse_args()
+    global TARGET_ONLY
+    TARGET_ONLY = a.target_only
     rows = set(a.rows.split(","))
     work = a.work or tempfile.mkdtemp(prefix="gtri_render_")
     scenes = os.path.join(work, "scenes")
@@ -308,9 +321,9 @@ def main():
         channels.append(channels_row(os.path.join(scenes, "render1.exr"), os.path.join(work, "1"), count))
         print(channels[-1], flush=True)
     parts = ["## Render passes and HDR (bench/render_bench.py)", "",
-             "Command: `GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/render_bench.py --rows %s` ("
+             "Command: `GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/render_bench.py --rows %s%s` ("
              "scenes by bench/make_renders.py, 512x384; gtri at its default effort, `--nosoftwareattrib`, metadata "
-             "erased)." % a.rows, ""]
+             "erased)." % (a.rows, " --target-only" if a.target_only else ""), ""]
     if beauty:
         parts += ["### Beauty: gtri at the PQ-space PSNR of OpenEXR DWAA:45", "",
                   table(beauty, ["scene", "dwaa bytes", "dwaa PQ dB", "gtri bytes", "gtri PQ dB", "ratio",
