@@ -96,3 +96,14 @@ TEST(CandidateSearch, QualitySearchLandsInTheWindow) {
     EXPECT_GE(psnr_of(best, img), floor);
     EXPECT_LT(psnr_of(best, img), ceiling);
 }
+
+// Memory is counted in pixels a group of up to four channels: 1 to 4
+// channels as pixels alone, a render's passes as more.
+TEST(CandidateSearch, MemoryBoundCountsChannelGroups) {
+    EXPECT_FALSE(memory_bound(kLargeImagePixels, 4));
+    EXPECT_TRUE(memory_bound(kLargeImagePixels + 1, 1));
+    EXPECT_FALSE(memory_bound(512 * 384, 36));   // 1.8 M pixel-groups
+    EXPECT_TRUE(memory_bound(1024 * 768, 36));   // 7.1 M
+    EXPECT_FALSE(memory_bound(1024 * 768, 20));  // 3.9 M
+    EXPECT_TRUE(memory_bound(1024 * 768, 24));   // 4.7 M
+}

@@ -14,6 +14,10 @@ double default_bpp(int64_t pixels, int channels) {
     return groups * std::max(kDefaultBpp, double(kMinDefaultBytes) * 8.0 / double(pixels));
 }
 
+bool memory_bound(int64_t pixels, int channels) {
+    return pixels * int64_t((std::max(channels, 1) + 3) / 4) > kLargeImagePixels;
+}
+
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 
 double rd_lambda(double step, double mean_weight, double channel_weight) {

@@ -26,6 +26,12 @@ constexpr int64_t kFullSearchPixels = int64_t(1) << 19;
 // Above 2^22 pixels (2048²) memory rules: `auto` runs its candidates one at
 // a time and the rate search keeps few fits.
 constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
+// Whether memory rules by the samples: a fit's sums and coefficients grow
+// with the channels, so an image counts a pixel for each group of up to four
+// (a 1024 x 768 render of 36 passes is past 2^22 by that count). Then the
+// candidates run one at a time and the rate search keeps few fits, neither
+// of which changes the file.
+bool memory_bound(int64_t pixels, int channels);
 // Above 2^23 pixels (2896²) the effort by size is 1 (better there, and a
 // tenth of the time), its seeds come from a quarter-resolution grid, and no
 // vertex is relocated (the relocation is serial).

@@ -90,8 +90,9 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
         }
     };
     auto is_exact = [&](size_t k) { return results[k].status && results[k].stats.psnr >= exact_psnr; };
-    // A candidate needs about 125 bytes a pixel at its peak; past
-    // kLargeImagePixels they run one at a time so that memory stays that of one.
+    // A candidate needs about 125 bytes a pixel at its peak (more with many
+    // channels); past kLargeImagePixels (memory_bound) they run one at a time
+    // so that memory stays that of one.
     const bool large = pixels > kLargeImagePixels;
     SeedCache adaptive_seeds(plan.densest_seed_divisor);
     const auto image = std::make_shared<const CodedImage>(in, params.snaps, params.log_transfer);
@@ -110,7 +111,7 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
     auto unit_done = [&] {
         if (progress) progress->unit_done();
     };
-    const size_t workers = large ? 1 : std::min(size_t(threads), plan.tasks.size());
+    const size_t workers = memory_bound(pixels, img.channels) ? 1 : std::min(size_t(threads), plan.tasks.size());
     // One candidate at a time (or only one): it has the threads to itself.
     const int inner_threads = workers <= 1 ? threads : 1;
     // The line stage (rate control, effort 2 and up) runs on the best

@@ -44,7 +44,7 @@ std::shared_ptr<Fit> TrialCoder::fit(int m, FitKind kind) {
 size_t TrialCoder::fits_kept_limit() const {
     const size_t forced = fit_cache_limit_for_tests.load();
     if (forced > 0) return forced;
-    return int64_t(L_.grid_w) * L_.grid_h > kLargeImagePixels ? 4 : 0;
+    return memory_bound(int64_t(L_.grid_w) * L_.grid_h, L_.channels) ? 4 : 0;
 }
 
 void TrialCoder::forget(FitKind kind, int keep) {
