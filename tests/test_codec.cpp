@@ -639,18 +639,20 @@ TEST(Codec, ManyChannelsShareOneMesh) {
 
 // The default budget is for every group of up to four channels: noise
 // fills whatever it is given, so 8 channels get twice the bytes of 4 and
-// neither more than its share (at 96x96 the 512-byte floor rules).
+// neither more than its share (at 64x64 the 512-byte floor rules).
 TEST(Codec, DefaultBudgetGrowsWithChannelGroups) {
     std::mt19937 rng(11);
     std::uniform_real_distribution<float> u(0.0f, 1.0f);
     size_t sizes[2] = {0, 0};
     for (int k = 0; k < 2; ++k) {
         const int nc = 4 * (k + 1);
-        Image img = gtri_test::make_image(96, 96, nc, [&](int, int, int) { return u(rng); });
+        Image img = gtri_test::make_image(64, 64, nc, [&](int, int, int) { return u(rng); });
         EncodeInput in;
         in.image = &img;
         std::vector<uint8_t> file;
-        Status s = encode(in, EncodeParams(), file);
+        EncodeParams p;
+        p.effort = 1;  // (the budget is the same at every effort)
+        Status s = encode(in, p, file);
         ASSERT_TRUE(s) << s.message;
         sizes[k] = file.size();
         EXPECT_LE(file.size(), size_t(512 * (k + 1) + 64)) << nc << " channels";
