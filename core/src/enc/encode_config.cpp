@@ -9,14 +9,13 @@
 
 namespace gtri {
 
+int channel_groups(int channels) { return (std::max(channels, 1) + 3) / 4; }
+
 double default_bpp(int64_t pixels, int channels) {
-    const double groups = double((std::max(channels, 1) + 3) / 4);
-    return groups * std::max(kDefaultBpp, double(kMinDefaultBytes) * 8.0 / double(pixels));
+    return channel_groups(channels) * std::max(kDefaultBpp, double(kMinDefaultBytes) * 8.0 / double(pixels));
 }
 
-bool memory_bound(int64_t pixels, int channels) {
-    return pixels * int64_t((std::max(channels, 1) + 3) / 4) > kLargeImagePixels;
-}
+bool memory_bound(int64_t pixels, int channels) { return pixels * channel_groups(channels) > kLargeImagePixels; }
 
 uint8_t step_index_for_quality(int q) { return uint8_t(std::lround(200.0 - (q - 1) * 136.0 / 99.0)); }
 

@@ -26,6 +26,9 @@ constexpr int64_t kFullSearchPixels = int64_t(1) << 19;
 // Above 2^22 pixels (2048²) memory rules: `auto` runs its candidates one at
 // a time and the rate search keeps few fits.
 constexpr int64_t kLargeImagePixels = int64_t(1) << 22;
+// Groups of up to four channels (an RGBA image is one): the unit of the
+// default budget and of memory_bound's count.
+int channel_groups(int channels);
 // Whether memory rules by the samples: a fit's sums and coefficients grow
 // with the channels, so an image counts a pixel for each group of up to four
 // (a 1024 x 768 render of 36 passes is past 2^22 by that count). Then the

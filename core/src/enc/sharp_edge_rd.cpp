@@ -109,7 +109,8 @@ bool refit_merged(const TriMesh& mesh, const Wedges& w, const Wedges& merged, Sh
     Eigen::SparseMatrix<double> G = P.transpose() * s.gram * P;
     // Conjugate gradients from the merged values: the change is local, so a
     // few iterations land where a factorisation would (Jacobi scaling keeps
-    // the pixel-less wedges' weak ties in range).
+    // the pixel-less wedges' weak ties in range). Past four channels one
+    // factorisation serves them all (spd_solver.h).
     SpdSolver solver(G, 1e-9, 400, int(s.coefficients.size()));
     const Eigen::VectorXd diag = s.gram.diagonal();
     const Eigen::VectorXd weight = P.transpose() * diag;

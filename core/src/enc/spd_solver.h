@@ -3,8 +3,8 @@
 // sparse LDLT factorisation, made on first need, for a right-hand side on
 // which they stall. With more right-hand sides than kDirectAbove (one a
 // channel: a render's passes) the factorisation is made up front and serves
-// them all: on a mesh's mass matrix it costs a few CG solves, and a
-// back-substitution is ten times cheaper than a CG solve.
+// them all (a 36-channel render's encode spent 21 % of its time in CG
+// solves, 7 % so).
 #pragma once
 #include <memory>
 

@@ -205,7 +205,8 @@ bool fit_spline(const TriMesh& mesh, const Wedges& wedges, const SplineSums& sum
     // mass matrix has a condition number bounded whatever the mesh (Wathen
     // 1987), so 17-20 iterations reach 1e-10 at any size (130-160 with
     // pixel-less wedges) where a factorisation's ordering and fill grow
-    // faster than the vertex count. A factorisation if it stalls.
+    // faster than the vertex count. A factorisation if it stalls, or at
+    // once for more than four channels (spd_solver.h).
     SpdSolver solver(Phi, 1e-10, 500, nc);
     Eigen::MatrixXd a(nv, nc);
     for (int c = 0; c < nc; ++c) {
