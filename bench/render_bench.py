@@ -67,9 +67,6 @@ def gtri_file(src, channels, dtype, bpp, out):
     return ok
 
 
-TARGET_ONLY = False  # (--target-only)
-
-
 def smallest(lo, hi, good, steps=9, log_scale=True):
     """The smallest parameter in [lo, hi] with good(p) (good is monotone), by bisection."""
     best = None
@@ -85,7 +82,17 @@ def smallest(lo, hi, good, steps=9, log_scale=True):
     return best
 
 
-def beauty_row(src, work):
+def from_target(target, top, good, target_only, up_steps=6):
+    """The target rate first: holding there, the smallest below it (down to
+    a quarter of it); missing it, the smallest up to `top`. target_only:
+    the target alone (None where it misses). (Bisecting from a fixed 24 bpp
+    cost hours on coffee_hdr, which DWAA keeps at ~17 bpp.)"""
+    if good(target):
+        return target if target_only else smallest(target / 4, target, good, steps=6)
+    return None if target_only else smallest(target, top, good, steps=up_steps)
+
+
+def beauty_row(src, work, target_only=False):
     ref_path = os.path.join(work, "beauty_ref.exr")
     run(["oiiotool", src, "--ch", "R,G,B", "-d", "half", "-o", ref_path])
     ref = pixels(ref_path)
@@ -106,25 +113,17 @@ def beauty_row(src, work):
             reached[bpp] = (pq_psnr(ref, pixels(gd)), os.path.getsize(g))
         return reached[bpp][0] >= dwaa_db
 
-    # The target first: gtri at a third of DWAA's size. Reaching DWAA's PSNR
-    # there, the smallest such file below it (down to a quarter of it);
-    # missing it, the smallest up to DWAA's own size. (Bisecting from a
-    # fixed 24 bpp cost hours on coffee_hdr, which DWAA keeps at ~17 bpp.)
+    # The target: a third of DWAA's size (searched up to DWAA's own).
     h, w = ref.shape[:2]
     third = os.path.getsize(dw) / 3 * 8 / (w * h)
-    if TARGET_ONLY:
-        bpp = third if good(third) else None
-    elif good(third):
-        bpp = smallest(third / 4, third, good, steps=6)
-    else:
-        bpp = smallest(third, 3 * third, good, steps=5)
+    bpp = from_target(third, 3 * third, good, target_only, up_steps=5)
     gsize, gdb = (reached[bpp][1], reached[bpp][0]) if bpp else (None, max(v[0] for v in reached.values()))
     return {"dwaa bytes": os.path.getsize(dw), "dwaa PQ dB": dwaa_db, "gtri bytes": gsize, "gtri PQ dB": gdb,
             "ratio": gsize / os.path.getsize(dw) if gsize else None, "zip bytes": os.path.getsize(zp),
             "PQ dB at a third": reached[third][0]}
 
 
-def depth_row(src, work):
+def depth_row(src, work, target_only=False):
     ref_path = os.path.join(work, "z_ref.exr")
     run(["oiiotool", src, "--ch", "Z", "-d", "float", "-o", ref_path])
     z = pixels(ref_path)[:, :, 0]
@@ -164,14 +163,10 @@ def depth_row(src, work):
             reached[bpp] = (rel_rms(z, pixels(gd)[:, :, 0]), os.path.getsize(g))
         return reached[bpp][0] <= 1e-3
 
-    # As for the beauty: the target first (a tenth of zfp's size), then the
-    # smallest file below it or, missing it, up to zfp's size.
+    # The target: a tenth of zfp's size (searched up to zfp's own).
     if tol is not None:
         tenth = zfp_size[tol] / 10 * 8 / (w * h)
-        if TARGET_ONLY:
-            bpp = tenth if good(tenth) else None
-        else:
-            bpp = smallest(tenth / 4, tenth, good, steps=6) if good(tenth) else smallest(tenth, 10 * tenth, good, steps=6)
+        bpp = from_target(tenth, 10 * tenth, good, target_only)
     else:
         bpp = smallest(0.02, 24.0, good)
     gsize = reached[bpp][1] if bpp else None
@@ -289,8 +284,6 @@ def main():
                     help="beauty and depth: only the file at the target size (a third of DWAA's, a tenth of zfp's), "
                          "no bisection (ratio: the target's where it holds, none where it does not)")
     a = ap.parse_args()
-    global TARGET_ONLY
-    TARGET_ONLY = a.target_only
     rows = set(a.rows.split(","))
     work = a.work or tempfile.mkdtemp(prefix="gtri_render_")
     scenes = os.path.join(work, "scenes")
@@ -302,20 +295,21 @@ def main():
         d = os.path.join(work, str(seed))
         os.makedirs(d, exist_ok=True)
         label = "render%d%s" % (seed, "" if seed == 1 else " (held out)")
-        beauty.append(dict(scene=label, **beauty_row(src, d)))
-        depth.append(dict(scene=label, **depth_row(src, d)))
+        beauty.append(dict(scene=label, **beauty_row(src, d, a.target_only)))
+        depth.append(dict(scene=label, **depth_row(src, d, a.target_only)))
         whole.append(dict(scene=label, **whole_row(src, d)))
         print(beauty[-1], depth[-1], whole[-1], flush=True)
     # The corpus's HDR photograph and its depth map as float.
     d = os.path.join(work, "corpus")
     os.makedirs(d, exist_ok=True)
     if "hdr" in rows:
-        beauty.append(dict(scene="coffee_hdr.exr (corpus)", **beauty_row(os.path.join(a.corpus, "coffee_hdr.exr"), d)))
+        beauty.append(dict(scene="coffee_hdr.exr (corpus)", **beauty_row(os.path.join(a.corpus, "coffee_hdr.exr"), d,
+                                                                           a.target_only)))
         print(beauty[-1], flush=True)
     if "aloe" in rows:
         aloe = os.path.join(d, "aloe_depth_float.exr")
         float_depth(os.path.join(a.corpus, "aloe_depth.png"), aloe)
-        depth.append(dict(scene="aloe_depth, float (corpus)", **depth_row(aloe, d)))
+        depth.append(dict(scene="aloe_depth, float (corpus)", **depth_row(aloe, d, a.target_only)))
         print(depth[-1], flush=True)
     for count in (4, 36) if "channels" in rows else ():
         channels.append(channels_row(os.path.join(scenes, "render1.exr"), os.path.join(work, "1"), count))
