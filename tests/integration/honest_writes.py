@@ -116,7 +116,8 @@ def limit_file_size():
     signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
 
 
-r = run_tool(["oiiotool", os.path.join(IMAGES, "camera.png"), "--attrib", "gtri:bpp", "0.2", "-o", "limited.gtri"],
+r = run_tool(["oiiotool", os.path.join(IMAGES, "camera.png"), "--attrib", "gtri:bpp", "0.2", "--attrib", "gtri:effort", "1",
+              "-o", "limited.gtri"],
              preexec_fn=limit_file_size)
 check("file-size limit: oiiotool exits non-zero", r.returncode != 0, r.stdout + r.stderr)
 check("file-size limit: the error names the cause", "too large" in (r.stdout + r.stderr).lower(), r.stdout + r.stderr)
@@ -322,6 +323,7 @@ def craft_claim(src, side):
 
 b = copy_of(camera)
 b.specmod().attribute("gtri:bpp", 0.1)
+b.specmod().attribute("gtri:effort", 1)
 b.write("cam.gtri")
 open("claim.gtri", "wb").write(craft_claim(open("cam.gtri", "rb").read(), 16384))
 

@@ -87,10 +87,12 @@ check "ICC profile survives" bash -c "
     oiiotool base4.exr --ch 0,1,2 -d uint8 --iccread icc.bin -o icc.gtri 2>/dev/null || exit 0
     iinfo -v icc.gtri | grep -q 'ICCProfile'"
 
-# Rate: never above the target, PSNR rises with it (camera, bundled).
+# Rate: never above the target, PSNR rises with it (camera, bundled). At
+# effort 1 (the rate control is the same at every effort; the default effort's
+# own search is covered by the unit tests and by python_example.py's write).
 last=0
 for bpp in 0.05 0.1 0.2 0.4; do
-    oiiotool "$IMAGES/camera.png" --attrib gtri:bpp $bpp -o "cam_$bpp.gtri" >/dev/null 2>&1
+    oiiotool "$IMAGES/camera.png" --attrib gtri:bpp $bpp --attrib gtri:effort 1 -o "cam_$bpp.gtri" >/dev/null 2>&1
     bytes=$(stat -c %s "cam_$bpp.gtri" 2>/dev/null || echo 999999999)
     limit=$(awk -v b=$bpp 'BEGIN { printf "%d", b * 512 * 512 / 8 }')
     check "camera at $bpp bpp: $bytes <= $limit bytes" test "$bytes" -le "$limit"
@@ -155,7 +157,7 @@ check "gtri:effort 1 writes a file that decodes, no larger than the rate" bash -
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.1 --attrib gtri:effort 1 -o eff1.gtri &&
     test \$(stat -c %s eff1.gtri) -le \$((400 * 400 / 80)) && oiiotool eff1.gtri -o eff1.png"
 check "gtri:effort outside 1-3 is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:effort 4 -o eff_bad.gtri > eff.txt 2>&1; grep -q 'gtri:effort' eff.txt; test ! -e eff_bad.gtri"
-check "compression gtri:90 is accepted" oiiotool "$IMAGES/phantom.png" --compression gtri:90 -o q90.gtri
+check "compression gtri:90 is accepted" oiiotool "$IMAGES/phantom.png" --compression gtri:90 --attrib gtri:effort 1 -o q90.gtri
 check "gtri:vertices gives exactly that many" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:vertices 777 -o v.gtri && iinfo -v v.gtri | grep -q 'gtri:vertex_count: 777'"
 # Re-encoding a .gtri file: the reader's figures (150 vertices in the recorded
