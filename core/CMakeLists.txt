@@ -75,6 +75,7 @@ gtri_stage(gtri_enc
   src/enc/edge_optimizer.cpp
   src/enc/encode_config.cpp
   src/enc/encoder.cpp
+  src/enc/flat_blocks.cpp
   src/enc/fit_builder.cpp
   src/enc/fit_cache.cpp
   src/enc/greedy_sampling.cpp

@@ -17,6 +17,7 @@ add_executable(gtri_unit_tests
   test_structure.cpp
   test_texture.cpp
   test_palette.cpp
+  test_photograph_shortcut.cpp
   test_sharp_edge_rd.cpp
   test_spline.cpp
   test_quantizer.cpp

@@ -21,6 +21,7 @@
 #include "enc/candidate_plan.h"
 #include "enc/encode_config.h"
 #include "enc/encoder_testing.h"
+#include "enc/flat_blocks.h"
 #include "enc/texture_layer.h"
 #include "format/container.h"
 #include "format/palette_coder.h"
@@ -253,8 +254,11 @@ EncodeParams four_corner_params(const EncodeParams& params) {
     return flat;
 }
 
+// `photograph`, if given, is told whether the layer over four corners beat
+// the mesh by kPhotographMargin.
 Status try_texture(const EncodeInput& in, const EncodeParams& params, const Candidate& picked, int threads,
-                   ProgressMeter* progress, std::vector<uint8_t>& out, EncodeStats* stats) {
+                   ProgressMeter* progress, std::vector<uint8_t>& out, EncodeStats* stats,
+                   bool* photograph_found = nullptr) {
     const Image& img = *in.image;
     const double pixels = double(img.width) * double(img.height);
     const size_t budget = params.target_bpp > 0
@@ -292,6 +296,7 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
     // margin: over a mesh it does worse still (bench/TRIED.md), so the
     // second trial is skipped.
     const bool photograph = !best.file.empty() && best_psnr > mesh_psnr + kPhotographMargin;
+    if (photograph_found) *photograph_found = photograph;
     if (params.effort < 2 || photograph) {
         if (progress) progress->unit_done();
     } else {
@@ -317,6 +322,40 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
         stats->texture_bits = best.texture_bytes * 8;
     }
     return Status::success();
+}
+
+// The photograph shortcut (docs/ENCODER.md): an image with almost no flat
+// 8 x 8 block (flat_blocks.h) is first encoded as effort 1 encodes it, its
+// one mesh candidate and the layer over four corners. When the layer beats
+// that mesh by kPhotographMargin, a photograph's search ends there: the
+// searches of efforts 2 and 3 improve the mesh by less than the layer's lead
+// on such images (their files were effort 1's on every photograph measured),
+// at ten to twenty times the time. Otherwise the search runs as before (the
+// shortcut cost about a tenth of it). Returns true when the encode is
+// decided: `out` is the file, or the callback stopped the encode.
+constexpr double kPhotographFlatShare = 0.1;
+constexpr float kShortcutProgressShare = 0.1f;
+
+bool photograph_shortcut(const EncodeInput& in, const EncodeParams& params, int threads, ProgressMeter* progress,
+                         std::vector<uint8_t>& out, EncodeStats* stats) {
+    EncodeParams fast = params;
+    fast.effort = 1;
+    if (progress) progress->set_stage(0.0f, kShortcutProgressShare);
+    std::vector<uint8_t> file;
+    EncodeStats st;
+    Candidate picked{};
+    bool photograph = false;
+    const bool made = encode_auto(in, fast, threads, progress, file, &st, &picked) &&
+                      try_texture(in, fast, picked, threads, progress, file, &st, &photograph);
+    if (progress && progress->stopped()) return true;
+    if (!made || !photograph) {
+        if (progress) progress->set_stage(kShortcutProgressShare, 1.0f - kShortcutProgressShare);
+        return false;
+    }
+    if (progress) progress->set_stage(0.0f, 1.0f);
+    out = std::move(file);
+    if (stats) *stats = std::move(st);
+    return true;
 }
 
 // The palette layer (palette_coder.h) over the four-corner mesh, when the
@@ -422,10 +461,16 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
                 return Status::success();
             }
             if (texture && progress) progress->reserve_units(by_quality ? 1 : kTextureUnits);
-            s = encode_auto(in, params, threads, progress.get(), out, stats, &picked);
-            if (s && texture && !(progress && progress->stopped()))
-                s = by_quality ? try_texture_for_quality(in, params, threads, progress.get(), out, stats)
-                               : try_texture(in, params, picked, threads, progress.get(), out, stats);
+            // (Effort 3 asked for by name is the whole search, always.)
+            const bool shortcut = texture && !by_quality && params.effort >= 2 && requested.effort != 3 &&
+                                  flat_block_share(*in.image) < kPhotographFlatShare &&
+                                  photograph_shortcut(in, params, threads, progress.get(), out, stats);
+            if (!shortcut) {
+                s = encode_auto(in, params, threads, progress.get(), out, stats, &picked);
+                if (s && texture && !(progress && progress->stopped()))
+                    s = by_quality ? try_texture_for_quality(in, params, threads, progress.get(), out, stats)
+                                   : try_texture(in, params, picked, threads, progress.get(), out, stats);
+            }
             // Without a rate the search's file is the size to meet.
             if (s && have_exact && params.target_bpp <= 0 && exact.size() <= out.size()) {
                 out = std::move(exact);

@@ -42,11 +42,17 @@ void ProgressMeter::finish() {
     report_locked();
 }
 
+void ProgressMeter::set_stage(float base, float span) {
+    std::lock_guard<std::mutex> lock(mutex_);
+    base_ = base;
+    span_ = span;
+}
+
 void ProgressMeter::report_locked() {
     if (!callback_ || stopped()) return;
     // Within a unit the trials approach its end but never reach it: 1 - 1/(1 + t/32).
     const float partial = done_ >= units_ ? 0.0f : 1.0f - 1.0f / (1.0f + float(trials_) / 32.0f);
-    const float share = std::min(1.0f, (float(done_) + partial) / float(units_));
+    const float share = std::min(1.0f, base_ + span_ * (float(done_) + partial) / float(units_));
     if (share <= last_) return;  // (last_ starts below 0: the first report is 0)
     last_ = share;
     if (callback_(share)) stopped_ = true;

@@ -22,6 +22,10 @@ public:
     void unit_done();
     void trial_done();
     void finish();           // reports 1 (unless stopped)
+    // The stage to come fills the share [base, base + span] of the bar: its
+    // own start .. finish map there (a stage that may be the whole encode or
+    // its first part; set (0, 1) before a finish that ends the encode).
+    void set_stage(float base, float span);
     bool stopped() const { return stopped_.load(std::memory_order_relaxed); }
 
 private:
@@ -29,6 +33,7 @@ private:
     std::function<bool(float)> callback_;
     std::mutex mutex_;
     int units_ = 1, done_ = 0, trials_ = 0, reserved_ = 0;
+    float base_ = 0.0f, span_ = 1.0f;
     float last_ = -1.0f;
     std::atomic<bool> stopped_{false};
 };
