@@ -65,6 +65,45 @@ TEST(Wavelet, InverseUndoesForwardAtAnySize) {
     }
 }
 
+// The column pass runs the columns in batches (cache lines): every column
+// must come out bit for bit as the same samples transformed as one row
+// (the scalar path), at widths that leave a partial batch, one level each
+// way.
+TEST(Wavelet, ColumnBatchesAreEachColumnAlone) {
+    for (const auto& s : {std::pair<int, int>{37, 23}, {16, 9}, {5, 64}}) {
+        const int w = s.first, h = s.second;
+        const std::vector<float> orig = noise_planes(w, h, 1, unsigned(w * 7 + h));
+        for (bool forward : {true, false}) {
+            std::vector<float> batched = orig;
+            (forward ? forward_dwt97 : inverse_dwt97)(batched.data(), w, h, 1);
+            // The same by rows alone: a 1-level transform of a plane one row
+            // high is the row pass only. Forward: rows, then the columns as
+            // rows; inverse: the columns first.
+            std::vector<float> alone = orig;
+            auto rows = [&] {
+                for (int y = 0; y < h; ++y) (forward ? forward_dwt97 : inverse_dwt97)(alone.data() + size_t(y) * w, w, 1, 1);
+            };
+            auto columns = [&] {
+                std::vector<float> col(static_cast<size_t>(h));
+                for (int x = 0; x < w; ++x) {
+                    for (int y = 0; y < h; ++y) col[size_t(y)] = alone[size_t(y) * w + x];
+                    (forward ? forward_dwt97 : inverse_dwt97)(col.data(), h, 1, 1);
+                    for (int y = 0; y < h; ++y) alone[size_t(y) * w + x] = col[size_t(y)];
+                }
+            };
+            if (forward) {
+                rows();
+                columns();
+            } else {
+                columns();
+                rows();
+            }
+            for (size_t i = 0; i < orig.size(); ++i)
+                ASSERT_EQ(batched[i], alone[i]) << w << "x" << h << (forward ? " forward" : " inverse") << " at " << i;
+        }
+    }
+}
+
 TEST(Wavelet, BandsTileThePlaneAndEnergiesMatchImpulses) {
     const int w = 256, h = 192, levels = wavelet_levels(w, h);
     EXPECT_EQ(levels, 4);  // 192 rows: 96, 48, 24, 12, and a fifth level would leave 6 < 8

@@ -56,6 +56,64 @@ void transform_line(float* p, int n, size_t stride, std::vector<float>& buf, boo
     }
 }
 
+// The columns kColumnBatch at a time: a strided read of one column touches
+// a cache line for every sample, a batch uses the whole line. Each column
+// sees exactly the arithmetic of transform_line (the same lifting steps in
+// the same order, element by element), so the result is bit for bit the
+// same; only the loop order differs.
+constexpr int kColumnBatch = 16;
+
+// One lifting step on rows of `cols` interleaved columns (row i of column j
+// at x[i * kColumnBatch + j]), as lift() does on one.
+inline void lift_columns(float* x, int n, int cols, int parity, float c) {
+    for (int i = parity; i < n; i += 2) {
+        const float* left = x + size_t(i > 0 ? i - 1 : 1) * kColumnBatch;
+        const float* right = x + size_t(i + 1 < n ? i + 1 : i - 1) * kColumnBatch;
+        float* row = x + size_t(i) * kColumnBatch;
+        for (int j = 0; j < cols; ++j) row[j] += c * (left[j] + right[j]);
+    }
+}
+
+inline void scale_columns(float* x, int n, int cols, float even, float odd) {
+    for (int i = 0; i < n; ++i) {
+        const float k = (i & 1) ? odd : even;
+        float* row = x + size_t(i) * kColumnBatch;
+        for (int j = 0; j < cols; ++j) row[j] *= k;
+    }
+}
+
+// The columns x0 .. x0 + cols - 1 of a plane of row stride w, n samples
+// each, forward or inverse, as transform_line on each column.
+void transform_columns(float* p, int n, size_t w, int cols, std::vector<float>& buf, bool forward) {
+    if (n < 2) return;
+    buf.resize(size_t(n) * kColumnBatch);
+    float* x = buf.data();
+    const int low = (n + 1) / 2;
+    auto at = [&](int i) { return size_t((i & 1) ? low + i / 2 : i / 2); };
+    if (forward) {
+        for (int i = 0; i < n; ++i) std::copy(p + size_t(i) * w, p + size_t(i) * w + cols, x + size_t(i) * kColumnBatch);
+        lift_columns(x, n, cols, 1, kAlpha);
+        lift_columns(x, n, cols, 0, kBeta);
+        lift_columns(x, n, cols, 1, kGamma);
+        lift_columns(x, n, cols, 0, kDelta);
+        scale_columns(x, n, cols, 1.0f / kK, kK);
+        for (int i = 0; i < n; ++i) std::copy(x + size_t(i) * kColumnBatch, x + size_t(i) * kColumnBatch + cols, p + at(i) * w);
+    } else {
+        for (int i = 0; i < n; ++i) std::copy(p + at(i) * w, p + at(i) * w + cols, x + size_t(i) * kColumnBatch);
+        scale_columns(x, n, cols, kK, 1.0f / kK);
+        lift_columns(x, n, cols, 0, -kDelta);
+        lift_columns(x, n, cols, 1, -kGamma);
+        lift_columns(x, n, cols, 0, -kBeta);
+        lift_columns(x, n, cols, 1, -kAlpha);
+        for (int i = 0; i < n; ++i) std::copy(x + size_t(i) * kColumnBatch, x + size_t(i) * kColumnBatch + cols, p + size_t(i) * w);
+    }
+}
+
+void transform_all_columns(float* plane, int lw, int lh, int w, std::vector<float>& buf, bool forward) {
+    for (int x = 0; x < lw; x += kColumnBatch)
+        transform_columns(plane + x, lh, size_t(w), std::min(kColumnBatch, lw - x), buf, forward);
+}
+
 inline int shrink(int n, int l) {
     for (int i = 0; i < l; ++i) n = (n + 1) / 2;
     return n;
@@ -104,7 +162,7 @@ void forward_dwt97(float* plane, int w, int h, int levels) {
     for (int l = 0; l < levels; ++l) {
         const int lw = shrink(w, l), lh = shrink(h, l);
         for (int y = 0; y < lh; ++y) transform_line(plane + size_t(y) * w, lw, 1, buf, true);
-        for (int x = 0; x < lw; ++x) transform_line(plane + x, lh, size_t(w), buf, true);
+        transform_all_columns(plane, lw, lh, w, buf, true);
     }
 }
 
@@ -112,7 +170,7 @@ void inverse_dwt97(float* plane, int w, int h, int levels) {
     std::vector<float> buf;
     for (int l = levels - 1; l >= 0; --l) {
         const int lw = shrink(w, l), lh = shrink(h, l);
-        for (int x = 0; x < lw; ++x) transform_line(plane + x, lh, size_t(w), buf, false);
+        transform_all_columns(plane, lw, lh, w, buf, false);
         for (int y = 0; y < lh; ++y) transform_line(plane + size_t(y) * w, lw, 1, buf, false);
     }
 }
