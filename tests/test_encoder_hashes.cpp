@@ -31,16 +31,6 @@ uint64_t fnv1a(const std::vector<uint8_t>& bytes) {
     return h;
 }
 
-Image crop(const Image& src, int x0, int y0, int w, int h) {
-    Image out;
-    out.resize(w, h, src.channels);
-    for (int c = 0; c < src.channels; ++c)
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                out.plane(c)[size_t(y) * w + size_t(x)] = src.plane(c)[size_t(y0 + y) * src.width + size_t(x0 + x)];
-    return out;
-}
-
 struct Setting {
     const char* name;
     EncodeParams params;
@@ -87,7 +77,7 @@ TEST(EncoderHashes, EveryModeWritesTheRecordedBytes) {
     for (const Source& src : sources) {
         Image full;
         ASSERT_TRUE(gtri_test::load_test_image(src.file, full)) << src.file;
-        const Image img = crop(full, src.x, src.y, 96, 72);
+        const Image img = gtri_test::crop(full, src.x, src.y, 96, 72);
         for (const Setting& s : settings()) {
             EncodeInput in;
             in.image = &img;

@@ -13,16 +13,6 @@ using namespace gtri;
 
 namespace {
 
-Image crop(const Image& src, int x0, int y0, int w, int h) {
-    Image out;
-    out.resize(w, h, src.channels);
-    for (int c = 0; c < src.channels; ++c)
-        for (int y = 0; y < h; ++y)
-            for (int x = 0; x < w; ++x)
-                out.plane(c)[size_t(y) * w + size_t(x)] = src.plane(c)[size_t(y0 + y) * src.width + size_t(x0 + x)];
-    return out;
-}
-
 std::vector<uint8_t> encode_ok(const Image& img, EncodeParams p, EncodeStats* st = nullptr) {
     EncodeInput in;
     in.image = &img;
@@ -59,8 +49,8 @@ TEST(PhotographShortcut, APhotographGetsEffortOnesFileADrawingTheSearch) {
     Image camera, pic5;
     ASSERT_TRUE(gtri_test::load_test_image("camera.png", camera));
     ASSERT_TRUE(gtri_test::load_test_image("pic5.png", pic5));
-    const Image photo = crop(camera, 180, 90, 96, 72);
-    const Image drawing = crop(pic5, 150, 100, 96, 72);
+    const Image photo = gtri_test::crop(camera, 180, 90, 96, 72);
+    const Image drawing = gtri_test::crop(pic5, 150, 100, 96, 72);
     ASSERT_LT(flat_block_share(photo), 0.1);
     ASSERT_GT(flat_block_share(drawing), 0.1);
     EncodeParams fast;

@@ -40,6 +40,16 @@ double psnr_8bit(const gtri::Image& decoded, const gtri::Image& ref) {
     return psnr(q, ref);
 }
 
+gtri::Image crop(const gtri::Image& src, int x0, int y0, int w, int h) {
+    gtri::Image out;
+    out.resize(w, h, src.channels);
+    for (int c = 0; c < src.channels; ++c)
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x)
+                out.plane(c)[size_t(y) * w + size_t(x)] = src.plane(c)[size_t(y0 + y) * src.width + size_t(x0 + x)];
+    return out;
+}
+
 gtri::Image disc_image(int w, int h) {
     return make_image(w, h, 1, [&](int x, int y, int) {
         double dx = x - w * 0.45, dy = y - h * 0.55;

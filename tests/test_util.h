@@ -40,6 +40,8 @@ bool load_test_image(const std::string& name, gtri::Image& img);
 double psnr_8bit(const gtri::Image& decoded, const gtri::Image& ref);
 
 gtri::Image disc_image(int w, int h);      // a bright disc with a smooth background
+// The w x h window of `src` from (x0, y0), every channel.
+gtri::Image crop(const gtri::Image& src, int x0, int y0, int w, int h);
 gtri::Image oblique_edge_image(int w, int h, double angle_deg, double offset = 0.0);
 
 // The same triangles stored differently: shuffled, each rotated by a random
