@@ -328,10 +328,11 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
 // 8 x 8 block (flat_blocks.h) is first encoded as effort 1 encodes it, its
 // one mesh candidate and the layer over four corners. When the layer beats
 // that mesh by kPhotographMargin, a photograph's search ends there: the
-// searches of efforts 2 and 3 improve the mesh by less than the layer's lead
-// on such images (their files were effort 1's on every photograph measured),
-// at ten to twenty times the time. Otherwise the search runs as before (the
-// shortcut cost about a tenth of it). Returns true when the encode is
+// searches of efforts 2 and 3 rarely find a mesh that beats the layer on
+// such images (their files were effort 1's on 37 of the 40 photograph
+// points measured; the three others lost 0.4-0.7 dB), at ten to twenty-five
+// times the time. Otherwise the search runs as before (the shortcut cost
+// about a tenth of it). Returns true when the encode is
 // decided: `out` is the file, or the callback stopped the encode.
 constexpr double kPhotographFlatShare = 0.1;
 constexpr float kShortcutProgressShare = 0.1f;
