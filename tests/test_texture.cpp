@@ -66,9 +66,8 @@ TEST(Wavelet, InverseUndoesForwardAtAnySize) {
 }
 
 // The column pass runs the columns in batches (cache lines): every column
-// must come out bit for bit as the same samples transformed as one row
-// (the scalar path), at widths that leave a partial batch, one level each
-// way.
+// must come out bit for bit as the same samples transformed as one row (a
+// line alone), at widths that leave a partial batch, one level each way.
 TEST(Wavelet, ColumnBatchesAreEachColumnAlone) {
     for (const auto& s : {std::pair<int, int>{37, 23}, {16, 9}, {5, 64}}) {
         const int w = s.first, h = s.second;

@@ -13,105 +13,78 @@ constexpr float kGamma = 0.882911075530934f;
 constexpr float kDelta = 0.443506852043971f;
 constexpr float kK = 1.230174104914001f;
 
-// One lifting step on the samples of one parity (odd: predict, even:
-// update), the missing neighbours mirrored (whole-sample symmetry).
-inline void lift(float* x, int n, int parity, float c) {
-    for (int i = parity; i < n; i += 2) {
-        const float left = i > 0 ? x[i - 1] : x[1];
-        const float right = i + 1 < n ? x[i + 1] : x[i - 1];
-        x[i] += c * (left + right);
-    }
-}
-
-void forward_1d(float* x, int n) {
-    if (n < 2) return;
-    lift(x, n, 1, kAlpha);
-    lift(x, n, 0, kBeta);
-    lift(x, n, 1, kGamma);
-    lift(x, n, 0, kDelta);
-    for (int i = 0; i < n; ++i) x[i] *= (i & 1) ? kK : 1.0f / kK;
-}
-
-void inverse_1d(float* x, int n) {
-    if (n < 2) return;
-    for (int i = 0; i < n; ++i) x[i] *= (i & 1) ? 1.0f / kK : kK;
-    lift(x, n, 0, -kDelta);
-    lift(x, n, 1, -kGamma);
-    lift(x, n, 0, -kBeta);
-    lift(x, n, 1, -kAlpha);
-}
-
-// Strided line <-> interleaved buffer, the low half first in the plane.
-void transform_line(float* p, int n, size_t stride, std::vector<float>& buf, bool forward) {
-    buf.resize(size_t(n));
-    const int low = (n + 1) / 2;
-    if (forward) {
-        for (int i = 0; i < n; ++i) buf[size_t(i)] = p[size_t(i) * stride];
-        forward_1d(buf.data(), n);
-        for (int i = 0; i < n; ++i) p[size_t((i & 1) ? low + i / 2 : i / 2) * stride] = buf[size_t(i)];
-    } else {
-        for (int i = 0; i < n; ++i) buf[size_t(i)] = p[size_t((i & 1) ? low + i / 2 : i / 2) * stride];
-        inverse_1d(buf.data(), n);
-        for (int i = 0; i < n; ++i) p[size_t(i) * stride] = buf[size_t(i)];
-    }
-}
-
-// The columns kColumnBatch at a time: a strided read of one column touches
-// a cache line for every sample, a batch uses the whole line. Each column
-// sees exactly the arithmetic of transform_line (the same lifting steps in
-// the same order, element by element), so the result is bit for bit the
-// same; only the loop order differs.
+// The lines are transformed `cols` at a time, interleaved in a buffer
+// (sample i of line j at x[i * cols + j]): the columns 16 at a time, since a
+// strided read of one column touches a cache line for every sample and a
+// batch uses the whole line; the rows one at a time. Every line sees the
+// same arithmetic, element by element, however many share the buffer.
 constexpr int kColumnBatch = 16;
 
-// One lifting step on rows of `cols` interleaved columns (row i of column j
-// at x[i * kColumnBatch + j]), as lift() does on one.
-inline void lift_columns(float* x, int n, int cols, int parity, float c) {
+// One lifting step on the samples of one parity (odd: predict, even:
+// update), the missing neighbours mirrored (whole-sample symmetry).
+inline void lift(float* x, int n, int cols, int parity, float c) {
     for (int i = parity; i < n; i += 2) {
-        const float* left = x + size_t(i > 0 ? i - 1 : 1) * kColumnBatch;
-        const float* right = x + size_t(i + 1 < n ? i + 1 : i - 1) * kColumnBatch;
-        float* row = x + size_t(i) * kColumnBatch;
+        const float* left = x + size_t(i > 0 ? i - 1 : 1) * size_t(cols);
+        const float* right = x + size_t(i + 1 < n ? i + 1 : i - 1) * size_t(cols);
+        float* row = x + size_t(i) * size_t(cols);
         for (int j = 0; j < cols; ++j) row[j] += c * (left[j] + right[j]);
     }
 }
 
-inline void scale_columns(float* x, int n, int cols, float even, float odd) {
+inline void scale(float* x, int n, int cols, float even, float odd) {
     for (int i = 0; i < n; ++i) {
         const float k = (i & 1) ? odd : even;
-        float* row = x + size_t(i) * kColumnBatch;
+        float* row = x + size_t(i) * size_t(cols);
         for (int j = 0; j < cols; ++j) row[j] *= k;
     }
 }
 
-// The columns x0 .. x0 + cols - 1 of a plane of row stride w, n samples
-// each, forward or inverse, as transform_line on each column.
-void transform_columns(float* p, int n, size_t w, int cols, std::vector<float>& buf, bool forward) {
+void forward_lines(float* x, int n, int cols) {
+    lift(x, n, cols, 1, kAlpha);
+    lift(x, n, cols, 0, kBeta);
+    lift(x, n, cols, 1, kGamma);
+    lift(x, n, cols, 0, kDelta);
+    scale(x, n, cols, 1.0f / kK, kK);
+}
+
+void inverse_lines(float* x, int n, int cols) {
+    scale(x, n, cols, kK, 1.0f / kK);
+    lift(x, n, cols, 0, -kDelta);
+    lift(x, n, cols, 1, -kGamma);
+    lift(x, n, cols, 0, -kBeta);
+    lift(x, n, cols, 1, -kAlpha);
+}
+
+// `cols` adjacent lines of n samples each, sample i of a line at p + i *
+// stride, forward or inverse: the interleaved samples in, the low half first
+// in the plane out (and back).
+void transform_lines(float* p, int n, size_t stride, int cols, std::vector<float>& buf, bool forward) {
     if (n < 2) return;
-    buf.resize(size_t(n) * kColumnBatch);
+    buf.resize(size_t(n) * size_t(cols));
     float* x = buf.data();
     const int low = (n + 1) / 2;
-    auto at = [&](int i) { return size_t((i & 1) ? low + i / 2 : i / 2); };
+    auto in_plane = [&](int i) { return p + size_t((i & 1) ? low + i / 2 : i / 2) * stride; };
+    auto in_buf = [&](int i) { return x + size_t(i) * size_t(cols); };
     if (forward) {
-        for (int i = 0; i < n; ++i) std::copy(p + size_t(i) * w, p + size_t(i) * w + cols, x + size_t(i) * kColumnBatch);
-        lift_columns(x, n, cols, 1, kAlpha);
-        lift_columns(x, n, cols, 0, kBeta);
-        lift_columns(x, n, cols, 1, kGamma);
-        lift_columns(x, n, cols, 0, kDelta);
-        scale_columns(x, n, cols, 1.0f / kK, kK);
-        for (int i = 0; i < n; ++i) std::copy(x + size_t(i) * kColumnBatch, x + size_t(i) * kColumnBatch + cols, p + at(i) * w);
+        for (int i = 0; i < n; ++i) std::copy(p + size_t(i) * stride, p + size_t(i) * stride + cols, in_buf(i));
+        forward_lines(x, n, cols);
+        for (int i = 0; i < n; ++i) std::copy(in_buf(i), in_buf(i) + cols, in_plane(i));
     } else {
-        for (int i = 0; i < n; ++i) std::copy(p + at(i) * w, p + at(i) * w + cols, x + size_t(i) * kColumnBatch);
-        scale_columns(x, n, cols, kK, 1.0f / kK);
-        lift_columns(x, n, cols, 0, -kDelta);
-        lift_columns(x, n, cols, 1, -kGamma);
-        lift_columns(x, n, cols, 0, -kBeta);
-        lift_columns(x, n, cols, 1, -kAlpha);
-        for (int i = 0; i < n; ++i) std::copy(x + size_t(i) * kColumnBatch, x + size_t(i) * kColumnBatch + cols, p + size_t(i) * w);
+        for (int i = 0; i < n; ++i) std::copy(in_plane(i), in_plane(i) + cols, in_buf(i));
+        inverse_lines(x, n, cols);
+        for (int i = 0; i < n; ++i) std::copy(in_buf(i), in_buf(i) + cols, p + size_t(i) * stride);
     }
 }
 
-void transform_all_columns(float* plane, int lw, int lh, int w, std::vector<float>& buf, bool forward) {
+// One level's pass over the rows (lw samples each, lh of them) or over the
+// columns of the plane of row stride w.
+void transform_rows(float* plane, int lw, int lh, int w, std::vector<float>& buf, bool forward) {
+    for (int y = 0; y < lh; ++y) transform_lines(plane + size_t(y) * w, lw, 1, 1, buf, forward);
+}
+
+void transform_columns(float* plane, int lw, int lh, int w, std::vector<float>& buf, bool forward) {
     for (int x = 0; x < lw; x += kColumnBatch)
-        transform_columns(plane + x, lh, size_t(w), std::min(kColumnBatch, lw - x), buf, forward);
+        transform_lines(plane + x, lh, size_t(w), std::min(kColumnBatch, lw - x), buf, forward);
 }
 
 inline int shrink(int n, int l) {
@@ -161,8 +134,8 @@ void forward_dwt97(float* plane, int w, int h, int levels) {
     std::vector<float> buf;
     for (int l = 0; l < levels; ++l) {
         const int lw = shrink(w, l), lh = shrink(h, l);
-        for (int y = 0; y < lh; ++y) transform_line(plane + size_t(y) * w, lw, 1, buf, true);
-        transform_all_columns(plane, lw, lh, w, buf, true);
+        transform_rows(plane, lw, lh, w, buf, true);
+        transform_columns(plane, lw, lh, w, buf, true);
     }
 }
 
@@ -170,8 +143,8 @@ void inverse_dwt97(float* plane, int w, int h, int levels) {
     std::vector<float> buf;
     for (int l = levels - 1; l >= 0; --l) {
         const int lw = shrink(w, l), lh = shrink(h, l);
-        transform_all_columns(plane, lw, lh, w, buf, false);
-        for (int y = 0; y < lh; ++y) transform_line(plane + size_t(y) * w, lw, 1, buf, false);
+        transform_columns(plane, lw, lh, w, buf, false);
+        transform_rows(plane, lw, lh, w, buf, false);
     }
 }
 
