@@ -1,6 +1,7 @@
 // The texture layer's trade, measured outside the file: a mesh at a share
-// of the rate, its residual wavelet-coded in the rest, the 8-bit PSNR.
-// gtri_texture_probe IMAGE BPP [SHARES, e.g. 0,0.25,0.5,1] [EFFORT]
+// of the rate (without a layer of its own), its residual coded in the rest
+// by the wavelet or spatially, the 8-bit PSNR.
+// gtri_texture_probe IMAGE BPP [SHARES, e.g. 0,0.25,0.5,1] [EFFORT] [wavelet|spatial]
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -40,6 +41,9 @@ int main(int argc, char** argv) {
     const double bpp = std::atof(argv[2]);
     std::string shares = argc > 3 ? argv[3] : "0,0.25,0.5,1";
     const int effort = argc > 4 ? std::atoi(argv[4]) : 1;
+    const TextureTransform transform =
+        argc > 5 && std::string(argv[5]) == "spatial" ? TextureTransform::Spatial : TextureTransform::Wavelet;
+    const int version = texture_version(transform);
     const size_t budget = size_t(bpp * img.width * img.height / 8.0);
     PlaneLayout L = plan_layout(img.width, img.height, img.channels, alpha);
     const std::vector<float> ref = to_coded_planes(img, L);
@@ -57,6 +61,7 @@ int main(int argc, char** argv) {
             EncodeParams p;
             p.target_bpp = bpp * share;
             p.effort = effort;
+            p.texture = false;
             std::vector<uint8_t> file;
             Status s = encode(in, p, file);
             if (!s) {
@@ -73,7 +78,7 @@ int main(int argc, char** argv) {
         auto t1 = std::chrono::steady_clock::now();
         std::vector<float> residual(ref.size());
         for (size_t i = 0; i < ref.size(); ++i) residual[i] = ref[i] - base[i];
-        const TextureCoefficients t = analyse_texture(residual, L.grid_w, L.grid_h, L.channels);
+        const TextureCoefficients t = analyse_texture(residual, L.grid_w, L.grid_h, L.channels, transform, base.data());
         // The finest step (smallest code) whose layer fits.
         const size_t room = budget > mesh_bytes + 8 ? budget - mesh_bytes - 8 : 0;
         int lo = 1, hi = kMaxTextureStep, best = 0;
@@ -82,7 +87,7 @@ int main(int argc, char** argv) {
             const int mid = (lo + hi) / 2;
             bytes.clear();
             const std::vector<int> steps = texture_steps(L, mid);
-            if (encode_texture(t, steps, bytes) <= room) {
+            if (encode_texture(t, steps, version, bytes) <= room) {
                 best = mid;
                 hi = mid - 1;
             } else {
@@ -93,8 +98,8 @@ int main(int argc, char** argv) {
         size_t tex = 0;
         std::vector<float> out = base;
         if (best) {
-            tex = encode_texture(t, texture_steps(L, best), bytes);
-            Status s = decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, out.data());
+            tex = encode_texture(t, texture_steps(L, best), version, bytes);
+            Status s = decode_texture(bytes.data(), bytes.size(), version, L.grid_w, L.grid_h, L.channels, out.data());
             if (!s) {
                 std::fprintf(stderr, "%s\n", s.message.c_str());
                 return 1;

@@ -187,7 +187,7 @@ TEST(AntiAlias, TheEncoderDrawsAnAntiAliasedDrawingAntiAliased) {
     ASSERT_TRUE(s) << s.message;
     Container c;
     ASSERT_TRUE(parse_container(file.data(), file.size(), c));
-    EXPECT_EQ(c.header.version, kVersion);
+    EXPECT_EQ(c.header.version, kWriteVersion);
     Payload p;
     TriMesh mesh;
     ASSERT_TRUE(read_payload(c.payload, c.payload_size, c.header.version, 96, 64, 1, p, mesh));

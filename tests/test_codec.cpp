@@ -72,7 +72,7 @@ TEST(Codec, LatticeMeshesKeepEveryVertexOnTheLatticeAndDecodeTheSame) {
             FileInfo info;
             Mesh mesh;
             ASSERT_TRUE(decode(file.data(), file.size(), out, info, &mesh));
-            EXPECT_EQ(info.version, kVersion);
+            EXPECT_EQ(info.version, kWriteVersion);
             EXPECT_EQ(mesh.vertices, st.mesh.vertices);
             EXPECT_EQ(mesh.triangles, st.mesh.triangles);
         }
@@ -616,7 +616,7 @@ TEST(Codec, ManyChannelsShareOneMesh) {
         FileInfo info;
         s = decode(file.data(), file.size(), out, info);
         ASSERT_TRUE(s) << s.message;
-        EXPECT_EQ(info.version, int(kVersion));
+        EXPECT_EQ(info.version, int(kWriteVersion));
         ASSERT_EQ(out.channels, nc);
         EXPECT_EQ(info.channel_names, in.channel_names);
         for (int c = 0; c < nc; ++c) {

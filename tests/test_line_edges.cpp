@@ -176,7 +176,7 @@ TEST(LineEdges, AOnePixelLineIsCodedBetterWithThem) {
     const double p_on = gtri_test::psnr(out, img);
     ASSERT_TRUE(decode(off.file.data(), off.file.size(), out, info));
     const double p_off = gtri_test::psnr(out, img);
-    EXPECT_EQ(info.version, kVersion);
+    EXPECT_EQ(info.version, kWriteVersion);
     EXPECT_FALSE(mesh.line_edges.empty());
     EXPECT_EQ(mesh.line_edges, on.stats.mesh.line_edges);  // the decoder sees the encoder's lines
     EXPECT_TRUE(off.stats.mesh.line_edges.empty());

@@ -65,7 +65,8 @@ std::vector<uint8_t> encoded(const Image& img, double bpp) {
 
 // Every smaller size of a file: the decode box-filtered. The golden files
 // cover the sharp edges, anti-aliased pixels with moved vertices (version
-// 9) and painted lines (versions 5 to 8); the encoded ones colour (YCoCg)
+// 9), painted lines (versions 5 to 8) and a spatial texture layer (version
+// 14, whose contexts are the mesh's decode); the encoded ones colour (YCoCg)
 // and a one-pixel-wide image (padded in the file).
 void expect_levels_are_the_filtered_decode(const std::vector<uint8_t>& file) {
     ASSERT_FALSE(file.empty());
@@ -90,7 +91,8 @@ void expect_levels_are_the_filtered_decode(const std::vector<uint8_t>& file) {
 }  // namespace
 
 TEST(Resample, SmallerReadsAreTheDecodeBoxFiltered) {
-    for (const char* name : {"v9_drawing64.gtri", "v8_pic5crop64.gtri", "v5_pic5crop64.gtri", "v2_phantom64.gtri"}) {
+    for (const char* name : {"v14_pic5crop64.gtri", "v9_drawing64.gtri", "v8_pic5crop64.gtri", "v5_pic5crop64.gtri",
+                             "v2_phantom64.gtri"}) {
         SCOPED_TRACE(name);
         expect_levels_are_the_filtered_decode(read_testimage(name));
     }

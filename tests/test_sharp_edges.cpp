@@ -230,7 +230,7 @@ TEST(SharpEdges, TwoRegionsSplitByAnObliqueLineAreCodedNearlyExactly) {
     Mesh mesh;
     FileInfo info;
     const double p_on = decoded_psnr(on, img, &mesh, &info), p_off = decoded_psnr(off, img);
-    EXPECT_EQ(info.version, kVersion);
+    EXPECT_EQ(info.version, kWriteVersion);
     EXPECT_FALSE(mesh.sharp_edges.empty());
     EXPECT_EQ(mesh.sharp_edges, on.stats.mesh.sharp_edges);  // the decoder sees the encoder's sharp edges
     EXPECT_EQ(mesh.triangles, on.stats.mesh.triangles);
@@ -258,7 +258,7 @@ TEST(SharpEdges, EdgesOffWritesNoSharpEdge) {
     FileInfo info;
     Mesh mesh;
     decoded_psnr(off, img, &mesh, &info);
-    EXPECT_EQ(info.version, kVersion);
+    EXPECT_EQ(info.version, kWriteVersion);
     EXPECT_TRUE(mesh.sharp_edges.empty());
     EXPECT_FALSE(mesh.triangles.empty());
 }

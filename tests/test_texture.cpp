@@ -1,6 +1,6 @@
-// The texture layer (format version 12): the 9/7 wavelet, the coefficient
-// coder, the 'X' chunk in the container, hostile layers, and the encoder's
-// use of it on a photograph-like image.
+// The texture layer (format version 12; its spatial transform, version 14):
+// the 9/7 wavelet, the coefficient coder, the 'X' chunk in the container,
+// hostile layers, and the encoder's use of it on a photograph-like image.
 #include <gtest/gtest.h>
 
 #include <algorithm>
@@ -132,10 +132,10 @@ TEST(Texture, FinerStepsGiveSmallerErrorsAndLargerLayers) {
     size_t last_size = 0;
     for (int code : {2000, 1920, 1840, 1760}) {
         std::vector<uint8_t> bytes;
-        const size_t n = encode_texture(t, {code, code}, bytes);
+        const size_t n = encode_texture(t, {code, code}, kTextureVersion, bytes);
         EXPECT_EQ(n, bytes.size());
         std::vector<float> decoded(residual.size(), 0.0f);
-        Status s = decode_texture(bytes.data(), bytes.size(), w, h, channels, decoded.data());
+        Status s = decode_texture(bytes.data(), bytes.size(), kTextureVersion, w, h, channels, decoded.data());
         ASSERT_TRUE(s) << s.message;
         const double e = rms(decoded, residual);
         EXPECT_LT(e, last_error) << code;
@@ -153,9 +153,9 @@ TEST(Texture, ChannelsWithoutStepsAreLeftAlone) {
     const std::vector<float> residual = noise_planes(w, h, 3, 5);
     const TextureCoefficients t = analyse_texture(residual, w, h, 3);
     std::vector<uint8_t> bytes;
-    encode_texture(t, {1800, 0, 1800}, bytes);
+    encode_texture(t, {1800, 0, 1800}, kTextureVersion, bytes);
     std::vector<float> planes(residual.size(), 0.25f);
-    ASSERT_TRUE(decode_texture(bytes.data(), bytes.size(), w, h, 3, planes.data()));
+    ASSERT_TRUE(decode_texture(bytes.data(), bytes.size(), kTextureVersion, w, h, 3, planes.data()));
     for (size_t i = size_t(w) * h; i < size_t(2 * w * h); ++i) ASSERT_EQ(planes[i], 0.25f);
     EXPECT_GT(std::fabs(planes[0] - 0.25f), 0.0f);
 }
@@ -164,13 +164,13 @@ TEST(Texture, HostileLayersAreErrorsNeverCrashes) {
     const int w = 48, h = 40;
     const std::vector<float> residual = noise_planes(w, h, 1, 9);
     std::vector<uint8_t> bytes;
-    encode_texture(analyse_texture(residual, w, h, 1), {1800}, bytes);
+    encode_texture(analyse_texture(residual, w, h, 1), {1800}, kTextureVersion, bytes);
     std::vector<float> planes(residual.size());
     // Every cut: a clear error (the coded stream needs all its bytes) or,
     // for cuts in the range coder's last flushed bytes, a decode.
     int errors = 0;
     for (size_t n = 0; n < bytes.size(); ++n) {
-        const Status s = decode_texture(bytes.data(), n, w, h, 1, planes.data());
+        const Status s = decode_texture(bytes.data(), n, kTextureVersion, w, h, 1, planes.data());
         if (!s) {
             ++errors;
             EXPECT_NE(s.message.find("texture layer"), std::string::npos) << s.message;
@@ -180,7 +180,7 @@ TEST(Texture, HostileLayersAreErrorsNeverCrashes) {
     // A step past the largest.
     std::vector<uint8_t> bad = {80};
     ByteWriter(bad).varint(uint64_t(kMaxTextureStep + 1));
-    EXPECT_FALSE(decode_texture(bad.data(), bad.size(), w, h, 1, planes.data()));
+    EXPECT_FALSE(decode_texture(bad.data(), bad.size(), kTextureVersion, w, h, 1, planes.data()));
     // Random and flipped bytes: errors or some decode, never a crash or a
     // non-finite value.
     std::mt19937 rng(11);
@@ -192,7 +192,120 @@ TEST(Texture, HostileLayersAreErrorsNeverCrashes) {
             for (size_t i = 2; i < f.size(); ++i) f[i] = uint8_t(rng());
         }
         std::fill(planes.begin(), planes.end(), 0.0f);
-        if (decode_texture(f.data(), f.size(), w, h, 1, planes.data())) {
+        if (decode_texture(f.data(), f.size(), kTextureVersion, w, h, 1, planes.data())) {
+            for (float v : planes) ASSERT_TRUE(std::isfinite(v));
+        }
+    }
+}
+
+TEST(Texture, SpatialLayersKeepEverySampleWithinItsDeadZone) {
+    // No transform: each decoded sample is its residual quantised alone, so
+    // its error is at most the dead zone's (1 - 0.34 of a step), at every
+    // step and in every channel, and a finer step costs more bytes.
+    const int w = 53, h = 37, channels = 3;
+    const std::vector<float> residual = noise_planes(w, h, channels, 21);
+    const TextureCoefficients t = analyse_texture(residual, w, h, channels, TextureTransform::Spatial);
+    EXPECT_EQ(t.levels, 0);
+    size_t last_size = 0;
+    for (int code : {1900, 1800, 1700}) {
+        std::vector<uint8_t> bytes;
+        const size_t n = encode_texture(t, {code, code + 19, code}, kTextureTransformVersion, bytes);
+        ASSERT_EQ(bytes[0], uint8_t(TextureTransform::Spatial));
+        std::vector<float> decoded(residual.size(), 0.0f);
+        const Status s = decode_texture(bytes.data(), bytes.size(), kTextureTransformVersion, w, h, channels,
+                                        decoded.data());
+        ASSERT_TRUE(s) << s.message;
+        for (int c = 0; c < channels; ++c) {
+            const double step = double(texture_step(c == 1 ? code + 19 : code));
+            for (size_t i = size_t(c) * w * h; i < size_t(c + 1) * w * h; ++i)
+                ASSERT_LE(std::fabs(double(decoded[i]) - double(residual[i])), 0.67 * step) << code << " " << i;
+        }
+        EXPECT_GT(n, last_size) << code;
+        last_size = n;
+    }
+}
+
+TEST(Texture, SpatialLayersCodeOnePixelLinesInFewerBytesThanTheWavelet) {
+    // What the transform is for: a flat drawing's residual is one pixel wide
+    // along its edges. At the spatial layer's error, the wavelet's smallest
+    // layer is three times as large at least (six here).
+    const int w = 96, h = 80;
+    std::vector<float> residual(size_t(w) * h, 0.0f);
+    for (int i = 0; i < 70; ++i) {
+        residual[size_t(5 + i) * w + size_t(10 + i)] = 0.3f;   // a diagonal
+        residual[size_t(40) * w + size_t(12 + i)] = -0.25f;    // a row
+        residual[size_t(5 + i) * w + size_t(85 - i / 3)] = 0.2f;  // a steep side
+    }
+    std::vector<uint8_t> spatial;
+    encode_texture(analyse_texture(residual, w, h, 1, TextureTransform::Spatial), {1750}, kTextureTransformVersion,
+                   spatial);
+    std::vector<float> planes(residual.size(), 0.0f);
+    ASSERT_TRUE(decode_texture(spatial.data(), spatial.size(), kTextureTransformVersion, w, h, 1, planes.data()));
+    const double spatial_error = rms(planes, residual);
+    const TextureCoefficients wavelet = analyse_texture(residual, w, h, 1, TextureTransform::Wavelet);
+    size_t smallest = 0;
+    for (int code = 1400; code <= 2000; code += 4) {
+        std::vector<uint8_t> bytes;
+        encode_texture(wavelet, {code}, kTextureVersion, bytes);
+        std::fill(planes.begin(), planes.end(), 0.0f);
+        ASSERT_TRUE(decode_texture(bytes.data(), bytes.size(), kTextureVersion, w, h, 1, planes.data()));
+        if (rms(planes, residual) <= spatial_error) smallest = bytes.size();
+    }
+    ASSERT_GT(smallest, 0u);
+    EXPECT_GT(double(smallest), 3.0 * double(spatial.size())) << spatial.size() << " spatial bytes";
+}
+
+TEST(Texture, VersionFourteenLayersNameTheirTransform) {
+    const int w = 40, h = 30;
+    const std::vector<float> residual = noise_planes(w, h, 1, 4);
+    const TextureCoefficients wavelet = analyse_texture(residual, w, h, 1);
+    const TextureCoefficients spatial = analyse_texture(residual, w, h, 1, TextureTransform::Spatial);
+    // The spatial transform needs version 14.
+    std::vector<uint8_t> bytes;
+    EXPECT_THROW(encode_texture(spatial, {1800}, kTextureTransformVersion - 1, bytes), std::invalid_argument);
+    // A version 14 wavelet layer is the version 12 layer after its byte 0,
+    // and decodes the same.
+    std::vector<uint8_t> v12, v14;
+    encode_texture(wavelet, {1800}, kTextureVersion, v12);
+    encode_texture(wavelet, {1800}, kTextureTransformVersion, v14);
+    ASSERT_EQ(v14.size(), v12.size() + 1);
+    EXPECT_EQ(v14[0], 0);
+    EXPECT_TRUE(std::equal(v12.begin(), v12.end(), v14.begin() + 1));
+    std::vector<float> a(residual.size(), 0.0f), b(residual.size(), 0.0f);
+    ASSERT_TRUE(decode_texture(v12.data(), v12.size(), kTextureVersion, w, h, 1, a.data()));
+    ASSERT_TRUE(decode_texture(v14.data(), v14.size(), kTextureTransformVersion, w, h, 1, b.data()));
+    EXPECT_EQ(a, b);
+    // An unknown transform, or a layer that ends after its transform: errors.
+    for (const std::vector<uint8_t>& bad : {std::vector<uint8_t>{2, 72, 0}, std::vector<uint8_t>{1}}) {
+        const Status s = decode_texture(bad.data(), bad.size(), kTextureTransformVersion, w, h, 1, a.data());
+        EXPECT_FALSE(s);
+        EXPECT_NE(s.message.find("texture layer"), std::string::npos) << s.message;
+    }
+}
+
+TEST(Texture, HostileSpatialLayersAreErrorsNeverCrashes) {
+    const int w = 48, h = 40;
+    const std::vector<float> residual = noise_planes(w, h, 3, 12);
+    std::vector<uint8_t> bytes;
+    encode_texture(analyse_texture(residual, w, h, 3, TextureTransform::Spatial), {1800, 1819, 1800},
+                   kTextureTransformVersion, bytes);
+    std::vector<float> planes(residual.size());
+    int errors = 0;
+    for (size_t n = 0; n < bytes.size(); ++n) {
+        const Status s = decode_texture(bytes.data(), n, kTextureTransformVersion, w, h, 3, planes.data());
+        errors += !s;
+    }
+    EXPECT_GE(errors, int(bytes.size()) - 4);
+    std::mt19937 rng(13);
+    for (int trial = 0; trial < 300; ++trial) {
+        std::vector<uint8_t> f = bytes;
+        if (trial < 150) {
+            f[rng() % f.size()] ^= uint8_t(1u << (rng() % 8));
+        } else {
+            for (size_t i = 3; i < f.size(); ++i) f[i] = uint8_t(rng());
+        }
+        std::fill(planes.begin(), planes.end(), 0.0f);
+        if (decode_texture(f.data(), f.size(), kTextureTransformVersion, w, h, 3, planes.data())) {
             for (float v : planes) ASSERT_TRUE(std::isfinite(v));
         }
     }
@@ -269,7 +382,7 @@ TEST(Codec, TexturedImagesGetTheLayerUnderARate) {
     Image a, b;
     FileInfo info;
     ASSERT_TRUE(decode(with.data(), with.size(), a, info));
-    EXPECT_EQ(info.version, int(kVersion));
+    EXPECT_EQ(info.version, int(kWriteVersion));
     ASSERT_TRUE(decode(without.data(), without.size(), b, info));
     const double pa = psnr_8bit(a, img), pb = psnr_8bit(b, img);
     EXPECT_GT(pa, pb + 1.0);
@@ -330,6 +443,44 @@ TEST(Container, VersionTwelveTextureFilesDecodeAsRecorded) {
     expect_decodes_as_recorded("v12_logo64.gtri", "v12_logo64_decoded.pgm", 12, false);
 }
 
+TEST(Container, VersionFourteenSpatialTextureFilesDecodeAsRecorded) {
+    // Written by the first version 14 encoder through oiiotool (a 64 x 64
+    // crop of pic5's red channel at 1 bpp, effort 2: the winning mesh on 70 %
+    // of the budget and a spatial texture layer over it, 148 bytes); the
+    // recorded pixels are its decode, 8-bit. Guards the transform byte, the
+    // spatial layer's one band and its levels added as they are.
+    const std::vector<uint8_t> file = read_testimage("v14_pic5crop64.gtri");
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    ASSERT_TRUE(c.texture != nullptr);
+    EXPECT_EQ(c.texture[0], uint8_t(TextureTransform::Spatial));
+    expect_decodes_as_recorded("v14_pic5crop64.gtri", "v14_pic5crop64_decoded.pgm", 14, false);
+}
+
+TEST(Codec, AFlatDrawingsResidualIsCodedSpatially) {
+    // pic5's polygons at the default rate, effort 2: the residual the mesh
+    // leaves is the anti-aliased pixels along the sides, and the spatial
+    // layer wins over the wavelet's: the file is version 14, its layer
+    // spatial, and what the encoder reports is what the file decodes to.
+    Image full;
+    ASSERT_TRUE(load_test_image("pic5.png", full));
+    const Image img = crop(full, 150, 100, 96, 72);
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.effort = 2;
+    std::vector<uint8_t> file;
+    EncodeStats stats;
+    ASSERT_TRUE(encode(in, p, file, &stats));
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    EXPECT_EQ(c.header.version, kTextureTransformVersion);
+    ASSERT_TRUE(c.texture != nullptr);
+    EXPECT_EQ(texture_transform(c.texture, c.texture_size, c.header.version), TextureTransform::Spatial);
+    EXPECT_NEAR(stats.psnr, file_psnr(file, in), 1e-9);
+    EXPECT_EQ(stats.texture_bits, c.texture_size * 8);
+}
+
 TEST(Texture, TheLayerTakesTheFinestStepThatFits) {
     // add_texture_layer's search: the file within the budget, and the next
     // finer step's layer would not have been.
@@ -345,7 +496,7 @@ TEST(Texture, TheLayerTakesTheFinestStepThatFits) {
     ASSERT_TRUE(encode(in, p, mesh_file));
     for (size_t budget : {size_t(300), size_t(700), size_t(1500), size_t(4000)}) {
         TextureTrial t;
-        ASSERT_TRUE(add_texture_layer(mesh_file, in, budget, t)) << budget;
+        ASSERT_TRUE(add_texture_layer(mesh_file, in, budget, TextureTransform::Wavelet, t)) << budget;
         EXPECT_LE(t.file.size(), budget);
         Container c;
         ASSERT_TRUE(parse_container(t.file.data(), t.file.size(), c));
@@ -361,7 +512,7 @@ TEST(Texture, TheLayerTakesTheFinestStepThatFits) {
         std::vector<float> residual(img.data.size());
         for (size_t i = 0; i < residual.size(); ++i) residual[i] = img.data[i] - base.data[i];
         std::vector<uint8_t> finer;
-        const size_t n = encode_texture(analyse_texture(residual, 96, 80, 1), {code - 1}, finer);
+        const size_t n = encode_texture(analyse_texture(residual, 96, 80, 1), {code - 1}, kTextureVersion, finer);
         EXPECT_GT(mesh_file.size() + 1 + varint_size(n) + n + 4, budget) << budget;
         EXPECT_GT(t.psnr, file_psnr(mesh_file, in));
     }

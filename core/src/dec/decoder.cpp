@@ -77,10 +77,12 @@ static Mesh public_mesh(const TriMesh& mesh, const Payload& p) {
     return out;
 }
 
-// The texture layer, if the file has one, added to the coded planes.
-static Status add_texture(const Container& c, const PlaneLayout& L, float* planes) {
+// The texture layer, if the file has one, added to the coded planes
+// (`base`: the planes a spatial layer's contexts come from, if not these).
+static Status add_texture(const Container& c, const PlaneLayout& L, float* planes, const float* base = nullptr) {
     if (!c.texture) return Status::success();
-    return decode_texture(c.texture, c.texture_size, L.grid_w, L.grid_h, L.channels, planes);
+    return decode_texture(c.texture, c.texture_size, c.header.version, L.grid_w, L.grid_h, L.channels, planes,
+                          base);
 }
 
 // The rendering of a parsed payload into `out` (allocated here unless
@@ -191,7 +193,12 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
         if (f.container.texture) {
             // The layer at the file's size, then resampled onto the read's.
             std::vector<float> texture(size_t(L.grid_w) * size_t(L.grid_h) * size_t(L.channels), 0.0f);
-            Status s = add_texture(f.container, L, texture.data());
+            // (A spatial layer's contexts are the mesh's decode at the file's size.)
+            std::vector<float> base;
+            if (texture_transform(f.container.texture, f.container.texture_size, f.container.header.version) ==
+                TextureTransform::Spatial)
+                base = render_payload(f.mesh, f.payload, &f.wedges, render_threads(threads));
+            Status s = add_texture(f.container, L, texture.data(), base.empty() ? nullptr : base.data());
             if (!s) return s;
             if (L.grid_w != L.width || L.grid_h != L.height) {
                 // (A padded image: its own pixels only.)

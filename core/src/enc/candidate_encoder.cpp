@@ -92,7 +92,7 @@ Status CandidateEncoder::encode(std::vector<uint8_t>& out, EncodeStats* stats, b
         size_t budget = size_t(std::floor(bits / 8.0));
         if (by_default) {
             std::vector<uint8_t> meta;
-            write_metadata(setup_.in.metadata, kVersion, meta);
+            write_metadata(setup_.in.metadata, kWriteVersion, meta);
             budget += meta.size();
         }
         // No file spends fewer than ~8 bits a vertex (position, value, flips):

@@ -234,10 +234,13 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
 // The texture layer's trials (texture_layer.h) after the mesh search gave
 // `out` with candidate `picked`: the layer over a four-corner mesh, and at
 // efforts 2 and 3 over the same candidate's mesh on kTextureMeshShare of the
-// budget (one candidate, not the search again); the best PSNR kept.
+// budget (one candidate, not the search again), in both transforms, and
+// when the spatial one wins there, spatially over the candidate's mesh on
+// kSpatialMeshShare; the best PSNR kept.
 constexpr double kTextureMeshShare = 0.7;
 constexpr double kPhotographMargin = 1.0;  // dB
-constexpr int kTextureUnits = 2;           // of progress: one a trial
+constexpr double kSpatialMeshShare = 0.45;
+constexpr int kTextureUnits = 3;           // of progress: one a trial
 
 // The mesh under a photograph's layer: the four corners, the image's best
 // plane, coded as plainly as the format allows.
@@ -269,39 +272,47 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
     double best_psnr = mesh_psnr;
     TextureTrial best;
     EncodeStats best_stats;
-    auto consider = [&](const std::vector<uint8_t>& mesh_file, const EncodeStats& mesh_stats) {
+    bool spatial_best = false;
+    auto consider = [&](const std::vector<uint8_t>& mesh_file, const EncodeStats& mesh_stats,
+                        TextureTransform transform) {
         TextureTrial t;
-        if (!add_texture_layer(mesh_file, in, budget, t) || t.psnr <= best_psnr) return;
+        if (!add_texture_layer(mesh_file, in, budget, transform, t) || t.psnr <= best_psnr) return;
         best_psnr = t.psnr;
         best = std::move(t);
         best_stats = mesh_stats;
+        spatial_best = transform == TextureTransform::Spatial;
     };
-    // (Its two units of progress were reserved before the search.)
-    auto run = [&](const EncodeParams& p, CandidateOptions o) {
+    // (Its two units of progress were reserved before the search.) Over a
+    // mesh of its own the layer is tried in both transforms: the wavelet
+    // for shading and texture, the spatial one for the one-pixel residual
+    // along a flat drawing's edges.
+    auto run = [&](const EncodeParams& p, CandidateOptions o, bool wavelet, bool spatial) {
         o.progress = progress;
         if (!(progress && progress->stopped())) {
             CandidateEncoder enc(in, p, o);
             std::vector<uint8_t> file;
             EncodeStats st;
-            if (enc.encode(file, &st) && !(progress && progress->stopped())) consider(file, st);
+            if (enc.encode(file, &st) && !(progress && progress->stopped())) {
+                if (wavelet) consider(file, st, TextureTransform::Wavelet);
+                if (spatial) consider(file, st, TextureTransform::Spatial);
+            }
         }
         if (progress) progress->unit_done();
     };
     {
         CandidateOptions o;
         o.inner_threads = threads;
-        run(four_corner_params(params), o);
+        run(four_corner_params(params), o, true, false);
     }
     // A photograph, where the layer over four corners beats the mesh by a
     // margin: over a mesh it does worse still (bench/TRIED.md), so the
     // second trial is skipped.
     const bool photograph = !best.file.empty() && best_psnr > mesh_psnr + kPhotographMargin;
     if (photograph_found) *photograph_found = photograph;
-    if (params.effort < 2 || photograph) {
-        if (progress) progress->unit_done();
-    } else {
+    // The search's candidate again on a share of the budget, the layer in the rest.
+    auto run_share = [&](double share, bool wavelet, bool spatial) {
         EncodeParams part = params;
-        part.target_bpp = double(budget) * 8.0 / pixels * kTextureMeshShare;
+        part.target_bpp = double(budget) * 8.0 / pixels * share;
         part.progress = nullptr;
         SeedCache seeds(picked.seed_divisor);
         CandidateOptions o;
@@ -311,7 +322,23 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
         o.corner_seeds = picked.corners;
         o.structure = picked.structure;
         o.relocate_geodesic = true;
-        run(candidate_params(part, picked), o);
+        run(candidate_params(part, picked), o, wavelet, spatial);
+    };
+    if (params.effort < 2 || photograph) {
+        if (progress) {
+            progress->unit_done();
+            progress->unit_done();
+        }
+    } else {
+        run_share(kTextureMeshShare, true, true);
+        // Where the spatial layer won, a smaller mesh leaves it more of the
+        // budget: the anti-aliased pixels a coarser mesh misses cost it less
+        // than the vertices that would place them (pic5 at 0.2 bpp 37.7 ->
+        // 38.8 dB; where it does not win, no third trial).
+        if (spatial_best)
+            run_share(kSpatialMeshShare, false, true);
+        else if (progress)
+            progress->unit_done();
     }
     if (best.file.empty()) return Status::success();
     out = std::move(best.file);

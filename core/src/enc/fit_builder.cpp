@@ -168,7 +168,7 @@ std::shared_ptr<Fit> FitBuilder::build(int m, FitKind kind) {
         // Connectivity: rounds of flips from the Delaunay triangulation
         // towards the geodesic mesh; the mesh they reach is the one coded.
         TriMesh g = to_canonical_order(target);
-        f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds, flip_visit_for_version(kVersion));
+        f->flips = plan_flip_rounds(f->mesh, g, f->flip_rounds, flip_visit_for_version(kWriteVersion));
     }
     SplineSums sums = spline_sums(f->mesh, *moments_, inner_threads_);
     if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f->coefficients, &f->gram))
@@ -217,7 +217,7 @@ std::shared_ptr<Fit> FitBuilder::build(int m, FitKind kind) {
         }
         if (flipped) {
             f->mesh = f->dt;
-            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
+            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kWriteVersion));
             // The rounds reach the target (its triangles, stored in
             // another order) nearly always: its fit stands, its sums carry over.
             if (!carry_sums(target, target_sums, f->mesh, sums)) {
@@ -236,7 +236,7 @@ std::shared_ptr<Fit> FitBuilder::build(int m, FitKind kind) {
             if (moved < 0) return nullptr;
             if (moved == 0) break;
             f->mesh = f->dt;
-            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kVersion));
+            f->flips = plan_flip_rounds(f->mesh, target, f->flip_rounds, flip_visit_for_version(kWriteVersion));
             sums = spline_sums(f->mesh, *moments_, inner_threads_);
             if (!fit_spline(f->mesh, build_wedges(f->mesh, {}), sums, L_.grid_w, L_.grid_h, planes_,
                             f->coefficients, &f->gram))
@@ -341,7 +341,7 @@ bool FitBuilder::build_structure_mesh(int m, Fit& f, SplineSums& sums) {
     }
     // The file codes it as flips from the Delaunay triangulation.
     f.mesh = f.dt;
-    f.flips = plan_flip_rounds(f.mesh, target, f.flip_rounds, flip_visit_for_version(kVersion));
+    f.flips = plan_flip_rounds(f.mesh, target, f.flip_rounds, flip_visit_for_version(kWriteVersion));
     if (!carry_sums(target, target_sums, f.mesh, sums)) {
         sums = spline_sums(f.mesh, *moments_, inner_threads_);
         if (!fit_spline(f.mesh, build_wedges(f.mesh, {}), sums, L_.grid_w, L_.grid_h, planes_, f.coefficients,

@@ -94,7 +94,7 @@ Status CandidateSearch::encode_to_budget(size_t budget, Trial& best) {
         Trial smallest;
         size_t min_bytes = trials_.run(4, 255, false, smallest, FitKind::SamplesDelaunay) ? smallest.file.size() : 0;
         std::vector<uint8_t> meta;
-        write_metadata(s_.in.metadata, kVersion, meta);
+        write_metadata(s_.in.metadata, kWriteVersion, meta);
         return Status::failure("gtri: the requested rate (" + std::to_string(budget) +
                                " bytes) is below the smallest file this image can have (" +
                                std::to_string(min_bytes) + " bytes, " + std::to_string(meta.size()) +

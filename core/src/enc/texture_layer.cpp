@@ -30,7 +30,7 @@ std::vector<float> decoded_planes(const std::vector<uint8_t>& file, PlaneLayout&
     if (!s) throw std::runtime_error(s.message);
     std::vector<float> planes = render_payload(mesh, p, &wedges);
     if (c.texture) {
-        s = decode_texture(c.texture, c.texture_size, L.grid_w, L.grid_h, L.channels, planes.data());
+        s = decode_texture(c.texture, c.texture_size, c.header.version, L.grid_w, L.grid_h, L.channels, planes.data());
         if (!s) throw std::runtime_error(s.message);
     }
     return planes;
@@ -51,14 +51,17 @@ struct MeshResidual {
     PlaneLayout layout;
     std::vector<float> base;  // the mesh's coded planes
     TextureCoefficients coefficients;
+    int version = 0;  // of the file with the layer
 };
 
-MeshResidual mesh_residual(const std::vector<uint8_t>& mesh_file, const EncodeInput& in) {
+MeshResidual mesh_residual(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, TextureTransform transform) {
     MeshResidual r;
     r.base = decoded_planes(mesh_file, r.layout);
     std::vector<float> residual = to_coded_planes(*in.image, r.layout);
     for (size_t i = 0; i < residual.size(); ++i) residual[i] -= r.base[i];
-    r.coefficients = analyse_texture(residual, r.layout.grid_w, r.layout.grid_h, r.layout.channels);
+    r.coefficients =
+        analyse_texture(residual, r.layout.grid_w, r.layout.grid_h, r.layout.channels, transform, r.base.data());
+    r.version = version_with_texture(mesh_file, texture_version(transform));
     return r;
 }
 
@@ -66,7 +69,7 @@ MeshResidual mesh_residual(const std::vector<uint8_t>& mesh_file, const EncodeIn
 double psnr_with_layer(const MeshResidual& r, const std::vector<uint8_t>& bytes, const EncodeInput& in) {
     const PlaneLayout& L = r.layout;
     std::vector<float> planes = r.base;
-    if (!decode_texture(bytes.data(), bytes.size(), L.grid_w, L.grid_h, L.channels, planes.data()))
+    if (!decode_texture(bytes.data(), bytes.size(), r.version, L.grid_w, L.grid_h, L.channels, planes.data()))
         throw std::runtime_error("the texture layer does not decode");
     return psnr_of(planes, L, in);
 }
@@ -86,10 +89,10 @@ double file_psnr(const std::vector<uint8_t>& file, const EncodeInput& in) {
 }
 
 bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, size_t budget,
-                       TextureTrial& out) {
+                       TextureTransform transform, TextureTrial& out) {
     if (budget <= mesh_file.size() + chunk_bytes(16)) return false;
     const size_t room = budget - mesh_file.size();
-    const MeshResidual r = mesh_residual(mesh_file, in);
+    const MeshResidual r = mesh_residual(mesh_file, in, transform);
     const PlaneLayout& L = r.layout;
     const TextureCoefficients& t = r.coefficients;
     // The finest step whose chunk fits. Sizes fall with the step code about
@@ -106,7 +109,7 @@ bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput&
     while (good - bad > 1) {
         k = std::clamp(k, bad + 1, good - 1);
         bytes.clear();
-        const size_t n = chunk_bytes(encode_texture(t, texture_steps(L, k), bytes));
+        const size_t n = chunk_bytes(encode_texture(t, texture_steps(L, k), r.version, bytes));
         const double log_n = std::log2(double(n));
         if (n <= room) {
             good = k;
@@ -127,7 +130,7 @@ bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput&
     if (good > kMaxTextureStep) return false;
     bytes.swap(good_bytes);
     out.texture_bytes = bytes.size();
-    out.file = with_texture_chunk(mesh_file, bytes);
+    out.file = with_texture_chunk(mesh_file, bytes, r.version);
     // (The mesh's planes plus the layer: the mesh is not decoded again.)
     out.psnr = psnr_with_layer(r, bytes, in);
     return true;
@@ -135,10 +138,10 @@ bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput&
 
 bool add_texture_layer_for_quality(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, double floor_psnr,
                                    TextureTrial& out) {
-    const MeshResidual r = mesh_residual(mesh_file, in);
+    const MeshResidual r = mesh_residual(mesh_file, in, TextureTransform::Wavelet);
     auto trial = [&](int k, std::vector<uint8_t>& bytes) {
         bytes.clear();
-        encode_texture(r.coefficients, texture_steps(r.layout, k), bytes);
+        encode_texture(r.coefficients, texture_steps(r.layout, k), r.version, bytes);
         return psnr_with_layer(r, bytes, in);
     };
     // The coarsest step that reaches the floor (the PSNR falls as the step
@@ -160,7 +163,7 @@ bool add_texture_layer_for_quality(const std::vector<uint8_t>& mesh_file, const 
     }
     if (!best) return false;
     out.texture_bytes = best_bytes.size();
-    out.file = with_texture_chunk(mesh_file, best_bytes);
+    out.file = with_texture_chunk(mesh_file, best_bytes, r.version);
     out.psnr = best_psnr;
     return true;
 }

@@ -1,6 +1,7 @@
-// The texture layer's encoder stage (format version 12; the layer itself:
-// format/texture_coder.h). Under a rate, after the mesh search: the same
-// budget spent as a mesh plus the wavelet-coded residual of its spline,
+// The texture layer's encoder stage (format version 12, its spatial
+// transform 14; the layer itself: format/texture_coder.h). Under a rate,
+// after the mesh search: the same budget spent as a mesh plus the
+// wavelet-coded (or spatially coded) residual of its spline,
 // with the mesh over a share of the budget (none: four corners and the
 // image's mean plane, the photograph's best), the layer filling the rest at
 // the finest step that fits; the file with the highest PSNR is kept, the
@@ -12,6 +13,7 @@
 #include <vector>
 
 #include "common/planes.h"
+#include "format/texture_coder.h"
 #include "gtri/codec.h"
 
 namespace gtri {
@@ -32,10 +34,10 @@ std::vector<int> texture_steps(const PlaneLayout& L, int k);
 // against the image it was encoded from.
 double file_psnr(const std::vector<uint8_t>& file, const EncodeInput& in);
 
-// `mesh_file` with the finest texture layer that keeps the whole within
-// `budget` bytes; false when not even the coarsest step fits.
+// `mesh_file` with the finest texture layer of `transform` that keeps the
+// whole within `budget` bytes; false when not even the coarsest step fits.
 bool add_texture_layer(const std::vector<uint8_t>& mesh_file, const EncodeInput& in, size_t budget,
-                       TextureTrial& out);
+                       TextureTransform transform, TextureTrial& out);
 
 // Under a quality: `mesh_file` with the coarsest texture layer whose
 // decode reaches `floor_psnr` (so the smallest such file the layer gives);

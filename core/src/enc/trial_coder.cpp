@@ -85,7 +85,7 @@ void TrialCoder::crossed_pixel_rows(const TriMesh& fine, const Wedges& wedges, c
 }
 
 bool TrialCoder::antialias_sharp_spline(const Fit& f, SharpSpline& s) const {
-    if (kVersion < 9 || std::none_of(s.sharp.begin(), s.sharp.end(), [](uint8_t b) { return b != 0; })) return true;
+    if (kWriteVersion < 9 || std::none_of(s.sharp.begin(), s.sharp.end(), [](uint8_t b) { return b != 0; })) return true;
     // The pixels the sharp edges cross, fitted as the decoder would draw
     // them anti-aliased; kept if that fit is closer to the image.
     const Wedges wedges = build_wedges(f.mesh, s.sharp);
@@ -147,7 +147,7 @@ bool TrialCoder::choose_lines(const Fit& f, double mean_weight, const VertexGrap
         std::swap(p.line, c.line);
         std::swap(p.line_values, c.values);
         std::vector<uint8_t> out;
-        const bool ok = write_payload_tail(p, kVersion, f.mesh, *f.head, out, nullptr, &graph);
+        const bool ok = write_payload_tail(p, kWriteVersion, f.mesh, *f.head, out, nullptr, &graph);
         std::swap(p.line, c.line);
         std::swap(p.line_values, c.values);
         bits = out.size() * 8;
@@ -270,7 +270,7 @@ bool TrialCoder::code_trial(int m, uint8_t qy, Trial& t, Payload& p, std::shared
     }
     if (std::all_of(p.snaps.begin(), p.snaps.end(), [](const Snaps& s) { return s.empty(); })) p.snaps.clear();
     std::vector<uint8_t> payload;
-    const int version = kVersion;
+    const int version = kWriteVersion;
     if (!f->head) {
         // Positions and flips: coded once per mesh. (The flips turn the
         // Delaunay triangulation into f->mesh, the mesh the tail codes on.)

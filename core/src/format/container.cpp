@@ -129,8 +129,14 @@ static std::vector<uint8_t> with_chunk_before_payload(const std::vector<uint8_t>
     return out;
 }
 
-std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture) {
-    return with_chunk_before_payload(file, 'X', texture, kTextureVersion);
+std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture,
+                                        int version) {
+    return with_chunk_before_payload(file, 'X', texture, uint8_t(std::max(version, kTextureVersion)));
+}
+
+int version_with_texture(const std::vector<uint8_t>& file, int version) {
+    if (file.size() < 5) throw std::invalid_argument("version_with_texture: not a gtri file");
+    return std::max({int(file[4]), version, kTextureVersion});
 }
 
 std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette) {

@@ -27,8 +27,12 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // the texture layer, an 'X' chunk before the payload (texture_coder.h).
 // Version 13 lets channels differ in pixel type (a 'C' chunk) and adds the
 // palette layer, an 'L' chunk before the payload (palette_coder.h); it is
-// what the encoder writes. Readers read all thirteen.
-constexpr uint8_t kVersion = 13;
+// what the encoder writes. Version 14 starts the texture layer with the
+// byte of its transform and adds the spatial one (texture_coder.h); the
+// encoder writes it for a file whose layer is spatial. Readers read all
+// fourteen.
+constexpr uint8_t kVersion = 14;
+constexpr uint8_t kWriteVersion = 13;  // a mesh file's, raised by a layer that needs more
 constexpr int kTextureVersion = 12;
 constexpr int kChannelTypesVersion = 13;
 constexpr int kPaletteVersion = 13;
@@ -113,8 +117,11 @@ void write_container(const Header& h, const std::vector<std::string>& names,
 
 // A whole file (as write_container wrote it) with an 'X' chunk holding
 // `texture` inserted before its payload chunk, its version raised to
-// kTextureVersion if below. `file` must parse.
-std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture);
+// `version` (at least kTextureVersion) if below. `file` must parse.
+std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& texture,
+                                        int version = kTextureVersion);
+// The version a file will have once `with_texture_chunk(file, _, version)` is done.
+int version_with_texture(const std::vector<uint8_t>& file, int version);
 // The same with an 'L' chunk holding `palette` (version kPaletteVersion).
 std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette);
 

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <stdexcept>
 #include <string>
 
 #include "common/wavelet.h"
@@ -40,6 +41,10 @@ constexpr int kBlock = 8;  // zero blocks: kBlock x kBlock coefficients of a ban
 constexpr int kGroups = 3;        // detail bands by level: 1, 2, 3 and coarser
 constexpr int kClasses = 10;      // of the neighbourhood's magnitude
 constexpr int kParentClasses = 3;  // of the parent's
+// A spatial layer's samples also by how much the mesh's own decode varies
+// around them: its residual lies along the decode's edges, and where the
+// decode is flat there is almost none.
+constexpr int kEdgeClasses = 5;
 
 int magnitude_class(int s) {
     static const uint8_t table[49] = {0, 1, 2, 3, 3, 4, 4, 5, 5, 5, 6, 6, 6, 6, 7, 7, 7, 7, 7, 7, 8, 8, 8, 8, 8,
@@ -50,6 +55,8 @@ int magnitude_class(int s) {
 struct PlaneModels {
     BitModel block[kGroups][6];
     BitModel zero[kGroups][kClasses * kParentClasses];
+    BitModel spatial_block[12];
+    BitModel spatial_zero[kClasses * kParentClasses * kEdgeClasses];
     BitModel sign[3][9];
     BitModel above1[kGroups][kClasses], above2[kGroups][kClasses];
     UIntModel rest[kGroups][2];
@@ -86,15 +93,23 @@ bool code_low_band(IO& io, PlaneModels& m, int32_t* q, int stride, const BandRec
 
 // A detail band: its zero-block flags first, then its coefficients in raster
 // order, those of zero blocks skipped (0).
+// `parent`: the band's parent (the band of the next coarser level, at
+// half the coordinates: parent_shift 1) or, in a spatial layer, the
+// largest magnitudes of the channels coded before (the same coordinates:
+// parent_shift 0), or null.
+// `edges` (a spatial layer's only): each sample's edge class, else null.
 template <class IO>
 bool code_detail_band(IO& io, PlaneModels& m, int32_t* q, int stride, const BandRect& r, int group,
-                      int orientation, const int32_t* parent, const BandRect* pr) {
+                      int orientation, const int32_t* parent, const BandRect* pr, int parent_shift = 1,
+                      const uint8_t* edges = nullptr) {
     const int bw = (r.w + kBlock - 1) / kBlock, bh = (r.h + kBlock - 1) / kBlock;
     std::vector<uint8_t> nonzero(size_t(bw) * size_t(bh));
     auto parent_at = [&](int x, int y) -> int32_t {
         if (!parent) return 0;
-        return parent[size_t(std::min(y / 2, pr->h - 1)) * stride + std::min(x / 2, pr->w - 1)];
+        return parent[size_t(std::min(y >> parent_shift, pr->h - 1)) * stride +
+                      std::min(x >> parent_shift, pr->w - 1)];
     };
+    const int parent_stride = 1 << parent_shift;
     for (int by = 0; by < bh; ++by)
         for (int bx = 0; bx < bw; ++bx) {
             int any = 0;
@@ -106,14 +121,25 @@ bool code_detail_band(IO& io, PlaneModels& m, int32_t* q, int stride, const Band
                     }
             int parent_any = 0;
             if (parent)
-                for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !parent_any; y += 2)
-                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); x += 2)
+                for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !parent_any; y += parent_stride)
+                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); x += parent_stride)
                         if (parent_at(x, y)) {
                             parent_any = 1;
                             break;
                         }
             const int ctx = (bx > 0 ? nonzero[size_t(by) * bw + bx - 1] : 0) +
                             (by > 0 ? nonzero[size_t(by - 1) * bw + bx] : 0) + 3 * parent_any;
+            if (edges) {
+                int edge = 0;
+                for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !edge; ++y)
+                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); ++x)
+                        if (edges[size_t(y) * stride + x] >= 2) {
+                            edge = 1;
+                            break;
+                        }
+                nonzero[size_t(by) * bw + bx] = uint8_t(io.bit(m.spatial_block[ctx + 6 * edge], any));
+                continue;
+            }
             nonzero[size_t(by) * bw + bx] = uint8_t(io.bit(m.block[group][ctx], any));
         }
     for (int y = 0; y < r.h; ++y)
@@ -128,7 +154,10 @@ bool code_detail_band(IO& io, PlaneModels& m, int32_t* q, int stride, const Band
             const int cls = magnitude_class(s);
             const int pc = cap(parent_at(x, y), 2);
             const int32_t v = *p;
-            if (!io.bit(m.zero[group][cls * kParentClasses + pc], v != 0)) {
+            BitModel& zero = edges ? m.spatial_zero[(cls * kParentClasses + pc) * kEdgeClasses +
+                                                    edges[size_t(y) * stride + x]]
+                                   : m.zero[group][cls * kParentClasses + pc];
+            if (!io.bit(zero, v != 0)) {
                 *p = 0;
                 continue;
             }
@@ -149,10 +178,17 @@ bool code_detail_band(IO& io, PlaneModels& m, int32_t* q, int stride, const Band
     return true;
 }
 
-// Every band of one plane's levels, coarse to fine.
+// Every band of one plane's levels, coarse to fine; a spatial plane is
+// one detail band (the finest group's models), its parent `prior`: where
+// the channels before it have levels (an edge's residual is in all).
 template <class IO>
-bool code_plane(IO& io, int32_t* q, int w, int h, int levels) {
+bool code_plane(IO& io, int32_t* q, int w, int h, int levels, TextureTransform transform,
+                const int32_t* prior = nullptr, const uint8_t* edges = nullptr) {
     PlaneModels m;
+    if (transform == TextureTransform::Spatial) {
+        const BandRect whole{0, 0, w, h};
+        return code_detail_band(io, m, q, w, whole, 0, 1, prior, &whole, 0, edges);
+    }
     for (int b = 0; b < band_count(levels); ++b) {
         const BandRect r = band_rect(w, h, levels, b);
         if (r.w <= 0 || r.h <= 0) continue;
@@ -174,8 +210,10 @@ bool code_plane(IO& io, int32_t* q, int w, int h, int levels) {
     return true;
 }
 
-// The steps of every band of a plane at step code `code`.
-std::vector<float> band_steps(int levels, int code) {
+// The steps of every band of a plane at step code `code` (a spatial
+// plane's one band: the step itself).
+std::vector<float> band_steps(int levels, TextureTransform transform, int code) {
+    if (transform == TextureTransform::Spatial) return {texture_step(code)};
     std::vector<float> steps(size_t(band_count(levels)));
     for (int b = 0; b < band_count(levels); ++b)
         steps[size_t(b)] = float(double(texture_step(code)) / std::sqrt(band_energy(levels, b)));
@@ -207,34 +245,99 @@ float texture_step(int code) {
     return std::ldexp(kStepMantissa[code % 64], code / 64 - 32);
 }
 
-TextureCoefficients analyse_texture(const std::vector<float>& residual, int width, int height, int channels) {
+int texture_version(TextureTransform t) { return t == TextureTransform::Spatial ? kTextureTransformVersion : 12; }
+
+namespace {
+
+// A spatial layer's edge classes: the largest difference between a sample
+// of the planes the layer is added to and its 3 x 3 neighbours (clamped at
+// the borders), over all channels, against 0.5, 3, 12 and 40 / 255.
+std::vector<uint8_t> edge_classes(const float* base, int w, int h, int channels) {
+    static const float limits[kEdgeClasses - 1] = {0.5f / 255.0f, 3.0f / 255.0f, 12.0f / 255.0f, 40.0f / 255.0f};
+    const size_t n = size_t(w) * size_t(h);
+    std::vector<float> spread(n, 0.0f);
+    for (int c = 0; c < channels; ++c) {
+        const float* p = base + size_t(c) * n;
+        for (int y = 0; y < h; ++y)
+            for (int x = 0; x < w; ++x) {
+                const float v = p[size_t(y) * w + x];
+                float d = spread[size_t(y) * w + x];
+                for (int dy = -1; dy <= 1; ++dy)
+                    for (int dx = -1; dx <= 1; ++dx) {
+                        const int yy = std::clamp(y + dy, 0, h - 1), xx = std::clamp(x + dx, 0, w - 1);
+                        d = std::max(d, std::fabs(p[size_t(yy) * w + xx] - v));
+                    }
+                spread[size_t(y) * w + x] = d;
+            }
+    }
+    std::vector<uint8_t> classes(n);
+    for (size_t i = 0; i < n; ++i) {
+        int k = 0;
+        while (k < kEdgeClasses - 1 && spread[i] >= limits[k]) ++k;
+        classes[i] = uint8_t(k);
+    }
+    return classes;
+}
+
+// A spatial layer's prior: each sample's largest magnitude over the
+// channels coded so far.
+void add_to_prior(const std::vector<int32_t>& q, std::vector<int32_t>& prior) {
+    if (prior.empty()) prior.assign(q.size(), 0);
+    for (size_t i = 0; i < q.size(); ++i) prior[i] = std::max(prior[i], std::abs(q[i]));
+}
+
+// Band b of a plane as coded: the wavelet's, or the whole spatial plane.
+BandRect coded_band(int w, int h, int levels, TextureTransform transform, int b) {
+    return transform == TextureTransform::Spatial ? BandRect{0, 0, w, h} : band_rect(w, h, levels, b);
+}
+int coded_bands(int levels, TextureTransform transform) {
+    return transform == TextureTransform::Spatial ? 1 : band_count(levels);
+}
+// The LL band (rounded, no offset) is the wavelet's band 0 only.
+bool is_low_band(TextureTransform transform, int b) { return transform == TextureTransform::Wavelet && b == 0; }
+
+}  // namespace
+
+TextureCoefficients analyse_texture(const std::vector<float>& residual, int width, int height, int channels,
+                                    TextureTransform transform, const float* base) {
     TextureCoefficients t;
     t.width = width;
     t.height = height;
     t.channels = channels;
-    t.levels = wavelet_levels(width, height);
+    t.transform = transform;
+    t.levels = transform == TextureTransform::Spatial ? 0 : wavelet_levels(width, height);
     t.coefficients = residual;
     const size_t n = size_t(width) * size_t(height);
-    for (int c = 0; c < channels; ++c) forward_dwt97(t.coefficients.data() + size_t(c) * n, width, height, t.levels);
+    if (transform == TextureTransform::Wavelet)
+        for (int c = 0; c < channels; ++c)
+            forward_dwt97(t.coefficients.data() + size_t(c) * n, width, height, t.levels);
+    else if (base)
+        t.edges = edge_classes(base, width, height, channels);
+    else
+        t.edges.assign(n, 0);
     return t;
 }
 
-size_t encode_texture(const TextureCoefficients& t, const std::vector<int>& steps, std::vector<uint8_t>& out) {
+size_t encode_texture(const TextureCoefficients& t, const std::vector<int>& steps, int version,
+                      std::vector<uint8_t>& out) {
+    if (version < texture_version(t.transform))
+        throw std::invalid_argument("encode_texture: the transform needs a later file version");
     const size_t start = out.size();
     const size_t n = size_t(t.width) * size_t(t.height);
+    if (version >= kTextureTransformVersion) out.push_back(uint8_t(t.transform));
     out.push_back(uint8_t(kOffsetByte));
     for (int c = 0; c < t.channels; ++c) put_varint(out, uint32_t(steps[size_t(c)]));
     RangeEncoder rc(out);
     Encoding io{rc};
-    std::vector<int32_t> q(n);
+    std::vector<int32_t> q(n), prior;
     for (int c = 0; c < t.channels; ++c) {
         if (steps[size_t(c)] == 0) continue;
-        const std::vector<float> step = band_steps(t.levels, steps[size_t(c)]);
+        const std::vector<float> step = band_steps(t.levels, t.transform, steps[size_t(c)]);
         const float* coef = t.coefficients.data() + size_t(c) * n;
-        for (int b = 0; b < band_count(t.levels); ++b) {
-            const BandRect r = band_rect(t.width, t.height, t.levels, b);
+        for (int b = 0; b < coded_bands(t.levels, t.transform); ++b) {
+            const BandRect r = coded_band(t.width, t.height, t.levels, t.transform, b);
             const float inv = 1.0f / step[size_t(b)];
-            const float rounding = b == 0 ? 0.5f : kRounding;
+            const float rounding = is_low_band(t.transform, b) ? 0.5f : kRounding;
             for (int y = r.y0; y < r.y0 + r.h; ++y)
                 for (int x = r.x0; x < r.x0 + r.w; ++x) {
                     const size_t i = size_t(y) * t.width + x;
@@ -243,16 +346,31 @@ size_t encode_texture(const TextureCoefficients& t, const std::vector<int>& step
                     q[i] = coef[i] < 0 ? -level : level;
                 }
         }
-        code_plane(io, q.data(), t.width, t.height, t.levels);
+        code_plane(io, q.data(), t.width, t.height, t.levels, t.transform, prior.empty() ? nullptr : prior.data(),
+                   t.edges.empty() ? nullptr : t.edges.data());
+        if (t.transform == TextureTransform::Spatial) add_to_prior(q, prior);
     }
     rc.finish();
     return out.size() - start;
 }
 
-Status decode_texture(const uint8_t* data, size_t size, int width, int height, int channels, float* planes) {
+TextureTransform texture_transform(const uint8_t* data, size_t size, int version) {
+    return version >= kTextureTransformVersion && size > 0 && data[0] == uint8_t(TextureTransform::Spatial)
+               ? TextureTransform::Spatial
+               : TextureTransform::Wavelet;
+}
+
+Status decode_texture(const uint8_t* data, size_t size, int version, int width, int height, int channels,
+                      float* planes, const float* base) {
     auto corrupt = [](const std::string& what) { return Status::failure("corrupt gtri file: texture layer " + what); };
     size_t pos = 0;
     if (size < 1) return corrupt("is empty");
+    TextureTransform transform = TextureTransform::Wavelet;
+    if (version >= kTextureTransformVersion) {
+        if (data[pos] > uint8_t(TextureTransform::Spatial)) return corrupt("names an unknown transform");
+        transform = TextureTransform(data[pos++]);
+        if (pos >= size) return corrupt("ends after its transform");
+    }
     const float offset = float(int(data[pos++]) - 64) / 256.0f;
     std::vector<int> steps(static_cast<size_t>(channels));
     for (int c = 0; c < channels; ++c) {
@@ -261,23 +379,29 @@ Status decode_texture(const uint8_t* data, size_t size, int width, int height, i
         if (v > uint32_t(kMaxTextureStep)) return corrupt("has a step out of range");
         steps[size_t(c)] = int(v);
     }
-    const int levels = wavelet_levels(width, height);
+    const int levels = transform == TextureTransform::Spatial ? 0 : wavelet_levels(width, height);
     const size_t n = size_t(width) * size_t(height);
     RangeDecoder rc(data + pos, size - pos);
     Decoding io{rc};
-    std::vector<int32_t> q;
+    std::vector<int32_t> q, prior;
     std::vector<float> plane;
+    const std::vector<uint8_t> edges = transform == TextureTransform::Spatial
+                                           ? edge_classes(base ? base : planes, width, height, channels)
+                                           : std::vector<uint8_t>();
     for (int c = 0; c < channels; ++c) {
         if (steps[size_t(c)] == 0) continue;
         q.assign(n, 0);
-        if (!code_plane(io, q.data(), width, height, levels)) return corrupt("holds a level out of range");
+        if (!code_plane(io, q.data(), width, height, levels, transform, prior.empty() ? nullptr : prior.data(),
+                        edges.empty() ? nullptr : edges.data()))
+            return corrupt("holds a level out of range");
+        if (transform == TextureTransform::Spatial) add_to_prior(q, prior);
         if (rc.overrun()) return corrupt("is truncated");
-        const std::vector<float> step = band_steps(levels, steps[size_t(c)]);
+        const std::vector<float> step = band_steps(levels, transform, steps[size_t(c)]);
         plane.assign(n, 0.0f);
-        for (int b = 0; b < band_count(levels); ++b) {
-            const BandRect r = band_rect(width, height, levels, b);
+        for (int b = 0; b < coded_bands(levels, transform); ++b) {
+            const BandRect r = coded_band(width, height, levels, transform, b);
             const float s = step[size_t(b)];
-            const float off = b == 0 ? 0.0f : offset;
+            const float off = is_low_band(transform, b) ? 0.0f : offset;
             for (int y = r.y0; y < r.y0 + r.h; ++y)
                 for (int x = r.x0; x < r.x0 + r.w; ++x) {
                     const size_t i = size_t(y) * width + x;
@@ -285,7 +409,7 @@ Status decode_texture(const uint8_t* data, size_t size, int width, int height, i
                     if (v) plane[i] = (v < 0 ? -1.0f : 1.0f) * (float(std::abs(v)) + off) * s;
                 }
         }
-        inverse_dwt97(plane.data(), width, height, levels);
+        if (transform == TextureTransform::Wavelet) inverse_dwt97(plane.data(), width, height, levels);
         float* dst = planes + size_t(c) * n;
         // (Within the half range, as every decoded value: a hostile layer cannot make infinities.)
         for (size_t i = 0; i < n; ++i) dst[i] = std::clamp(dst[i] + plane[i], -65504.0f, 65504.0f);
