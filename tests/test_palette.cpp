@@ -3,10 +3,12 @@
 // the encoder's use of it.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <cmath>
 #include <cstring>
 #include <random>
 
+#include "common/byte_io.h"
 #include "common/crc32.h"
 #include "format/container.h"
 #include "format/palette_coder.h"
@@ -17,8 +19,10 @@ using namespace gtri;
 
 namespace {
 
-// Ellipses of flat values, as the Shepp-Logan phantom: `k` values in all.
-Image flat_regions(int w, int h, int channels, int k, unsigned seed) {
+// Ellipses of flat values, as the Shepp-Logan phantom: `k` values in all;
+// with `levels` (255, 65535) each value a level of that many, as an integer
+// image reads (clamped to [0, 1]).
+Image flat_regions(int w, int h, int channels, int k, unsigned seed, int levels = 0) {
     std::mt19937 rng(seed);
     std::vector<std::array<double, 4>> blobs;
     for (int i = 0; i < 6; ++i)
@@ -32,7 +36,9 @@ Image flat_regions(int w, int h, int channels, int k, unsigned seed) {
             if (dx * dx + dy * dy < 1) label = int(i + 1) % k;
         }
         if (k > 7) label = (label * 37 + (x / 3) * 11 + (y / 5) * 5) % k;  // more values than blobs
-        return float(label) / float(k) * (1.0f + 0.25f * float(c)) - 0.1f * float(c);
+        const float v = float(label) / float(k) * (1.0f + 0.25f * float(c)) - 0.1f * float(c);
+        if (!levels) return v;
+        return float(std::lround(std::clamp(double(v), 0.0, 1.0) * levels)) / float(levels);
     });
 }
 
@@ -43,20 +49,44 @@ bool same_bits(const Image& a, const Image& b) {
 }  // namespace
 
 TEST(Palette, RoundTripsEveryPixelExactly) {
-    for (auto [w, h, channels, k] : std::vector<std::array<int, 4>>{
-             {1, 1, 1, 1}, {7, 1, 2, 2}, {1, 9, 3, 3}, {40, 30, 1, 6}, {64, 48, 4, 256}, {33, 17, 5, 40}}) {
-        const Image img = flat_regions(w, h, channels, k, unsigned(w * 31 + k));
+    // Colours of any value (version 13's floats) and of 8 and 16-bit levels
+    // (version 14's levels).
+    for (int levels : {0, 255, 65535})
+        for (auto [w, h, channels, k] : std::vector<std::array<int, 4>>{
+                 {1, 1, 1, 1}, {7, 1, 2, 2}, {1, 9, 3, 3}, {40, 30, 1, 6}, {64, 48, 4, 256}, {33, 17, 5, 40}}) {
+            const Image img = flat_regions(w, h, channels, k, unsigned(w * 31 + k), levels);
+            PaletteImage p;
+            ASSERT_TRUE(make_palette_image(img, p)) << w << "x" << h;
+            EXPECT_LE(p.size(), k);
+            std::vector<uint8_t> body;
+            const int version = encode_palette(p, body);
+            // (Floats that happen to be levels, as 0 and 1, are written as levels.)
+            if (levels) {
+                EXPECT_EQ(version, kPaletteLevelsVersion);
+                if (levels == 255) {
+                    EXPECT_EQ(body[varint_size(uint64_t(p.size()))], kPaletteLevels8);
+                }
+            }
+            Image out;
+            out.resize(w, h, channels);
+            Status s = decode_palette(body.data(), body.size(), version, w, h, channels, &out);
+            ASSERT_TRUE(s) << s.message;
+            EXPECT_TRUE(same_bits(out, img)) << w << "x" << h << " k " << k << " levels " << levels;
+            EXPECT_TRUE(decode_palette(body.data(), body.size(), version, w, h, channels, nullptr));
+        }
+    // Levels cost a fraction of floats: 250 colours of 3 channels.
+    {
+        const Image img = flat_regions(120, 100, 3, 250, 17, 255);
         PaletteImage p;
-        ASSERT_TRUE(make_palette_image(img, p)) << w << "x" << h;
-        EXPECT_LE(p.size(), k);
-        std::vector<uint8_t> body;
-        encode_palette(p, body);
-        Image out;
-        out.resize(w, h, channels);
-        Status s = decode_palette(body.data(), body.size(), w, h, channels, &out);
-        ASSERT_TRUE(s) << s.message;
-        EXPECT_TRUE(same_bits(out, img)) << w << "x" << h << " k " << k;
-        EXPECT_TRUE(decode_palette(body.data(), body.size(), w, h, channels, nullptr));
+        ASSERT_TRUE(make_palette_image(img, p));
+        std::vector<uint8_t> levels_body;
+        ASSERT_EQ(encode_palette(p, levels_body), kPaletteLevelsVersion);
+        PaletteImage as_floats = p;
+        for (float& v : as_floats.colours) v = std::nextafter(v, 2.0f);  // (no longer levels)
+        std::vector<uint8_t> float_body;
+        ASSERT_EQ(encode_palette(as_floats, float_body), 13);
+        EXPECT_LT(levels_body.size() + size_t(p.size()) * 3 * 3, float_body.size())
+            << levels_body.size() << " against " << float_body.size();
     }
     // Flat regions cost little: the phantom-like image under a byte a row.
     const Image img = flat_regions(200, 160, 1, 6, 3);
@@ -71,23 +101,33 @@ TEST(Palette, RoundTripsEveryPixelExactly) {
 }
 
 TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
-    const Image img = flat_regions(48, 40, 3, 9, 5);
-    PaletteImage p;
-    ASSERT_TRUE(make_palette_image(img, p));
-    std::vector<uint8_t> body;
-    encode_palette(p, body);
     Image out;
     out.resize(48, 40, 3);
-    // Every cut is an error (the labels' coder runs out).
-    for (size_t n = 0; n < body.size(); ++n) EXPECT_FALSE(decode_palette(body.data(), n, 48, 40, 3, &out)) << n;
-    // Every flipped byte: an error, or a paint of finite colours in range.
-    std::mt19937 rng(7);
-    for (size_t i = 0; i < body.size(); ++i) {
-        std::vector<uint8_t> bad = body;
-        bad[i] ^= uint8_t(1 + rng() % 255);
-        if (decode_palette(bad.data(), bad.size(), 48, 40, 3, &out)) {
-            for (float v : out.data) EXPECT_TRUE(std::isfinite(v) && std::fabs(v) <= 65504.0f);
+    for (int levels : {0, 255}) {
+        const Image img = flat_regions(48, 40, 3, 9, 5, levels);
+        PaletteImage p;
+        ASSERT_TRUE(make_palette_image(img, p));
+        std::vector<uint8_t> body;
+        const int version = encode_palette(p, body);
+        // Every cut is an error (the labels' coder runs out).
+        for (size_t n = 0; n < body.size(); ++n)
+            EXPECT_FALSE(decode_palette(body.data(), n, version, 48, 40, 3, &out)) << n << " levels " << levels;
+        // Every flipped byte: an error, or a paint of finite colours in range.
+        std::mt19937 rng(7);
+        for (size_t i = 0; i < body.size(); ++i) {
+            std::vector<uint8_t> bad = body;
+            bad[i] ^= uint8_t(1 + rng() % 255);
+            if (decode_palette(bad.data(), bad.size(), version, 48, 40, 3, &out)) {
+                for (float v : out.data) EXPECT_TRUE(std::isfinite(v) && std::fabs(v) <= 65504.0f);
+            }
         }
+    }
+    // A colour form version 14 does not know.
+    {
+        const std::vector<uint8_t> bad = {2, 3, 0, 0, 0, 0};
+        const Status s = decode_palette(bad.data(), bad.size(), kPaletteLevelsVersion, 48, 40, 3, &out);
+        EXPECT_FALSE(s);
+        EXPECT_NE(s.message.find("unknown palette colour form"), std::string::npos) << s.message;
     }
     // Sizes and colours a body may not have.
     auto with_header = [&](uint64_t k, float colour) {
@@ -108,13 +148,13 @@ TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
              {with_header(2, NAN), "bad palette colour"},
              {with_header(2, 1e6f), "bad palette colour"},
              {std::vector<uint8_t>{5, 0, 0}, "truncated"}}) {
-        Status s = decode_palette(bad.data(), bad.size(), 48, 40, 3, &out);
+        Status s = decode_palette(bad.data(), bad.size(), 13, 48, 40, 3, &out);
         EXPECT_FALSE(s) << says;
         EXPECT_NE(s.message.find(says), std::string::npos) << s.message;
     }
     // More colours than pixels.
     std::vector<uint8_t> three = with_header(3, 0.5f);
-    EXPECT_FALSE(decode_palette(three.data(), three.size(), 2, 1, 3, &out));
+    EXPECT_FALSE(decode_palette(three.data(), three.size(), 13, 2, 1, 3, &out));
 }
 
 // The 'L' chunk: only from version 13, at most once, not empty, never
@@ -173,7 +213,7 @@ TEST(Palette, EncoderWritesFlatImagesExactly) {
     ASSERT_TRUE(decode(file.data(), file.size(), out, info));
     EXPECT_TRUE(same_bits(out, img));
     EXPECT_EQ(info.palette_bytes * 8, st.palette_bits);
-    EXPECT_EQ(info.version, 13);
+    EXPECT_EQ(info.version, 13);  // (colours that are not levels: floats)
     // Half size: the box mean of the exact image.
     ParsedFilePtr f;
     ASSERT_TRUE(parse(file.data(), file.size(), f));
@@ -236,4 +276,64 @@ TEST(Palette, VersionThirteenPaletteFilesDecodeAsRecorded) {
         for (int x = 0; x < 64; ++x)
             ASSERT_NEAR(out.plane(0)[size_t(y) * 64 + x], ref.plane(0)[size_t(176 + y) * ref.width + 168 + x], 1e-7)
                 << x << "," << y;
+}
+
+TEST(Palette, VersionFourteenLevelPaletteFilesDecodeAsRecorded) {
+    // Written by the first encoder of palette levels through the plugin (a
+    // 64 x 48 crop of the horse silhouette, testimages/horse.png from (16,
+    // 208), 8-bit RGBA, 113 distinct pixels, at 4 bpp): every sample of the
+    // crop, to the last bit of its float (the test reads the PNG through
+    // OIIO, which multiplies by 1/255 where the decoder divides by 255).
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v14_horse_palette64.gtri");
+    Image ref;
+    ASSERT_TRUE(gtri_test::load_test_image("horse.png", ref));
+    Image out;
+    FileInfo info;
+    Status s = decode(file.data(), file.size(), out, info);
+    ASSERT_TRUE(s) << s.message;
+    EXPECT_EQ(info.version, kPaletteLevelsVersion);
+    EXPECT_GT(info.palette_bytes, 0u);
+    ASSERT_EQ(out.width, 64);
+    ASSERT_EQ(out.height, 48);
+    ASSERT_EQ(out.channels, 4);
+    const Image crop = gtri_test::crop(ref, 16, 208, 64, 48);
+    for (size_t i = 0; i < out.data.size(); ++i) {
+        ASSERT_NEAR(out.data[i], crop.data[i], 1e-7) << i;
+        ASSERT_EQ(std::lround(out.data[i] * 255.0), std::lround(crop.data[i] * 255.0)) << i;
+    }
+}
+
+TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {
+    // The horse crop as OIIO converts 8-bit samples (level × 1/255, which
+    // for about half the levels is not level / 255 in the last bit): as an
+    // 8-bit image its colours are levels (version 14) and the file reads
+    // back every level; the same floats as a float image must come back bit
+    // for bit, so their colours stay floats (version 13).
+    Image ref;
+    ASSERT_TRUE(gtri_test::load_test_image("horse.png", ref));
+    const Image img = gtri_test::crop(ref, 16, 208, 64, 48);
+    for (PixelType type : {PixelType::UInt8, PixelType::Float}) {
+        EncodeInput in;
+        in.image = &img;
+        in.pixel_type = type;
+        in.alpha_channel = 3;
+        EncodeParams p;
+        p.target_bpp = 8;  // (the float colours alone are 1,808 bytes)
+        p.effort = 1;
+        std::vector<uint8_t> file;
+        EncodeStats st;
+        ASSERT_TRUE(encode(in, p, file, &st));
+        EXPECT_GT(st.palette_bits, 0u);
+        FileInfo info;
+        Image out;
+        ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+        if (type == PixelType::UInt8) {
+            EXPECT_EQ(info.version, kPaletteLevelsVersion);
+            for (size_t i = 0; i < out.data.size(); ++i)
+                ASSERT_EQ(std::lround(out.data[i] * 255.0), std::lround(img.data[i] * 255.0)) << i;
+        } else {
+            EXPECT_EQ(info.version, 13);
+            EXPECT_TRUE(same_bits(out, img));
+        }
+    }
 }

@@ -106,7 +106,7 @@ static Status render_into(const Container& c, const PlaneLayout& L, const TriMes
     }
     // (Version 13: a palette layer holds every pixel exactly.)
     if (c.palette) {
-        Status s = decode_palette(c.palette, c.palette_size, L.width, L.height, L.channels, &out);
+        Status s = decode_palette(c.palette, c.palette_size, c.header.version, L.width, L.height, L.channels, &out);
         if (!s) return s;
     }
     if (mesh_out) *mesh_out = public_mesh(mesh, p);
@@ -140,7 +140,7 @@ Status parse(const uint8_t* data, size_t size, ParsedFilePtr& out) {
         s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, f->payload,
                          f->mesh, &f->wedges, render_threads(0));
         if (!s) return s;
-        if (c.palette && !(s = decode_palette(c.palette, c.palette_size, L.width, L.height, L.channels, nullptr)))
+        if (c.palette && !(s = decode_palette(c.palette, c.palette_size, c.header.version, L.width, L.height, L.channels, nullptr)))
             return s;
         out = std::move(f);
         return Status::success();

@@ -396,20 +396,37 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
     PaletteImage palette;
     if (!make_palette_image(*in.image, palette)) return false;
     std::vector<uint8_t> body;
-    encode_palette(palette, body);
+    // (An image read back as integers, 8 or 16-bit, is exact when its
+    // levels are: the last bit of their floats is not read.)
+    const std::vector<PixelType> types = channel_types_of(in);
+    const bool integer_image = std::all_of(types.begin(), types.end(), [](PixelType t) {
+        return t == PixelType::UInt8 || t == PixelType::UInt16;
+    });
+    const int version = encode_palette(palette, body, integer_image);
     if (body.size() >= limit) return false;
     CandidateOptions o;
     o.inner_threads = threads;
     CandidateEncoder enc(in, four_corner_params(params), o);
     std::vector<uint8_t> mesh;
     if (!enc.encode(mesh, &stats)) return false;
-    file = with_palette_chunk(mesh, body);
+    file = with_palette_chunk(mesh, body, version);
     Image back;
     FileInfo info;
     const Image& img = *in.image;
-    if (!decode(file.data(), file.size(), back, info, nullptr, threads) || back.data.size() != img.data.size() ||
-        std::memcmp(back.data.data(), img.data.data(), img.data.size() * sizeof(float)) != 0)
+    if (!decode(file.data(), file.size(), back, info, nullptr, threads) || back.data.size() != img.data.size())
         return false;
+    if (integer_image) {
+        // Every sample the same level of its channel's type.
+        const size_t plane = size_t(img.width) * size_t(img.height);
+        for (int c = 0; c < img.channels; ++c) {
+            const double levels = types[size_t(c)] == PixelType::UInt8 ? 255.0 : 65535.0;
+            for (size_t i = 0; i < plane; ++i)
+                if (std::lround(double(back.plane(c)[i]) * levels) != std::lround(double(img.plane(c)[i]) * levels))
+                    return false;
+        }
+    } else if (std::memcmp(back.data.data(), img.data.data(), img.data.size() * sizeof(float)) != 0) {
+        return false;
+    }
     stats.bytes = file.size();
     stats.psnr = 99.0;  // (every sample as it was: the convention for exact)
     stats.texture_bits = 0;

@@ -139,8 +139,9 @@ int version_with_texture(const std::vector<uint8_t>& file, int version) {
     return std::max({int(file[4]), version, kTextureVersion});
 }
 
-std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette) {
-    return with_chunk_before_payload(file, 'L', palette, kPaletteVersion);
+std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette,
+                                        int version) {
+    return with_chunk_before_payload(file, 'L', palette, uint8_t(std::max(version, kPaletteVersion)));
 }
 
 // A chunk tag for an error message: the letter in quotes when it is a

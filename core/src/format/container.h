@@ -28,8 +28,9 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // Version 13 lets channels differ in pixel type (a 'C' chunk) and adds the
 // palette layer, an 'L' chunk before the payload (palette_coder.h); it is
 // what the encoder writes. Version 14 starts the texture layer with the
-// byte of its transform and adds the spatial one (texture_coder.h); the
-// encoder writes it for a file whose layer is spatial. Readers read all
+// byte of its transform and adds the spatial one (texture_coder.h), and
+// codes a palette's colours as levels (palette_coder.h); the encoder writes
+// it for a file whose texture layer is spatial or whose palette is levels. Readers read all
 // fourteen.
 constexpr uint8_t kVersion = 14;
 constexpr uint8_t kWriteVersion = 13;  // a mesh file's, raised by a layer that needs more
@@ -122,8 +123,9 @@ std::vector<uint8_t> with_texture_chunk(const std::vector<uint8_t>& file, const 
                                         int version = kTextureVersion);
 // The version a file will have once `with_texture_chunk(file, _, version)` is done.
 int version_with_texture(const std::vector<uint8_t>& file, int version);
-// The same with an 'L' chunk holding `palette` (version kPaletteVersion).
-std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette);
+// The same with an 'L' chunk holding `palette` (version `version`, at least kPaletteVersion).
+std::vector<uint8_t> with_palette_chunk(const std::vector<uint8_t>& file, const std::vector<uint8_t>& palette,
+                                        int version = kPaletteVersion);
 
 // Parses and checks (magic, version, limits, every CRC). On failure the
 // message says what is wrong.

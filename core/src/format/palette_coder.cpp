@@ -1,5 +1,6 @@
 #include "format/palette_coder.h"
 
+#include <algorithm>
 #include <array>
 #include <cmath>
 #include <cstring>
@@ -129,38 +130,129 @@ bool make_palette_image(const Image& img, PaletteImage& out) {
     return true;
 }
 
-void encode_palette(const PaletteImage& p, std::vector<uint8_t>& out) {
-    ByteWriter w(out);
-    w.varint(uint64_t(p.size()));
-    for (float v : p.colours) {
-        uint32_t u;
-        std::memcpy(&u, &v, 4);
-        w.u32le(u);
+namespace {
+
+// A colour value as a level of `levels` (255 or 65535): level / levels in
+// single precision, as the plugin reads an integer sample, or with
+// `either_rounding` also level × (1 / levels), as OIIO converts one (the
+// two differ in the last bit for about half the levels; an integer image
+// reads either back as its level); -1 when the value is neither.
+int32_t as_level(float v, int levels, bool either_rounding) {
+    if (!(v >= 0.0f && v <= 1.0f)) return -1;
+    const int32_t l = int32_t(std::lround(double(v) * levels));
+    if (float(l) / float(levels) == v) return l;
+    return either_rounding && float(l) * (1.0f / float(levels)) == v ? l : -1;
+}
+
+// The levels every colour value is one of, if any: 255, else 65535, else 0.
+int colour_levels(const PaletteImage& p, bool either_rounding) {
+    for (int levels : {255, 65535}) {
+        bool all = true;
+        for (float v : p.colours)
+            if (as_level(v, levels, either_rounding) < 0) {
+                all = false;
+                break;
+            }
+        if (all) return levels;
     }
+    return 0;
+}
+
+// The colours as levels, channel by channel the difference from the
+// colour before (the first from 0), each channel with its own model.
+template <class IO>
+bool code_colour_levels(IO& io, int32_t* levels, int k, int channels, int32_t max_level) {
+    std::vector<SIntModel> models(static_cast<size_t>(channels));
+    for (int i = 0; i < k; ++i)
+        for (int c = 0; c < channels; ++c) {
+            const int32_t before = i > 0 ? levels[size_t(i - 1) * channels + c] : 0;
+            int32_t d = levels[size_t(i) * channels + c] - before;
+            if (!io.sint(models[size_t(c)], d)) return false;
+            const int64_t v = int64_t(before) + d;
+            if (v < 0 || v > max_level) return false;
+            levels[size_t(i) * channels + c] = int32_t(v);
+        }
+    return true;
+}
+
+}  // namespace
+
+int encode_palette(const PaletteImage& in, std::vector<uint8_t>& out, bool integer_image) {
+    const int levels = colour_levels(in, integer_image);
+    ByteWriter w(out);
+    w.varint(uint64_t(in.size()));
+    if (!levels) {
+        // (Version 13's form: the colours as floats.)
+        for (float v : in.colours) {
+            uint32_t u;
+            std::memcpy(&u, &v, 4);
+            w.u32le(u);
+        }
+    } else {
+        w.u8(levels == 255 ? kPaletteLevels8 : kPaletteLevels16);
+    }
+    // Levels: the colours in increasing order (channel 0 first), so that
+    // their differences are small; the labels renumbered to match.
+    const int k = in.size(), nc = in.channels;
+    std::vector<int32_t> level(in.colours.size());
+    std::vector<int> order(static_cast<size_t>(k)), rank(static_cast<size_t>(k));
+    for (int i = 0; i < k; ++i) order[size_t(i)] = i;
+    if (levels) {
+        for (size_t i = 0; i < level.size(); ++i) level[i] = as_level(in.colours[i], levels, integer_image);
+        std::sort(order.begin(), order.end(), [&](int a, int b) {
+            return std::lexicographical_compare(level.begin() + a * nc, level.begin() + (a + 1) * nc,
+                                                level.begin() + b * nc, level.begin() + (b + 1) * nc);
+        });
+    }
+    for (int i = 0; i < k; ++i) rank[size_t(order[size_t(i)])] = i;
     RangeEncoder rc(out);
     LabelEncoding io{{rc}};
-    const size_t width = size_t(p.width);
-    code_labels(io, p.width, p.height, p.size(), [&](int x, int y, int v) {
-        if (v < 0) io.current = p.labels[size_t(y) * width + size_t(x)];
+    if (levels) {
+        std::vector<int32_t> sorted(level.size());
+        for (int i = 0; i < k; ++i)
+            for (int c = 0; c < nc; ++c) sorted[size_t(i) * nc + c] = level[size_t(order[size_t(i)]) * nc + c];
+        code_colour_levels(io, sorted.data(), k, nc, levels);
+    }
+    const size_t width = size_t(in.width);
+    code_labels(io, in.width, in.height, k, [&](int x, int y, int v) {
+        if (v < 0) io.current = rank[in.labels[size_t(y) * width + size_t(x)]];
         return true;
     });
     rc.finish();
+    return levels ? kPaletteLevelsVersion : 13;
 }
 
-Status decode_palette(const uint8_t* data, size_t size, int w, int h, int channels, Image* out) {
+Status decode_palette(const uint8_t* data, size_t size, int version, int w, int h, int channels, Image* out) {
     ByteReader r(data, size);
     const uint64_t k = r.varint();
     if (!r.ok || k < 1 || k > uint64_t(kMaxPaletteColours) || k > uint64_t(w) * uint64_t(h))
         return Status::failure("corrupt gtri file: bad palette size");
-    if (r.remaining() < k * uint64_t(channels) * 4) return Status::failure("truncated gtri file (palette colours)");
-    std::vector<float> colours(size_t(k) * size_t(channels));
-    for (float& v : colours) {
-        const uint32_t u = r.u32le();
-        std::memcpy(&v, &u, 4);
-        if (!std::isfinite(v) || std::fabs(v) > kMaxColour) return Status::failure("corrupt gtri file: bad palette colour");
+    int levels = 0;
+    if (version >= kPaletteLevelsVersion) {
+        const int form = r.u8();
+        if (!r.ok) return Status::failure("truncated gtri file (palette colours)");
+        if (form != kPaletteLevels8 && form != kPaletteLevels16)
+            return Status::failure("corrupt gtri file: unknown palette colour form");
+        levels = form == kPaletteLevels8 ? 255 : 65535;
+    } else if (r.remaining() < k * uint64_t(channels) * 4) {
+        return Status::failure("truncated gtri file (palette colours)");
     }
+    std::vector<float> colours(size_t(k) * size_t(channels));
+    if (!levels)
+        for (float& v : colours) {
+            const uint32_t u = r.u32le();
+            std::memcpy(&v, &u, 4);
+            if (!std::isfinite(v) || std::fabs(v) > kMaxColour)
+                return Status::failure("corrupt gtri file: bad palette colour");
+        }
     RangeDecoder rc(data + r.pos, r.remaining());
     LabelDecoding io{{rc}};
+    if (levels) {
+        std::vector<int32_t> level(colours.size());
+        if (!code_colour_levels(io, level.data(), int(k), channels, levels) || rc.overrun())
+            return Status::failure("corrupt gtri file: bad palette colour");
+        for (size_t i = 0; i < level.size(); ++i) colours[i] = float(level[i]) / float(levels);
+    }
     const size_t plane = size_t(w) * size_t(h);
     const bool ok = code_labels(io, w, h, int(k), [&](int x, int y, int v) {
         if (v >= 0 && out)

@@ -30,13 +30,27 @@ struct PaletteImage {
 // pixel past the limit, so a photograph costs a few hundred pixels).
 bool make_palette_image(const Image& img, PaletteImage& out);
 
-// The 'L' chunk's body.
-void encode_palette(const PaletteImage& p, std::vector<uint8_t>& out);
+// Version 14 codes the colours as levels when every value is one: a byte
+// after the colour count says which, and the levels (their differences,
+// colour to colour) open the range-coded stream. Version 13 stores them as
+// floats, 4 bytes a channel (three quarters of a drawing's palette layer of
+// 250 colours).
+constexpr int kPaletteLevelsVersion = 14;
+constexpr uint8_t kPaletteLevels8 = 1;   // level / 255, as an 8-bit sample reads
+constexpr uint8_t kPaletteLevels16 = 2;  // level / 65535
 
-// Reads a body for an image of w x h x channels and paints every pixel of
-// `out` (planar, allocated to that size) with its colour; `out` null: the
-// body is only checked. A damaged body is an error, never a partial paint
-// reported as success.
-Status decode_palette(const uint8_t* data, size_t size, int w, int h, int channels, Image* out);
+// Appends the 'L' chunk's body and returns the file version it needs: 14
+// when the colours are levels of 8 or 16 bits, else 13 (floats). A level
+// decodes to level / 255 (or 65535) in single precision; `integer_image`
+// (every channel read back as 8 or 16-bit integers, which cannot tell the
+// last bit) also takes level × (1 / 255) for it, as OIIO's own conversion
+// gives it.
+int encode_palette(const PaletteImage& p, std::vector<uint8_t>& out, bool integer_image = false);
+
+// Reads a body of a file of `version` for an image of w x h x channels and
+// paints every pixel of `out` (planar, allocated to that size) with its
+// colour; `out` null: the body is only checked. A damaged body is an
+// error, never a partial paint reported as success.
+Status decode_palette(const uint8_t* data, size_t size, int version, int w, int h, int channels, Image* out);
 
 }  // namespace gtri
