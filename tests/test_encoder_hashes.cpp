@@ -42,11 +42,13 @@ std::vector<Setting> settings() {
         f(p);
         return p;
     };
+    // (The settings of one mesh feature turn the palette off: pic5's crop at
+    // 0.4 bpp is a reduced palette, which would hide the mesh they test.)
     return {
         {"default", EncodeParams()},
         {"bpp0.4", with([](EncodeParams& p) { p.target_bpp = 0.4; })},
-        {"bpp0.4-e2", with([](EncodeParams& p) { p.target_bpp = 0.4; p.effort = 2; })},
-        {"bpp0.4-e1", with([](EncodeParams& p) { p.target_bpp = 0.4; p.effort = 1; })},
+        {"bpp0.4-e2", with([](EncodeParams& p) { p.target_bpp = 0.4; p.effort = 2; p.palette = false; })},
+        {"bpp0.4-e1", with([](EncodeParams& p) { p.target_bpp = 0.4; p.effort = 1; p.palette = false; })},
         {"bpp0.12", with([](EncodeParams& p) { p.target_bpp = 0.12; })},
         {"bpp0.12-e2", with([](EncodeParams& p) { p.target_bpp = 0.12; p.effort = 2; })},
         {"q40", with([](EncodeParams& p) { p.quality = 40; })},
@@ -57,10 +59,10 @@ std::vector<Setting> settings() {
         {"geodesic-q50", with([](EncodeParams& p) { p.quality = 50; p.mesh = MeshMode::Geodesic; })},
         {"geodesic-iso", with([](EncodeParams& p) { p.vertices = 50; p.mesh = MeshMode::Geodesic; p.anisotropy = 0; })},
         {"delaunay", with([](EncodeParams& p) { p.target_bpp = 0.4; p.mesh = MeshMode::Delaunay; })},
-        {"edges-off", with([](EncodeParams& p) { p.target_bpp = 0.4; p.edges = false; })},
-        {"lines-off", with([](EncodeParams& p) { p.target_bpp = 0.4; p.lines = false; })},
-        {"snaps-off", with([](EncodeParams& p) { p.target_bpp = 0.4; p.snaps = false; })},
-        {"lattice2", with([](EncodeParams& p) { p.target_bpp = 0.4; p.position_shift = 1; })},
+        {"edges-off", with([](EncodeParams& p) { p.target_bpp = 0.4; p.edges = false; p.palette = false; })},
+        {"lines-off", with([](EncodeParams& p) { p.target_bpp = 0.4; p.lines = false; p.palette = false; })},
+        {"snaps-off", with([](EncodeParams& p) { p.target_bpp = 0.4; p.snaps = false; p.palette = false; })},
+        {"lattice2", with([](EncodeParams& p) { p.target_bpp = 0.4; p.position_shift = 1; p.palette = false; })},
         {"lattice4-adaptive", with([](EncodeParams& p) { p.vertices = 40; p.position_shift = 2; p.mesh = MeshMode::Adaptive; })},
     };
 }

@@ -11,6 +11,7 @@
 #include "common/byte_io.h"
 #include "common/crc32.h"
 #include "format/container.h"
+#include "enc/reduced_palette.h"
 #include "format/palette_coder.h"
 #include "gtri/codec.h"
 #include "test_util.h"
@@ -336,4 +337,70 @@ TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {
             EXPECT_TRUE(same_bits(out, img));
         }
     }
+}
+
+TEST(ReducedPalette, TheMostFrequentColoursAndEachPixelsNearest) {
+    // Three flat colours, each with a shade beside it on a few pixels.
+    const float flat[3] = {0.1f, 0.5f, 0.9f};
+    const Image img = gtri_test::make_image(30, 20, 1, [&](int x, int y, int) {
+        const int region = x / 10;
+        return (x + y) % 7 == 0 ? flat[region] + 0.04f * float(1 + y % 3) : flat[region];
+    });
+    ColourCounts counts;
+    ASSERT_TRUE(count_colours(img, 1000, counts));
+    ASSERT_GE(counts.size(), 6u);
+    for (size_t i = 1; i < counts.size(); ++i) EXPECT_GE(counts.counts[i - 1], counts.counts[i]);
+    int shaded = 0;
+    for (int y = 0; y < 20; ++y)
+        for (int x = 0; x < 30; ++x) shaded += (x + y) % 7 == 0;
+    EXPECT_DOUBLE_EQ(covered_share(counts, 3), double(600 - shaded) / 600.0);
+    EXPECT_DOUBLE_EQ(covered_share(counts, int(counts.size())), 1.0);
+    EXPECT_FALSE(count_colours(img, 3, counts));
+    ASSERT_TRUE(count_colours(img, 1000, counts));
+    const PaletteImage p = reduced_palette(counts, 30, 20, 3);
+    ASSERT_EQ(p.size(), 3);
+    for (int i = 0; i < 3; ++i) EXPECT_TRUE(std::count(flat, flat + 3, p.colours[size_t(i)]) == 1) << p.colours[size_t(i)];
+    // Every pixel the flat colour nearest to it: its own region's.
+    for (int y = 0; y < 20; ++y)
+        for (int x = 0; x < 30; ++x)
+            ASSERT_EQ(p.colours[p.labels[size_t(y) * 30 + x]], flat[x / 10]) << x << "," << y;
+}
+
+TEST(ReducedPalette, ADrawingOfManyShadesGetsItsFlatColoursUnderARate) {
+    // Flat regions with anti-aliased shades along their borders: past 256
+    // distinct pixels, so no exact palette; under a rate the reduced
+    // palette beats the mesh's file, and the encoder reports its PSNR.
+    const Image img = gtri_test::make_image(160, 120, 3, [](int x, int y, int c) {
+        double cover = 0;  // of four discs, anti-aliased
+        for (int i = 0; i < 4; ++i) {
+            const double d = std::hypot(x - (25.3 + 37.1 * i), y - (30.7 + 20.2 * (i % 2))) - (13.3 + 2.9 * i);
+            cover = std::max(cover, std::clamp(0.5 - d, 0.0, 1.0));
+        }
+        const double bar = (x / 20) % 2 ? 0.8 : 0.3;
+        return float(cover * (0.2 + 0.3 * c) + (1 - cover) * bar * (c == 1 ? 0.5 : 1.0));
+    });
+    ColourCounts counts;
+    ASSERT_TRUE(count_colours(img, 100000, counts));
+    ASSERT_GT(counts.size(), size_t(kMaxPaletteColours));
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.target_bpp = 0.5;
+    p.effort = 1;
+    std::vector<uint8_t> with, without;
+    EncodeStats ws, wos;
+    ASSERT_TRUE(encode(in, p, with, &ws));
+    p.palette = false;
+    ASSERT_TRUE(encode(in, p, without, &wos));
+    EXPECT_GT(ws.palette_bits, 0u);
+    EXPECT_GT(ws.psnr, wos.psnr + 1.0) << ws.psnr << " against " << wos.psnr;
+    EXPECT_LE(with.size(), size_t(0.5 * 160 * 120 / 8));
+    Image out;
+    FileInfo info;
+    ASSERT_TRUE(decode(with.data(), with.size(), out, info));
+    // (The PSNR of the 8-bit image the file reads as, against the input.)
+    auto level = [](float v) { return double(std::lround(std::clamp(v, 0.0f, 1.0f) * 255.0f)) / 255.0; };
+    double se = 0;
+    for (size_t i = 0; i < out.data.size(); ++i) se += std::pow(level(out.data[i]) - double(img.data[i]), 2);
+    EXPECT_NEAR(10 * std::log10(double(out.data.size()) / se), ws.psnr, 0.05);
 }

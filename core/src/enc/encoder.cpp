@@ -22,6 +22,7 @@
 #include "enc/encode_config.h"
 #include "enc/encoder_testing.h"
 #include "enc/flat_blocks.h"
+#include "enc/reduced_palette.h"
 #include "enc/texture_layer.h"
 #include "format/container.h"
 #include "format/palette_coder.h"
@@ -391,18 +392,23 @@ bool photograph_shortcut(const EncodeInput& in, const EncodeParams& params, int 
 // `file` gets it, and `stats` its figures, only when its decode gives back
 // every sample bit for bit. (The mesh and the check cost more than the
 // layer: a layer that cannot fit is not taken further.)
+// Whether every channel is read back as 8 or 16-bit integers, which do not
+// see the last bit of a level's float.
+bool integer_image(const EncodeInput& in) {
+    const std::vector<PixelType> types = channel_types_of(in);
+    return std::all_of(types.begin(), types.end(),
+                       [](PixelType t) { return t == PixelType::UInt8 || t == PixelType::UInt16; });
+}
+
 bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t limit,
                   std::vector<uint8_t>& file, EncodeStats& stats) {
     PaletteImage palette;
     if (!make_palette_image(*in.image, palette)) return false;
     std::vector<uint8_t> body;
-    // (An image read back as integers, 8 or 16-bit, is exact when its
-    // levels are: the last bit of their floats is not read.)
+    // (An image read back as integers is exact when its levels are.)
     const std::vector<PixelType> types = channel_types_of(in);
-    const bool integer_image = std::all_of(types.begin(), types.end(), [](PixelType t) {
-        return t == PixelType::UInt8 || t == PixelType::UInt16;
-    });
-    const int version = encode_palette(palette, body, integer_image);
+    const bool integer = integer_image(in);
+    const int version = encode_palette(palette, body, integer);
     if (body.size() >= limit) return false;
     CandidateOptions o;
     o.inner_threads = threads;
@@ -415,7 +421,7 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
     const Image& img = *in.image;
     if (!decode(file.data(), file.size(), back, info, nullptr, threads) || back.data.size() != img.data.size())
         return false;
-    if (integer_image) {
+    if (integer) {
         // Every sample the same level of its channel's type.
         const size_t plane = size_t(img.width) * size_t(img.height);
         for (int c = 0; c < img.channels; ++c) {
@@ -432,6 +438,51 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
     stats.texture_bits = 0;
     stats.palette_bits = body.size() * 8;
     return true;
+}
+
+// The reduced palette (reduced_palette.h): an image of at most
+// kReducedPaletteColours distinct pixels whose kMaxPaletteColours most
+// frequent cover kReducedPaletteCover of it (a drawing, a chart, an icon)
+// as the palette layer of its K most frequent colours, the largest K of
+// kReducedPaletteSizes whose file fits `budget`, over the four-corner mesh.
+// `file`, `stats` and `psnr` get it; false when none fits or the image is
+// not one.
+constexpr size_t kReducedPaletteColours = 16384;
+constexpr double kReducedPaletteCover = 0.8;
+constexpr int kReducedPaletteSizes[] = {256, 181, 128, 90, 64, 45, 32, 23, 16, 11, 8, 6, 4, 3, 2};
+
+bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t budget,
+                          std::vector<uint8_t>& file, EncodeStats& stats, double& psnr) {
+    const Image& img = *in.image;
+    ColourCounts counts;
+    if (!count_colours(img, kReducedPaletteColours, counts) ||
+        covered_share(counts, kMaxPaletteColours) < kReducedPaletteCover)
+        return false;
+    CandidateOptions o;
+    o.inner_threads = threads;
+    CandidateEncoder enc(in, four_corner_params(params), o);
+    std::vector<uint8_t> mesh;
+    EncodeStats mesh_stats;
+    if (!enc.encode(mesh, &mesh_stats) || mesh.size() >= budget) return false;
+    const bool integer = integer_image(in);
+    for (int k : kReducedPaletteSizes) {
+        // (All the image's colours: palette_file's exact layer.)
+        if (size_t(k) >= counts.size()) continue;
+        std::vector<uint8_t> body;
+        const int version = encode_palette(reduced_palette(counts, img.width, img.height, k), body, integer);
+        if (mesh.size() + body.size() + 8 > budget) continue;
+        std::vector<uint8_t> f = with_palette_chunk(mesh, body, version);
+        if (f.size() > budget) continue;
+        file = std::move(f);
+        psnr = file_psnr(file, in);
+        stats = mesh_stats;
+        stats.bytes = file.size();
+        stats.psnr = psnr;
+        stats.texture_bits = 0;
+        stats.palette_bits = body.size() * 8;
+        return true;
+    }
+    return false;
 }
 
 // Under a quality: the layer over four corners at the coarsest step that
@@ -520,6 +571,16 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             if (s && have_exact && params.target_bpp <= 0 && exact.size() <= out.size()) {
                 out = std::move(exact);
                 if (stats) *stats = std::move(exact_stats);
+            }
+            // Under a rate, a drawing's reduced palette where it beats the search.
+            std::vector<uint8_t> reduced;
+            EncodeStats reduced_stats;
+            double reduced_psnr = 0;
+            if (s && palette && !shortcut && params.target_bpp > 0 && !(progress && progress->stopped()) &&
+                reduced_palette_file(in, params, threads, budget, reduced, reduced_stats, reduced_psnr) &&
+                reduced_psnr > (stats ? stats->psnr : file_psnr(out, in))) {
+                out = std::move(reduced);
+                if (stats) *stats = std::move(reduced_stats);
             }
         }
         if (progress && progress->stopped()) {

@@ -8,6 +8,7 @@
 #include "common/byte_io.h"
 #include "enc/coded_image.h"
 #include "format/container.h"
+#include "format/palette_coder.h"
 #include "format/payload.h"
 #include "format/texture_coder.h"
 #include "format/wedges.h"
@@ -17,7 +18,8 @@ namespace gtri {
 namespace {
 
 // What the decoder renders before it leaves the coded domain: the payload's
-// spline plus the texture layer if there is one.
+// spline plus the texture layer if there is one, or the palette layer's
+// pixels.
 std::vector<float> decoded_planes(const std::vector<uint8_t>& file, PlaneLayout& L) {
     Container c;
     Status s = parse_container(file.data(), file.size(), c);
@@ -28,6 +30,14 @@ std::vector<float> decoded_planes(const std::vector<uint8_t>& file, PlaneLayout&
     Wedges wedges;
     s = read_payload(c.payload, c.payload_size, c.header.version, L.grid_w, L.grid_h, L.channels, p, mesh, &wedges);
     if (!s) throw std::runtime_error(s.message);
+    if (c.palette) {
+        // (The palette layer sets every pixel, whatever the mesh renders.)
+        Image painted;
+        allocate_image(painted, L.width, L.height, L.channels);
+        s = decode_palette(c.palette, c.palette_size, c.header.version, L.width, L.height, L.channels, &painted);
+        if (!s) throw std::runtime_error(s.message);
+        return to_coded_planes(painted, L);
+    }
     std::vector<float> planes = render_payload(mesh, p, &wedges);
     if (c.texture) {
         s = decode_texture(c.texture, c.texture_size, c.header.version, L.grid_w, L.grid_h, L.channels, planes.data());
