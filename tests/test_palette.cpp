@@ -257,51 +257,42 @@ TEST(Palette, EncoderWritesFlatImagesExactly) {
     EXPECT_EQ(st.palette_bits, 0u);
 }
 
-TEST(Palette, VersionThirteenPaletteFilesDecodeAsRecorded) {
-    // Written by the first palette encoder through the plugin (a 64 x 48
-    // crop of the Shepp-Logan phantom, testimages/phantom.png from (168,
-    // 176), 8-bit grey, at 0.5 bpp): every pixel of the crop exactly (as
-    // the plugin's 8-bit to float conversion gave it: to within a float ulp).
-    const std::vector<uint8_t> file = gtri_test::read_testimage("v13_phantom_palette64.gtri");
+// A recorded palette file decodes to the 64 x 48 crop at (x0, y0) of a test
+// image, every sample within a float ulp and on its 8-bit level (the test
+// reads the PNG through OIIO, which multiplies by 1/255 where the decoder
+// divides by 255).
+static void expect_palette_file_is_the_crop(const char* name, int version, const char* image, int x0, int y0) {
+    const std::vector<uint8_t> file = gtri_test::read_testimage(name);
     Image ref;
-    ASSERT_TRUE(gtri_test::load_test_image("phantom.png", ref));
+    ASSERT_TRUE(gtri_test::load_test_image(image, ref));
     Image out;
     FileInfo info;
     Status s = decode(file.data(), file.size(), out, info);
     ASSERT_TRUE(s) << s.message;
-    EXPECT_EQ(info.version, 13);
+    EXPECT_EQ(info.version, version);
     EXPECT_GT(info.palette_bytes, 0u);
     ASSERT_EQ(out.width, 64);
     ASSERT_EQ(out.height, 48);
-    for (int y = 0; y < 48; ++y)
-        for (int x = 0; x < 64; ++x)
-            ASSERT_NEAR(out.plane(0)[size_t(y) * 64 + x], ref.plane(0)[size_t(176 + y) * ref.width + 168 + x], 1e-7)
-                << x << "," << y;
-}
-
-TEST(Palette, VersionFourteenLevelPaletteFilesDecodeAsRecorded) {
-    // Written by the first encoder of palette levels through the plugin (a
-    // 64 x 48 crop of the horse silhouette, testimages/horse.png from (16,
-    // 208), 8-bit RGBA, 113 distinct pixels, at 4 bpp): every sample of the
-    // crop, to the last bit of its float (the test reads the PNG through
-    // OIIO, which multiplies by 1/255 where the decoder divides by 255).
-    const std::vector<uint8_t> file = gtri_test::read_testimage("v14_horse_palette64.gtri");
-    Image ref;
-    ASSERT_TRUE(gtri_test::load_test_image("horse.png", ref));
-    Image out;
-    FileInfo info;
-    Status s = decode(file.data(), file.size(), out, info);
-    ASSERT_TRUE(s) << s.message;
-    EXPECT_EQ(info.version, kPaletteLevelsVersion);
-    EXPECT_GT(info.palette_bytes, 0u);
-    ASSERT_EQ(out.width, 64);
-    ASSERT_EQ(out.height, 48);
-    ASSERT_EQ(out.channels, 4);
-    const Image crop = gtri_test::crop(ref, 16, 208, 64, 48);
+    ASSERT_EQ(out.channels, ref.channels);
+    const Image crop = gtri_test::crop(ref, x0, y0, 64, 48);
     for (size_t i = 0; i < out.data.size(); ++i) {
         ASSERT_NEAR(out.data[i], crop.data[i], 1e-7) << i;
         ASSERT_EQ(std::lround(out.data[i] * 255.0), std::lround(crop.data[i] * 255.0)) << i;
     }
+}
+
+TEST(Palette, VersionThirteenPaletteFilesDecodeAsRecorded) {
+    // Written by the first palette encoder through the plugin (a 64 x 48
+    // crop of the Shepp-Logan phantom from (168, 176), 8-bit grey, at 0.5
+    // bpp): every pixel of the crop exactly.
+    expect_palette_file_is_the_crop("v13_phantom_palette64.gtri", 13, "phantom.png", 168, 176);
+}
+
+TEST(Palette, VersionFourteenLevelPaletteFilesDecodeAsRecorded) {
+    // Written by the first encoder of palette levels through the plugin (a
+    // 64 x 48 crop of the horse silhouette from (16, 208), 8-bit RGBA, 113
+    // distinct pixels, at 4 bpp): every sample of the crop.
+    expect_palette_file_is_the_crop("v14_horse_palette64.gtri", kPaletteLevelsVersion, "horse.png", 16, 208);
 }
 
 TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {

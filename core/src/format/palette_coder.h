@@ -6,7 +6,9 @@
 // neighbours W, N, NW and NE as context: "the same as W", "as N", "as NE",
 // "as NW", else the label itself, so the inside of a region costs almost nothing
 // and a boundary pixel a few bits. A file with the layer decodes to it
-// exactly, whatever its mesh renders.
+// exactly, whatever its mesh renders. Also here: an image's distinct
+// colours by frequency (count_colours), which the exact palette and the
+// encoder's reduced one (enc/reduced_palette.h) start from.
 #pragma once
 #include <cstddef>
 #include <cstdint>
@@ -20,10 +22,27 @@ constexpr int kMaxPaletteColours = 256;
 
 struct PaletteImage {
     int width = 0, height = 0, channels = 0;
-    std::vector<float> colours;   // colour k's channel c at k * channels + c, in order of first use
+    std::vector<float> colours;   // colour k's channel c at k * channels + c, most frequent first
     std::vector<uint8_t> labels;  // per pixel, raster order
     int size() const { return channels > 0 ? int(colours.size() / size_t(channels)) : 0; }
 };
+
+// The image's distinct pixels (bit for bit), most frequent first (ties: the
+// first seen first), and each pixel's index among them.
+struct ColourCounts {
+    int channels = 0;
+    std::vector<float> colours;    // colour i's channel c at i * channels + c
+    std::vector<uint32_t> counts;  // pixels of each colour
+    std::vector<uint32_t> labels;  // per pixel, raster order
+    size_t size() const { return counts.size(); }
+};
+
+// False when the image has more than `limit` distinct pixels (it stops at
+// the first past it, so a photograph costs a fraction of its pixels).
+bool count_colours(const Image& img, size_t limit, ColourCounts& out);
+
+// The share of the pixels the k most frequent colours cover.
+double covered_share(const ColourCounts& counts, int k);
 
 // The image's palette form, when it has at most kMaxPaletteColours distinct
 // pixels (compared bit for bit); false otherwise (it stops at the first
