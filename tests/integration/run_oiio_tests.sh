@@ -119,9 +119,10 @@ check "a half-size read of a texture file is its box-filtered decode ($p_half dB
 check "camera at 0.2 bpp reaches 25 dB" awk -v p="$(psnr_of "$IMAGES/camera.png" cam_0.2.gtri)" 'BEGIN { exit !(p >= 25) }'
 
 # Quality and vertex count options.
+# (The palette off: the phantom's exact palette fits 0.05 bpp.)
 check "gtri:edges off and on both write version 13, and both decode" bash -c "
-    oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges off -o e_off.gtri &&
-    oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
+    oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:palette off --attrib gtri:edges off -o e_off.gtri &&
+    oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.05 --attrib gtri:palette off --attrib gtri:edges on --attrib gtri:mesh geodesic -o e_on.gtri &&
     iinfo -v e_off.gtri | grep -q 'gtri:version: 13' && iinfo -v e_on.gtri | grep -q 'gtri:version: 13' &&
     ! cmp -s e_off.gtri e_on.gtri && oiiotool e_off.gtri -o e_off.png && oiiotool e_on.gtri -o e_on.png"
 check "gtri:edges with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:edges maybe -o e_bad.gtri > e.txt 2>&1; grep -q 'gtri:edges' e.txt; test ! -e e_bad.gtri"
@@ -132,9 +133,10 @@ check "gtri:lines off (also as the integer 0) and on both decode, and differ" ba
     cmp -s l_off.gtri l_zero.gtri && ! cmp -s l_off.gtri l_on.gtri && oiiotool l_off.gtri -o l_off.png && oiiotool l_on.gtri -o l_on.png"
 check "gtri:lines with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:lines maybe -o l_bad.gtri > l.txt 2>&1; grep -q 'gtri:lines' l.txt; test ! -e l_bad.gtri"
 # Snapped levels: pic5's flat colours at the coarse step of 0.2 bpp (effort 1
-# for time; measured 28.96 dB off, 29.47 on).
+# for time; measured 28.96 dB off, 29.47 on; the palette off: pic5's reduced
+# palette beats the mesh there).
 set -f
-bare="oiiotool --nosoftwareattrib $IMAGES/pic5.png --eraseattrib .* --attrib gtri:bpp 0.2 --attrib gtri:effort 1"
+bare="oiiotool --nosoftwareattrib $IMAGES/pic5.png --eraseattrib .* --attrib gtri:bpp 0.2 --attrib gtri:effort 1 --attrib gtri:palette off"
 set +f
 check "gtri:snaps off and on both write pic5, and the files differ" bash -c "set -f
     $bare --attrib gtri:snaps off -o s_off.gtri && $bare -o s_on.gtri && ! cmp -s s_off.gtri s_on.gtri"
