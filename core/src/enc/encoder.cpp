@@ -394,8 +394,7 @@ bool photograph_shortcut(const EncodeInput& in, const EncodeParams& params, int 
 // layer: a layer that cannot fit is not taken further.)
 // Whether every channel is read back as 8 or 16-bit integers, which do not
 // see the last bit of a level's float.
-bool integer_image(const EncodeInput& in) {
-    const std::vector<PixelType> types = channel_types_of(in);
+bool integer_types(const std::vector<PixelType>& types) {
     return std::all_of(types.begin(), types.end(),
                        [](PixelType t) { return t == PixelType::UInt8 || t == PixelType::UInt16; });
 }
@@ -407,7 +406,7 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
     std::vector<uint8_t> body;
     // (An image read back as integers is exact when its levels are.)
     const std::vector<PixelType> types = channel_types_of(in);
-    const bool integer = integer_image(in);
+    const bool integer = integer_types(types);
     const int version = encode_palette(palette, body, integer);
     if (body.size() >= limit) return false;
     CandidateOptions o;
@@ -464,7 +463,7 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
     std::vector<uint8_t> mesh;
     EncodeStats mesh_stats;
     if (!enc.encode(mesh, &mesh_stats) || mesh.size() >= budget) return false;
-    const bool integer = integer_image(in);
+    const bool integer = integer_types(channel_types_of(in));
     for (int k : kReducedPaletteSizes) {
         // (All the image's colours: palette_file's exact layer.)
         if (size_t(k) >= counts.size()) continue;
