@@ -283,7 +283,7 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
         best_stats = mesh_stats;
         spatial_best = transform == TextureTransform::Spatial;
     };
-    // (Its two units of progress were reserved before the search.) Over a
+    // (Its three units of progress were reserved before the search.) Over a
     // mesh of its own the layer is tried in both transforms: the wavelet
     // for shading and texture, the spatial one for the one-pixel residual
     // along a flat drawing's edges.
@@ -444,14 +444,13 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
 // frequent cover kReducedPaletteCover of it (a drawing, a chart, an icon)
 // as the palette layer of its K most frequent colours, the largest K of
 // kReducedPaletteSizes whose file fits `budget`, over the four-corner mesh.
-// `file`, `stats` and `psnr` get it; false when none fits or the image is
-// not one.
+// `file` and `stats` get it; false when none fits or the image is not one.
 constexpr size_t kReducedPaletteColours = 16384;
 constexpr double kReducedPaletteCover = 0.8;
 constexpr int kReducedPaletteSizes[] = {256, 181, 128, 90, 64, 45, 32, 23, 16, 11, 8, 6, 4, 3, 2};
 
 bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t budget,
-                          std::vector<uint8_t>& file, EncodeStats& stats, double& psnr) {
+                          std::vector<uint8_t>& file, EncodeStats& stats) {
     const Image& img = *in.image;
     ColourCounts counts;
     if (!count_colours(img, kReducedPaletteColours, counts) ||
@@ -473,10 +472,9 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
         std::vector<uint8_t> f = with_palette_chunk(mesh, body, version);
         if (f.size() > budget) continue;
         file = std::move(f);
-        psnr = file_psnr(file, in);
         stats = mesh_stats;
         stats.bytes = file.size();
-        stats.psnr = psnr;
+        stats.psnr = file_psnr(file, in);
         stats.texture_bits = 0;
         stats.palette_bits = body.size() * 8;
         return true;
@@ -574,10 +572,9 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             // Under a rate, a drawing's reduced palette where it beats the search.
             std::vector<uint8_t> reduced;
             EncodeStats reduced_stats;
-            double reduced_psnr = 0;
             if (s && palette && !shortcut && params.target_bpp > 0 && !(progress && progress->stopped()) &&
-                reduced_palette_file(in, params, threads, budget, reduced, reduced_stats, reduced_psnr) &&
-                reduced_psnr > (stats ? stats->psnr : file_psnr(out, in))) {
+                reduced_palette_file(in, params, threads, budget, reduced, reduced_stats) &&
+                reduced_stats.psnr > (stats ? stats->psnr : file_psnr(out, in))) {
                 out = std::move(reduced);
                 if (stats) *stats = std::move(reduced_stats);
             }
