@@ -59,21 +59,29 @@ TEST(Palette, RoundTripsEveryPixelExactly) {
             PaletteImage p;
             ASSERT_TRUE(make_palette_image(img, p)) << w << "x" << h;
             EXPECT_LE(p.size(), k);
-            std::vector<uint8_t> body;
-            const int version = encode_palette(p, body);
-            // (Floats that happen to be levels, as 0 and 1, are written as levels.)
-            if (levels) {
-                EXPECT_EQ(version, kPaletteLevelsVersion);
-                if (levels == 255) {
-                    EXPECT_EQ(body[varint_size(uint64_t(p.size()))], kPaletteLevels8);
+            // Every form a writer can give: version 15's, and 14's and 13's.
+            for (int asked : {kPaletteLabelFormVersion, kPaletteLevelsVersion}) {
+                std::vector<uint8_t> body;
+                const int version = encode_palette(p, body, false, asked);
+                // (Floats that happen to be levels, as 0 and 1, are written as levels.)
+                if (asked == kPaletteLabelFormVersion) {
+                    EXPECT_EQ(version, kPaletteLabelFormVersion);
+                    if (levels == 255) {
+                        EXPECT_EQ(body[varint_size(uint64_t(p.size()))], kPaletteLevels8) << k;
+                    }
+                } else if (levels) {
+                    EXPECT_EQ(version, kPaletteLevelsVersion);
+                    if (levels == 255) {
+                        EXPECT_EQ(body[varint_size(uint64_t(p.size()))], kPaletteLevels8);
+                    }
                 }
+                Image out;
+                out.resize(w, h, channels);
+                Status s = decode_palette(body.data(), body.size(), version, w, h, channels, &out);
+                ASSERT_TRUE(s) << s.message;
+                EXPECT_TRUE(same_bits(out, img)) << w << "x" << h << " k " << k << " levels " << levels;
+                EXPECT_TRUE(decode_palette(body.data(), body.size(), version, w, h, channels, nullptr));
             }
-            Image out;
-            out.resize(w, h, channels);
-            Status s = decode_palette(body.data(), body.size(), version, w, h, channels, &out);
-            ASSERT_TRUE(s) << s.message;
-            EXPECT_TRUE(same_bits(out, img)) << w << "x" << h << " k " << k << " levels " << levels;
-            EXPECT_TRUE(decode_palette(body.data(), body.size(), version, w, h, channels, nullptr));
         }
     // Levels cost a fraction of floats: 250 colours of 3 channels.
     {
@@ -81,11 +89,11 @@ TEST(Palette, RoundTripsEveryPixelExactly) {
         PaletteImage p;
         ASSERT_TRUE(make_palette_image(img, p));
         std::vector<uint8_t> levels_body;
-        ASSERT_EQ(encode_palette(p, levels_body), kPaletteLevelsVersion);
+        ASSERT_EQ(encode_palette(p, levels_body), kPaletteLabelFormVersion);
         PaletteImage as_floats = p;
         for (float& v : as_floats.colours) v = std::nextafter(v, 2.0f);  // (no longer levels)
         std::vector<uint8_t> float_body;
-        ASSERT_EQ(encode_palette(as_floats, float_body), 13);
+        ASSERT_EQ(encode_palette(as_floats, float_body), kPaletteLabelFormVersion);
         EXPECT_LT(levels_body.size() + size_t(p.size()) * 3 * 3, float_body.size())
             << levels_body.size() << " against " << float_body.size();
     }
@@ -104,12 +112,13 @@ TEST(Palette, RoundTripsEveryPixelExactly) {
 TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
     Image out;
     out.resize(48, 40, 3);
-    for (int levels : {0, 255}) {
+    for (auto [levels, asked] : std::vector<std::pair<int, int>>{
+             {0, kPaletteLabelFormVersion}, {255, kPaletteLabelFormVersion}, {0, 13}, {255, kPaletteLevelsVersion}}) {
         const Image img = flat_regions(48, 40, 3, 9, 5, levels);
         PaletteImage p;
         ASSERT_TRUE(make_palette_image(img, p));
         std::vector<uint8_t> body;
-        const int version = encode_palette(p, body);
+        const int version = encode_palette(p, body, false, asked);
         // Every cut is an error (the labels' coder runs out).
         for (size_t n = 0; n < body.size(); ++n)
             EXPECT_FALSE(decode_palette(body.data(), n, version, 48, 40, 3, &out)) << n << " levels " << levels;
@@ -122,6 +131,31 @@ TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
                 for (float v : out.data) EXPECT_TRUE(std::isfinite(v) && std::fabs(v) <= 65504.0f);
             }
         }
+    }
+    // A label model and a colour form version 15 does not know.
+    {
+        const Image img = flat_regions(48, 40, 3, 9, 5, 255);
+        PaletteImage p;
+        ASSERT_TRUE(make_palette_image(img, p));
+        std::vector<uint8_t> body;
+        ASSERT_EQ(encode_palette(p, body), kPaletteLabelFormVersion);
+        const size_t form = varint_size(uint64_t(p.size()));
+        for (uint8_t model : {uint8_t(2), uint8_t(0x81), uint8_t(0xFF)}) {
+            std::vector<uint8_t> bad = body;
+            bad[form + 1] = model;
+            const Status s = decode_palette(bad.data(), bad.size(), kPaletteLabelFormVersion, 48, 40, 3, &out);
+            EXPECT_FALSE(s);
+            EXPECT_NE(s.message.find("unknown palette label model"), std::string::npos) << s.message;
+        }
+        std::vector<uint8_t> bad = body;
+        bad[form] = 3;
+        const Status s = decode_palette(bad.data(), bad.size(), kPaletteLabelFormVersion, 48, 40, 3, &out);
+        EXPECT_NE(s.message.find("unknown palette colour form"), std::string::npos) << s.message;
+        // Floats (form 0) are version 15's only: in 14 the same byte is corrupt.
+        bad[form] = kPaletteFloats;
+        EXPECT_FALSE(decode_palette(bad.data(), bad.size(), kPaletteLevelsVersion, 48, 40, 3, &out));
+        // A cut inside the model byte.
+        EXPECT_FALSE(decode_palette(body.data(), form + 1, kPaletteLabelFormVersion, 48, 40, 3, &out));
     }
     // A colour form version 14 does not know.
     {
@@ -214,7 +248,14 @@ TEST(Palette, EncoderWritesFlatImagesExactly) {
     ASSERT_TRUE(decode(file.data(), file.size(), out, info));
     EXPECT_TRUE(same_bits(out, img));
     EXPECT_EQ(info.palette_bytes * 8, st.palette_bits);
-    EXPECT_EQ(info.version, 13);  // (colours that are not levels: floats)
+    EXPECT_EQ(info.version, kPaletteLabelFormVersion);
+    {
+        // (Colours that are not levels: floats.)
+        Container c;
+        ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+        ASSERT_GT(c.palette_size, 1u);
+        EXPECT_EQ(c.palette[1], kPaletteFloats);
+    }
     // Half size: the box mean of the exact image.
     ParsedFilePtr f;
     ASSERT_TRUE(parse(file.data(), file.size(), f));
@@ -295,6 +336,13 @@ TEST(Palette, VersionFourteenLevelPaletteFilesDecodeAsRecorded) {
     expect_palette_file_is_the_crop("v14_horse_palette64.gtri", kPaletteLevelsVersion, "horse.png", 16, 208);
 }
 
+TEST(Palette, VersionFifteenPaletteFilesDecodeAsRecorded) {
+    // Written by the first encoder of version 15's label models through the
+    // plugin (a 64 x 48 crop of pic5 from (120, 100), 8-bit RGB, 65 distinct
+    // pixels, at 8 bpp): every sample of the crop.
+    expect_palette_file_is_the_crop("v15_pic5_palette64.gtri", kPaletteLabelFormVersion, "pic5.png", 120, 100);
+}
+
 TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {
     // The horse crop as OIIO converts 8-bit samples (level × 1/255, which
     // for about half the levels is not level / 255 in the last bit): as an
@@ -319,12 +367,19 @@ TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {
         FileInfo info;
         Image out;
         ASSERT_TRUE(decode(file.data(), file.size(), out, info));
+        EXPECT_EQ(info.version, kPaletteLabelFormVersion);
+        Container c;
+        ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+        ASSERT_GT(c.palette_size, 2u);
+        ByteReader r(c.palette, c.palette_size);
+        r.varint();
+        const int form = r.u8();
         if (type == PixelType::UInt8) {
-            EXPECT_EQ(info.version, kPaletteLevelsVersion);
+            EXPECT_EQ(form, int(kPaletteLevels8));
             for (size_t i = 0; i < out.data.size(); ++i)
                 ASSERT_EQ(std::lround(out.data[i] * 255.0), std::lround(img.data[i] * 255.0)) << i;
         } else {
-            EXPECT_EQ(info.version, 13);
+            EXPECT_EQ(form, int(kPaletteFloats));
             EXPECT_TRUE(same_bits(out, img));
         }
     }
@@ -348,7 +403,7 @@ TEST(ReducedPalette, TheMostFrequentColoursAndEachPixelsNearest) {
     EXPECT_DOUBLE_EQ(covered_share(counts, int(counts.size())), 1.0);
     EXPECT_FALSE(count_colours(img, 3, counts));
     ASSERT_TRUE(count_colours(img, 1000, counts));
-    const PaletteImage p = reduced_palette(counts, 30, 20, 3);
+    const PaletteImage p = reduced_palette(counts, 30, 20, 3, 0, 0);  // (no iterations)
     ASSERT_EQ(p.size(), 3);
     for (int i = 0; i < 3; ++i) EXPECT_TRUE(std::count(flat, flat + 3, p.colours[size_t(i)]) == 1) << p.colours[size_t(i)];
     // Every pixel the flat colour nearest to it: its own region's.
@@ -394,4 +449,110 @@ TEST(ReducedPalette, ADrawingOfManyShadesGetsItsFlatColoursUnderARate) {
     double se = 0;
     for (size_t i = 0; i < out.data.size(); ++i) se += std::pow(level(out.data[i]) - double(img.data[i]), 2);
     EXPECT_NEAR(10 * std::log10(double(out.data.size()) / se), ws.psnr, 0.05);
+}
+
+TEST(Palette, VersionFifteenModelsCostLessAndTheKeyedTreeIsTheBodysChoice) {
+    // Many colours in small patches (each beside a few others): version 15's
+    // wide contexts and a tree per west label against version 14's model;
+    // the body says which tree it used, and the decoder follows it.
+    const Image img = gtri_test::make_image(128, 96, 3, [](int x, int y, int c) {
+        const int patch = ((x / 6) * 7 + (y / 5) * 3) % 40;
+        const int shade = (x + 2 * y) % 9 == 0 ? 1 : 0;  // a sprinkle of the patch's neighbour colour
+        return float(((patch + shade) * 6 + c * 17) % 256) / 255.0f;
+    });
+    PaletteImage p;
+    ASSERT_TRUE(make_palette_image(img, p));
+    std::vector<uint8_t> v14, v15;
+    ASSERT_EQ(encode_palette(p, v14, false, kPaletteLevelsVersion), kPaletteLevelsVersion);
+    ASSERT_EQ(encode_palette(p, v15), kPaletteLabelFormVersion);
+    EXPECT_LT(v15.size() * 10, v14.size() * 9) << v15.size() << " against " << v14.size();
+    const size_t model = varint_size(uint64_t(p.size())) + 1;
+    ASSERT_LT(model, v15.size());
+    EXPECT_EQ(v15[model], kPaletteKeyedTree);  // (40 colours, each beside a few)
+    Image out;
+    out.resize(128, 96, 3);
+    ASSERT_TRUE(decode_palette(v15.data(), v15.size(), kPaletteLabelFormVersion, 128, 96, 3, &out));
+    EXPECT_TRUE(same_bits(out, img));
+    // The other tree's reading of the same bits is not the image.
+    std::vector<uint8_t> other = v15;
+    other[model] = 0;
+    Image wrong;
+    wrong.resize(128, 96, 3);
+    if (decode_palette(other.data(), other.size(), kPaletteLabelFormVersion, 128, 96, 3, &wrong)) {
+        EXPECT_FALSE(same_bits(wrong, img));
+    }
+}
+
+TEST(Palette, TheRateDistortionChoiceTradesErrorForBits) {
+    // Anti-aliased discs reduced to 12 colours: lambda 0 is the nearest
+    // colours' body, bit for bit; a larger lambda a smaller body whose extra
+    // squared error stays under lambda × the bits it saved (each pixel's
+    // choice saves more bits than its error is worth), and larger still
+    // smaller again.
+    const Image img = gtri_test::make_image(120, 90, 3, [](int x, int y, int c) {
+        double cover = 0;
+        for (int i = 0; i < 3; ++i) {
+            const double d = std::hypot(x - (22.3 + 36.1 * i), y - (40.7 + 9.2 * i)) - (12.3 + 3.9 * i);
+            cover = std::max(cover, std::clamp(0.5 - d, 0.0, 1.0));
+        }
+        return float(cover * (0.1 + 0.35 * c) + (1 - cover) * 0.9);
+    });
+    ColourCounts counts;
+    ASSERT_TRUE(count_colours(img, 100000, counts));
+    const PaletteImage p = reduced_palette(counts, 120, 90, 12, 0);
+    std::vector<uint8_t> plain, none;
+    encode_palette(p, plain);
+    LabelChoice zero{&img, 0.0};
+    encode_palette(p, none, false, kPaletteLabelFormVersion, &zero);
+    EXPECT_EQ(plain, none);
+    auto sse = [&](const std::vector<uint8_t>& body) {
+        Image out;
+        out.resize(120, 90, 3);
+        EXPECT_TRUE(decode_palette(body.data(), body.size(), kPaletteLabelFormVersion, 120, 90, 3, &out));
+        double e = 0;
+        for (size_t i = 0; i < out.data.size(); ++i) e += std::pow(double(out.data[i]) - img.data[i], 2);
+        return e;
+    };
+    const double base = sse(plain);
+    size_t last = plain.size();
+    for (double lambda : {0.002, 0.02}) {
+        LabelChoice choice{&img, lambda};
+        std::vector<uint8_t> body;
+        encode_palette(p, body, false, kPaletteLabelFormVersion, &choice);
+        EXPECT_LT(body.size(), last) << lambda;
+        const double saved_bits = 8.0 * (double(plain.size()) - double(body.size()));
+        EXPECT_GT(sse(body), base) << lambda;
+        EXPECT_LT(sse(body) - base, lambda * saved_bits * 1.5 + 1e-9) << lambda << " saved " << saved_bits;
+        last = body.size();
+    }
+}
+
+TEST(ReducedPalette, LloydsIterationsLowerTheErrorAndKeepLevels) {
+    // Two flat colours and a ramp of shades between them (an anti-aliased
+    // side): three colours by frequency leave the ramp's far end to a flat
+    // one; the iterations move the third to the ramp's middle, and every
+    // colour stays a level of 255 when asked.
+    const Image img = gtri_test::make_image(64, 16, 1, [](int x, int, int) {
+        if (x < 24) return 0.2f;
+        if (x >= 40) return 0.8f;
+        return float(std::lround((0.2 + 0.6 * (x - 23) / 17.0) * 255)) / 255.0f;
+    });
+    ColourCounts counts;
+    ASSERT_TRUE(count_colours(img, 1000, counts));
+    auto sse = [&](const PaletteImage& p) {
+        double e = 0;
+        for (size_t i = 0; i < p.labels.size(); ++i) e += std::pow(double(p.colours[p.labels[i]]) - img.data[i], 2);
+        return e;
+    };
+    const PaletteImage frequent = reduced_palette(counts, 64, 16, 3, 255, 0);
+    const PaletteImage moved = reduced_palette(counts, 64, 16, 3, 255);
+    EXPECT_LT(sse(moved), 0.5 * sse(frequent)) << sse(moved) << " against " << sse(frequent);
+    for (float v : moved.colours) EXPECT_EQ(float(std::lround(v * 255.0)) / 255.0f, v) << v;
+    for (int i = 0; i < 2; ++i)  // (the flats stay near, taking the ramp's ends)
+        EXPECT_NEAR(frequent.colours[size_t(i)], moved.colours[size_t(i)], 0.03) << i;
+    // Every pixel takes the nearest of the moved colours.
+    for (size_t i = 0; i < moved.labels.size(); ++i)
+        for (int j = 0; j < 3; ++j)
+            ASSERT_LE(std::fabs(moved.colours[moved.labels[i]] - img.data[i]),
+                      std::fabs(moved.colours[size_t(j)] - img.data[i]) + 1e-7f);
 }

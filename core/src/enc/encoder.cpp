@@ -442,12 +442,19 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
 // The reduced palette (reduced_palette.h): an image of at most
 // kReducedPaletteColours distinct pixels whose kMaxPaletteColours most
 // frequent cover kReducedPaletteCover of it (a drawing, a chart, an icon)
-// as the palette layer of its K most frequent colours, the largest K of
+// as the palette layer of K colours (its K most frequent, moved by Lloyd's
+// iterations; levels of its type for an integer image), the largest K of
 // kReducedPaletteSizes whose file fits `budget`, over the four-corner mesh.
 // `file` and `stats` get it; false when none fits or the image is not one.
 constexpr size_t kReducedPaletteColours = 16384;
 constexpr double kReducedPaletteCover = 0.8;
 constexpr int kReducedPaletteSizes[] = {256, 181, 128, 90, 64, 45, 32, 23, 16, 11, 8, 6, 4, 3, 2};
+// The rate-distortion choice of labels: tried for this many sizes above the
+// largest that fits without it, at every lambda (squared error per bit,
+// values in [0, 1] summed over the channels) from min to max in doublings
+// (a grid, not a bisection: the size is not monotone in lambda).
+constexpr size_t kReducedPaletteChoiceSizes = 2;
+constexpr double kReducedPaletteLambdaMin = 1e-4, kReducedPaletteLambdaMax = 0.013;
 
 bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t budget,
                           std::vector<uint8_t>& file, EncodeStats& stats) {
@@ -462,24 +469,77 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
     std::vector<uint8_t> mesh;
     EncodeStats mesh_stats;
     if (!enc.encode(mesh, &mesh_stats) || mesh.size() >= budget) return false;
-    const bool integer = integer_types(channel_types_of(in));
-    for (int k : kReducedPaletteSizes) {
-        // (All the image's colours: palette_file's exact layer.)
-        if (size_t(k) >= counts.size()) continue;
+    const std::vector<PixelType> types = channel_types_of(in);
+    const bool integer = integer_types(types);
+    const bool all_8bit =
+        std::all_of(types.begin(), types.end(), [](PixelType t) { return t == PixelType::UInt8; });
+    const int levels = !integer ? 0 : all_8bit ? 255 : 65535;
+    // A palette of K colours as a file: empty when it does not fit.
+    struct Trial {
+        std::vector<uint8_t> file;
+        size_t body = 0;
+        double psnr = -1;
+    };
+    auto trial = [&](const PaletteImage& p, double lambda) {
+        Trial t;
+        const LabelChoice choice{&img, lambda};
         std::vector<uint8_t> body;
-        const int version = encode_palette(reduced_palette(counts, img.width, img.height, k), body, integer);
-        if (mesh.size() + body.size() + 8 > budget) continue;
+        const int version =
+            encode_palette(p, body, integer, kPaletteLabelFormVersion, lambda > 0 ? &choice : nullptr);
+        if (mesh.size() + body.size() + 8 > budget) return t;
         std::vector<uint8_t> f = with_palette_chunk(mesh, body, version);
-        if (f.size() > budget) continue;
-        file = std::move(f);
-        stats = mesh_stats;
-        stats.bytes = file.size();
-        stats.psnr = file_psnr(file, in);
-        stats.texture_bits = 0;
-        stats.palette_bits = body.size() * 8;
-        return true;
+        if (f.size() > budget) return t;
+        t.file = std::move(f);
+        t.body = body.size();
+        t.psnr = file_psnr(t.file, in);
+        return t;
+    };
+    // The sizes below the image's colour count (one that holds them all is
+    // palette_file's exact layer), each palette made once.
+    const size_t n = std::size(kReducedPaletteSizes);
+    size_t first = 0;
+    while (first < n && size_t(kReducedPaletteSizes[first]) >= counts.size()) ++first;
+    if (first == n) return false;
+    std::vector<std::unique_ptr<PaletteImage>> palettes(n);
+    auto palette_of = [&](size_t i) -> const PaletteImage& {
+        if (!palettes[i])
+            palettes[i] = std::make_unique<PaletteImage>(
+                reduced_palette(counts, img.width, img.height, kReducedPaletteSizes[i], levels));
+        return *palettes[i];
+    };
+    Trial best;
+    auto keep = [&](Trial&& t) {
+        if (!t.file.empty() && t.psnr > best.psnr) best = std::move(t);
+    };
+    // The largest size whose nearest-colour labels fit, by bisection (a
+    // body grows with K).
+    size_t lo = first, hi = n;  // sizes before lo do not fit; hi fits (or is n)
+    while (lo < hi) {
+        const size_t mid = lo + (hi - lo) / 2;
+        Trial t = trial(palette_of(mid), 0.0);
+        if (t.file.empty()) {
+            lo = mid + 1;
+        } else {
+            keep(std::move(t));
+            hi = mid;
+        }
     }
-    return false;
+    // The sizes above it under the rate-distortion choice of labels, over
+    // lambda's grid: more colours with some shades given to a neighbour's
+    // may beat fewer.
+    for (size_t up = 1; up <= kReducedPaletteChoiceSizes && hi >= first + up; ++up) {
+        const PaletteImage& p = palette_of(hi - up);
+        for (double lambda = kReducedPaletteLambdaMin; lambda <= kReducedPaletteLambdaMax; lambda *= 2)
+            keep(trial(p, lambda));
+    }
+    if (best.file.empty()) return false;
+    stats = mesh_stats;
+    stats.bytes = best.file.size();
+    stats.psnr = best.psnr;
+    stats.texture_bits = 0;
+    stats.palette_bits = best.body * 8;
+    file = std::move(best.file);
+    return true;
 }
 
 // Under a quality: the layer over four corners at the coarsest step that

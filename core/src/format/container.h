@@ -30,9 +30,10 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // what the encoder writes. Version 14 starts the texture layer with the
 // byte of its transform and adds the spatial one (texture_coder.h), and
 // codes a palette's colours as levels (palette_coder.h); the encoder writes
-// it for a file whose texture layer is spatial or whose palette is levels. Readers read all
-// fourteen.
-constexpr uint8_t kVersion = 14;
+// it for a file whose texture layer is spatial. Version 15 models a
+// palette's labels with wider contexts (palette_coder.h); the encoder writes
+// it for every file with a palette. Readers read all fifteen.
+constexpr uint8_t kVersion = 15;
 constexpr uint8_t kWriteVersion = 13;  // a mesh file's, raised by a layer that needs more
 constexpr int kTextureVersion = 12;
 constexpr int kChannelTypesVersion = 13;

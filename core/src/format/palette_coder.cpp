@@ -18,14 +18,28 @@ namespace {
 // The largest magnitude a colour may have (the coder's range, planes.h).
 constexpr float kMaxColour = 65504.0f;
 
-struct LabelModels {
-    // By the context of the neighbours' agreement (label_context).
-    std::array<BitModel, 8> same_west, same_north, same_north_east, same_north_west;
-    std::array<BitModel, 2 * kMaxPaletteColours> tree;  // the label itself, MSB first
+// How the labels are modelled: version 13 and 14's three agreement bits and
+// one escape tree; version 15's five agreement bits (also W = WW and N = NN)
+// and, when the body says so, an escape tree for each west label.
+struct LabelForm {
+    bool wide_context = false;
+    bool keyed_tree = false;
 };
 
-// Which of the neighbours agree: W = N, N = NE, W = NW (missing neighbours
-// are taken from the ones there, as the labels are).
+struct LabelModels {
+    LabelModels(int k, int bits, const LabelForm& f)
+        : tree(size_t(f.keyed_tree ? k : 1) << bits), keyed(f.keyed_tree), tree_size(size_t(1) << bits) {}
+    // By the context of the neighbours' agreement (label_context).
+    std::array<BitModel, 32> same_west, same_north, same_north_east, same_north_west;
+    std::vector<BitModel> tree;  // the label itself, MSB first: node m of key j at j * tree_size + m
+    bool keyed;
+    size_t tree_size;
+    BitModel* tree_of(int west) { return tree.data() + (keyed ? size_t(west) * tree_size : 0); }
+};
+
+// Which of the neighbours agree: W = N, N = NE, W = NW, and in the wide
+// context also W = WW, N = NN (missing neighbours are taken from the ones
+// there, as the labels are).
 inline int label_context(int a, int b, int c, int d) { return (a == b) | (b == c) << 1 | (a == d) << 2; }
 
 inline int label_bits(int k) {
@@ -34,35 +48,49 @@ inline int label_bits(int k) {
     return bits;
 }
 
+// What a pixel's label is coded against: the encoder's rate-distortion
+// choice (LabelChoosing) prices each candidate with these models.
+struct LabelSite {
+    LabelModels& m;
+    int ctx, bits, a, b, c, d;
+    bool try_c, try_d;
+};
+
 // One pass over the map for both directions: `label(x, y, a, b, tested_b)`
 // gives (encoding) or takes (decoding) the pixel's label, the west label a
 // and the north label b; the coder codes it against them. Returns false on
 // a label the decoder cannot accept.
 template <class IO, class Label>
-bool code_labels(IO& io, int w, int h, int k, Label&& label) {
+bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& label) {
     if (k <= 1) {
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
                 if (!label(x, y, 0)) return false;
         return true;
     }
-    LabelModels m;
     const int bits = label_bits(k);
-    std::vector<uint8_t> rows(2 * size_t(w), 0);  // the previous row and this one
+    LabelModels m(k, bits, form);
+    std::vector<uint8_t> rows(3 * size_t(w), 0);  // the two rows before and this one
     for (int y = 0; y < h; ++y) {
-        uint8_t* cur = rows.data() + size_t(y & 1) * w;
-        const uint8_t* up = rows.data() + size_t((y + 1) & 1) * w;
+        uint8_t* cur = rows.data() + size_t(y % 3) * w;
+        const uint8_t* up = rows.data() + size_t((y + 2) % 3) * w;
+        const uint8_t* up2 = rows.data() + size_t((y + 1) % 3) * w;
         for (int x = 0; x < w; ++x) {
             const int a = x > 0 ? cur[x - 1] : (y > 0 ? up[x] : 0);
             const int b = y > 0 ? up[x] : a;
             const int c = y > 0 && x + 1 < w ? up[x + 1] : b;
             const int d = y > 0 && x > 0 ? up[x - 1] : b;
-            const int ctx = label_context(a, b, c, d);
+            int ctx = label_context(a, b, c, d);
+            if (form.wide_context) {
+                const int ww = x > 1 ? cur[x - 2] : a;
+                const int nn = y > 1 ? up2[x] : b;
+                ctx |= (a == ww) << 3 | (b == nn) << 4;
+            }
             int v = 0;
-            label(x, y, -1);  // (encoding: fetches the label into `want`)
-            const int want = io.want();
             // The neighbours in turn, each once: W, N, NE, NW; else the label.
             const bool try_c = c != a && c != b, try_d = d != a && d != b && d != c;
+            label(x, y, -1);  // (encoding: fetches the label into `want`)
+            const int want = io.want(LabelSite{m, ctx, bits, a, b, c, d, try_c, try_d});
             if (io.bit(m.same_west[size_t(ctx)], want == a)) {
                 v = a;
             } else if (b != a && io.bit(m.same_north[size_t(ctx)], want == b)) {
@@ -72,8 +100,9 @@ bool code_labels(IO& io, int w, int h, int k, Label&& label) {
             } else if (try_d && io.bit(m.same_north_west[size_t(ctx)], want == d)) {
                 v = d;
             } else {
+                BitModel* tree = m.tree_of(a);
                 int node = 1;
-                for (int i = bits - 1; i >= 0; --i) node = 2 * node + io.bit(m.tree[size_t(node)], (want >> i) & 1);
+                for (int i = bits - 1; i >= 0; --i) node = 2 * node + io.bit(tree[size_t(node)], (want >> i) & 1);
                 v = node - (1 << bits);
                 if (v >= k || v == a || v == b || (try_c && v == c) || (try_d && v == d)) return false;
             }
@@ -86,10 +115,89 @@ bool code_labels(IO& io, int w, int h, int k, Label&& label) {
 
 struct LabelEncoding : RangeEncoding {
     int current = 0;
-    int want() const { return current; }
+    int want(const LabelSite&) const { return current; }
 };
 struct LabelDecoding : RangeDecoding {
-    int want() const { return 0; }  // (the decoder does not know it: the bits say)
+    int want(const LabelSite&) const { return 0; }  // (the decoder does not know it: the bits say)
+};
+
+constexpr double kMaxChoiceBits = 12.0;
+
+// -log2(p0 / 4096) for every p0 a model can hold, in bits.
+const std::array<float, 4097>& bit_costs() {
+    static const std::array<float, 4097> table = [] {
+        std::array<float, 4097> t{};
+        t[0] = 12.0f;
+        for (int i = 1; i <= 4096; ++i) t[size_t(i)] = float(-std::log2(double(i) / 4096.0));
+        return t;
+    }();
+    return table;
+}
+
+// The encoder's rate-distortion choice (LabelChoice): of the labels a pixel
+// can take cheaply (a neighbour's) and its nearest colour `current`, the one
+// of the least squared error + lambda × bits, priced with the models as they
+// stand when the pixel is coded.
+struct LabelChoosing : LabelEncoding {
+    const Image* target = nullptr;                 // the colours to approach
+    size_t pixel = 0;                              // this pixel's index in its planes
+    const std::vector<float>* colours = nullptr;  // by coded label
+    double lambda = 0;
+    const std::array<float, 4097>& cost = bit_costs();
+
+    double bits(const BitModel& mo, bool bit) const { return cost[size_t(bit ? 4096 - mo.p0 : mo.p0)]; }
+    double rate(const LabelSite& s, int v) const {
+        double r = bits(s.m.same_west[size_t(s.ctx)], v == s.a);
+        if (v == s.a) return r;
+        if (s.b != s.a) {
+            r += bits(s.m.same_north[size_t(s.ctx)], v == s.b);
+            if (v == s.b) return r;
+        }
+        if (s.try_c) {
+            r += bits(s.m.same_north_east[size_t(s.ctx)], v == s.c);
+            if (v == s.c) return r;
+        }
+        if (s.try_d) {
+            r += bits(s.m.same_north_west[size_t(s.ctx)], v == s.d);
+            if (v == s.d) return r;
+        }
+        const BitModel* tree = s.m.tree_of(s.a);
+        int node = 1;
+        for (int i = s.bits - 1; i >= 0; --i) {
+            const int bit = (v >> i) & 1;
+            r += bits(tree[size_t(node)], bit);
+            node = 2 * node + bit;
+        }
+        return r;
+    }
+    double error(int v) const {
+        const int nc = target->channels;
+        double e = 0;
+        for (int ch = 0; ch < nc; ++ch) {
+            const double d = double(target->plane(ch)[pixel]) - (*colours)[size_t(v) * size_t(nc) + size_t(ch)];
+            e += d * d;
+        }
+        return e;
+    }
+    int want(const LabelSite& s) const {
+        if (!target) return current;
+        const int candidates[4] = {s.a, s.b, s.try_c ? s.c : s.a, s.try_d ? s.d : s.a};
+        int best = current;
+        // (Bits priced at most kMaxChoiceBits: a model grown sure that a
+        // context never escapes would otherwise hand whole regions to a
+        // neighbour's colour.)
+        auto price = [&](int v) { return error(v) + lambda * std::min(rate(s, v), kMaxChoiceBits); };
+        double best_cost = price(current);
+        for (int v : candidates) {
+            if (v == best) continue;
+            const double c = price(v);
+            if (c < best_cost) {
+                best_cost = c;
+                best = v;
+            }
+        }
+        return best;
+    }
 };
 
 inline uint64_t mix(uint64_t h, uint32_t v) {
@@ -211,20 +319,23 @@ bool code_colour_levels(IO& io, int32_t* levels, int k, int channels, int32_t ma
 
 }  // namespace
 
-int encode_palette(const PaletteImage& in, std::vector<uint8_t>& out, bool integer_image) {
-    const int levels = colour_levels(in, integer_image);
+namespace {
+
+// One body of `version` (13, 14 or 15) with `levels` (0: floats) and, from
+// version 15, the label form `form`; `choice`, if given, picks the labels.
+void encode_body(const PaletteImage& in, int levels, bool integer_image, int version, const LabelForm& form,
+                 const LabelChoice* choice, std::vector<uint8_t>& out) {
     ByteWriter w(out);
     w.varint(uint64_t(in.size()));
-    if (!levels) {
-        // (Version 13's form: the colours as floats.)
+    if (version >= kPaletteLabelFormVersion) w.u8(levels == 0 ? kPaletteFloats : levels == 255 ? kPaletteLevels8 : kPaletteLevels16);
+    else if (levels) w.u8(levels == 255 ? kPaletteLevels8 : kPaletteLevels16);
+    if (!levels)
         for (float v : in.colours) {
             uint32_t u;
             std::memcpy(&u, &v, 4);
             w.u32le(u);
         }
-    } else {
-        w.u8(levels == 255 ? kPaletteLevels8 : kPaletteLevels16);
-    }
+    if (version >= kPaletteLabelFormVersion) w.u8(form.keyed_tree ? kPaletteKeyedTree : 0);
     // Levels: the colours in increasing order (channel 0 first), so that
     // their differences are small; the labels renumbered to match.
     const int k = in.size(), nc = in.channels;
@@ -240,7 +351,15 @@ int encode_palette(const PaletteImage& in, std::vector<uint8_t>& out, bool integ
     }
     for (int i = 0; i < k; ++i) rank[size_t(order[size_t(i)])] = i;
     RangeEncoder rc(out);
-    LabelEncoding io{{rc}};
+    LabelChoosing io{{{rc}}};
+    std::vector<float> by_label(in.colours.size());  // the colours in coded order
+    for (int i = 0; i < k; ++i)
+        for (int c = 0; c < nc; ++c) by_label[size_t(i) * nc + c] = in.colours[size_t(order[size_t(i)]) * nc + c];
+    io.colours = &by_label;
+    if (choice) {
+        io.target = choice->target;
+        io.lambda = choice->lambda;
+    }
     if (levels) {
         std::vector<int32_t> sorted(level.size());
         for (int i = 0; i < k; ++i)
@@ -248,12 +367,35 @@ int encode_palette(const PaletteImage& in, std::vector<uint8_t>& out, bool integ
         code_colour_levels(io, sorted.data(), k, nc, levels);
     }
     const size_t width = size_t(in.width);
-    code_labels(io, in.width, in.height, k, [&](int x, int y, int v) {
-        if (v < 0) io.current = rank[in.labels[size_t(y) * width + size_t(x)]];
+    code_labels(io, in.width, in.height, k, form, [&](int x, int y, int v) {
+        if (v < 0) {
+            io.pixel = size_t(y) * width + size_t(x);
+            io.current = rank[in.labels[io.pixel]];
+        }
         return true;
     });
     rc.finish();
-    return levels ? kPaletteLevelsVersion : 13;
+}
+
+}  // namespace
+
+int encode_palette(const PaletteImage& in, std::vector<uint8_t>& out, bool integer_image, int version,
+                   const LabelChoice* choice) {
+    const int levels = colour_levels(in, integer_image);
+    if (version < kPaletteLabelFormVersion) {
+        // (The older forms, for readers of versions 13 and 14: floats need 13.)
+        const int v = levels ? kPaletteLevelsVersion : 13;
+        encode_body(in, levels, integer_image, v, LabelForm{}, nullptr, out);
+        return v;
+    }
+    // Both escape trees; the smaller body is kept (one tree learns faster,
+    // one per west label predicts the colours beside each colour better).
+    std::vector<uint8_t> shared, keyed;
+    encode_body(in, levels, integer_image, kPaletteLabelFormVersion, LabelForm{true, false}, choice, shared);
+    encode_body(in, levels, integer_image, kPaletteLabelFormVersion, LabelForm{true, true}, choice, keyed);
+    const std::vector<uint8_t>& best = keyed.size() < shared.size() ? keyed : shared;
+    out.insert(out.end(), best.begin(), best.end());
+    return kPaletteLabelFormVersion;
 }
 
 Status decode_palette(const uint8_t* data, size_t size, int version, int w, int h, int channels, Image* out) {
@@ -265,12 +407,13 @@ Status decode_palette(const uint8_t* data, size_t size, int version, int w, int 
     if (version >= kPaletteLevelsVersion) {
         const int form = r.u8();
         if (!r.ok) return Status::failure("truncated gtri file (palette colours)");
-        if (form != kPaletteLevels8 && form != kPaletteLevels16)
+        const bool floats_allowed = version >= kPaletteLabelFormVersion;
+        if (form != kPaletteLevels8 && form != kPaletteLevels16 && !(floats_allowed && form == kPaletteFloats))
             return Status::failure("corrupt gtri file: unknown palette colour form");
-        levels = form == kPaletteLevels8 ? 255 : 65535;
-    } else if (r.remaining() < k * uint64_t(channels) * 4) {
-        return Status::failure("truncated gtri file (palette colours)");
+        levels = form == kPaletteLevels8 ? 255 : form == kPaletteLevels16 ? 65535 : 0;
     }
+    if (!levels && r.remaining() < k * uint64_t(channels) * 4)
+        return Status::failure("truncated gtri file (palette colours)");
     std::vector<float> colours(size_t(k) * size_t(channels));
     if (!levels)
         for (float& v : colours) {
@@ -279,6 +422,14 @@ Status decode_palette(const uint8_t* data, size_t size, int version, int w, int 
             if (!std::isfinite(v) || std::fabs(v) > kMaxColour)
                 return Status::failure("corrupt gtri file: bad palette colour");
         }
+    LabelForm form;
+    if (version >= kPaletteLabelFormVersion) {
+        const int model = r.u8();
+        if (!r.ok) return Status::failure("truncated gtri file (palette labels)");
+        if (model & ~int(kPaletteKeyedTree)) return Status::failure("corrupt gtri file: unknown palette label model");
+        form.wide_context = true;
+        form.keyed_tree = model & kPaletteKeyedTree;
+    }
     RangeDecoder rc(data + r.pos, r.remaining());
     LabelDecoding io{{rc}};
     if (levels) {
@@ -288,7 +439,7 @@ Status decode_palette(const uint8_t* data, size_t size, int version, int w, int 
         for (size_t i = 0; i < level.size(); ++i) colours[i] = float(level[i]) / float(levels);
     }
     const size_t plane = size_t(w) * size_t(h);
-    const bool ok = code_labels(io, w, h, int(k), [&](int x, int y, int v) {
+    const bool ok = code_labels(io, w, h, int(k), form, [&](int x, int y, int v) {
         if (v >= 0 && out)
             for (int c = 0; c < channels; ++c)
                 out->data[size_t(c) * plane + size_t(y) * size_t(w) + size_t(x)] = colours[size_t(v) * channels + c];

@@ -58,13 +58,35 @@ constexpr int kPaletteLevelsVersion = 14;
 constexpr uint8_t kPaletteLevels8 = 1;   // level / 255, as an 8-bit sample reads
 constexpr uint8_t kPaletteLevels16 = 2;  // level / 65535
 
-// Appends the 'L' chunk's body and returns the file version it needs: 14
-// when the colours are levels of 8 or 16 bits, else 13 (floats). A level
-// decodes to level / 255 (or 65535) in single precision; `integer_image`
-// (every channel read back as 8 or 16-bit integers, which cannot tell the
-// last bit) also takes level × (1 / 255) for it, as OIIO's own conversion
-// gives it.
-int encode_palette(const PaletteImage& p, std::vector<uint8_t>& out, bool integer_image = false);
+// Version 15 models the labels with five agreement bits instead of three
+// and may code a new label with a tree for each west label (a byte after the
+// colours says which); its colour form byte also allows floats (0).
+constexpr int kPaletteLabelFormVersion = 15;
+constexpr uint8_t kPaletteFloats = 0;     // (version 15) the colours as 4-byte floats
+constexpr uint8_t kPaletteKeyedTree = 1;  // (version 15, label model byte) a tree per west label
+
+// Appends the 'L' chunk's body and returns the file version it needs. For
+// `version` 15 (what the encoder writes) that is 15, with whichever escape
+// tree makes the smaller body; below it the older forms (for tests of older
+// readers): 14 when the colours are levels of 8 or 16 bits, else 13
+// (floats). A level decodes to level / 255 (or 65535) in single precision;
+// `integer_image` (every channel read back as 8 or 16-bit integers, which
+// cannot tell the last bit) also takes level × (1 / 255) for it, as OIIO's
+// own conversion gives it.
+// The encoder's rate-distortion choice of labels (version 15): each pixel
+// takes, of its nearest colour (its label in the PaletteImage) and the
+// labels of its neighbours W, N, NE and NW, the one of the least squared
+// error against `target` (summed over the channels) + lambda × its bits
+// under the models as they stand. Along an anti-aliased side a shade then
+// takes its neighbour's colour where a new label would cost more than it
+// saves.
+struct LabelChoice {
+    const Image* target = nullptr;  // width x height x channels of the palette image
+    double lambda = 0;              // squared error a bit is worth
+};
+
+int encode_palette(const PaletteImage& p, std::vector<uint8_t>& out, bool integer_image = false,
+                   int version = kPaletteLabelFormVersion, const LabelChoice* choice = nullptr);
 
 // Reads a body of a file of `version` for an image of w x h x channels and
 // paints every pixel of `out` (planar, allocated to that size) with its
