@@ -451,10 +451,11 @@ constexpr double kReducedPaletteCover = 0.8;
 constexpr int kReducedPaletteSizes[] = {256, 181, 128, 90, 64, 45, 32, 23, 16, 11, 8, 6, 4, 3, 2};
 // The rate-distortion choice of labels: tried for this many sizes above the
 // largest that fits without it, at every lambda (squared error per bit,
-// values in [0, 1] summed over the channels) from min to max in doublings
+// values in [0, 1] summed over the channels) from min to max in steps of √2
 // (a grid, not a bisection: the size is not monotone in lambda).
-constexpr size_t kReducedPaletteChoiceSizes = 2;
+constexpr size_t kReducedPaletteChoiceSizes = 3;
 constexpr double kReducedPaletteLambdaMin = 1e-4, kReducedPaletteLambdaMax = 0.013;
+constexpr double kReducedPaletteLambdaStep = 1.4142135623730951;
 
 bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t budget,
                           std::vector<uint8_t>& file, EncodeStats& stats) {
@@ -529,7 +530,7 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
     // may beat fewer.
     for (size_t up = 1; up <= kReducedPaletteChoiceSizes && hi >= first + up; ++up) {
         const PaletteImage& p = palette_of(hi - up);
-        for (double lambda = kReducedPaletteLambdaMin; lambda <= kReducedPaletteLambdaMax; lambda *= 2)
+        for (double lambda = kReducedPaletteLambdaMin; lambda <= kReducedPaletteLambdaMax; lambda *= kReducedPaletteLambdaStep)
             keep(trial(p, lambda));
     }
     if (best.file.empty()) return false;

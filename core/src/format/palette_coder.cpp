@@ -19,8 +19,10 @@ namespace {
 constexpr float kMaxColour = 65504.0f;
 
 // How the labels are modelled: version 13 and 14's three agreement bits and
-// one escape tree; version 15's five agreement bits (also W = WW and N = NN)
-// and, when the body says so, an escape tree for each west label.
+// one escape tree; version 15's wide context (wide_label_context) and, when
+// the body says so, an escape tree for each west label.
+constexpr int kWideLabelContexts = 24 * 32;
+
 struct LabelForm {
     bool wide_context = false;
     bool keyed_tree = false;
@@ -30,17 +32,29 @@ struct LabelModels {
     LabelModels(int k, int bits, const LabelForm& f)
         : tree(size_t(f.keyed_tree ? k : 1) << bits), keyed(f.keyed_tree), tree_size(size_t(1) << bits) {}
     // By the context of the neighbours' agreement (label_context).
-    std::array<BitModel, 32> same_west, same_north, same_north_east, same_north_west;
+    std::array<BitModel, kWideLabelContexts> same_west, same_north, same_north_east, same_north_west;
     std::vector<BitModel> tree;  // the label itself, MSB first: node m of key j at j * tree_size + m
     bool keyed;
     size_t tree_size;
     BitModel* tree_of(int west) { return tree.data() + (keyed ? size_t(west) * tree_size : 0); }
 };
 
-// Which of the neighbours agree: W = N, N = NE, W = NW, and in the wide
-// context also W = WW, N = NN (missing neighbours are taken from the ones
-// there, as the labels are).
+// Which of the neighbours agree (versions 13 and 14): W = N, N = NE, W = NW
+// (missing neighbours are taken from the ones there, as the labels are).
 inline int label_context(int a, int b, int c, int d) { return (a == b) | (b == c) << 1 | (a == d) << 2; }
+
+// Version 15's context: which of W, N, NE, NW are equal (their pattern, as
+// the first appearance of each label: one of 15, numbered in 24), and
+// whether each repeats the next label out along its direction (WW, NN, and
+// for NE and NW the labels two along the row above, NNE for NE as well):
+// which way a side runs.
+inline int wide_label_context(int a, int b, int c, int d, int ww, int nn, int e, int f, int g) {
+    const int pb = b == a ? 0 : 1;
+    const int pc = c == a ? 0 : c == b ? 1 : 2;
+    const int pd = d == a ? 0 : d == b ? 1 : d == c ? 2 : 3;
+    const int pattern = pb * 12 + pc * 4 + pd;
+    return pattern * 32 + ((a == ww) | (b == nn) << 1 | (c == e) << 2 | (d == f) << 3 | (c == g) << 4);
+}
 
 inline int label_bits(int k) {
     int bits = 0;
@@ -80,11 +94,16 @@ bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& lab
             const int b = y > 0 ? up[x] : a;
             const int c = y > 0 && x + 1 < w ? up[x + 1] : b;
             const int d = y > 0 && x > 0 ? up[x - 1] : b;
-            int ctx = label_context(a, b, c, d);
+            int ctx;
             if (form.wide_context) {
                 const int ww = x > 1 ? cur[x - 2] : a;
                 const int nn = y > 1 ? up2[x] : b;
-                ctx |= (a == ww) << 3 | (b == nn) << 4;
+                const int e = y > 0 && x + 2 < w ? up[x + 2] : c;
+                const int f = y > 0 && x > 1 ? up[x - 2] : d;
+                const int g = y > 1 && x + 1 < w ? up2[x + 1] : c;
+                ctx = wide_label_context(a, b, c, d, ww, nn, e, f, g);
+            } else {
+                ctx = label_context(a, b, c, d);
             }
             int v = 0;
             // The neighbours in turn, each once: W, N, NE, NW; else the label.

@@ -58,7 +58,8 @@ constexpr int kPaletteLevelsVersion = 14;
 constexpr uint8_t kPaletteLevels8 = 1;   // level / 255, as an 8-bit sample reads
 constexpr uint8_t kPaletteLevels16 = 2;  // level / 65535
 
-// Version 15 models the labels with five agreement bits instead of three
+// Version 15 models the labels with a wide context (which of the four
+// neighbours are equal, and which way a side runs) instead of three bits
 // and may code a new label with a tree for each west label (a byte after the
 // colours says which); its colour form byte also allows floats (0).
 constexpr int kPaletteLabelFormVersion = 15;
