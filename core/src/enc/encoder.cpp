@@ -456,6 +456,7 @@ constexpr int kReducedPaletteSizes[] = {256, 181, 128, 90, 64, 45, 32, 23, 16, 1
 constexpr size_t kReducedPaletteChoiceSizes = 3;
 constexpr double kReducedPaletteLambdaMin = 1e-4, kReducedPaletteLambdaMax = 0.013;
 constexpr double kReducedPaletteLambdaStep = 1.4142135623730951;
+constexpr int kReducedPaletteLambdaRefinements = 3;
 
 bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t budget,
                           std::vector<uint8_t>& file, EncodeStats& stats) {
@@ -481,9 +482,9 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
         size_t body = 0;
         double psnr = -1;
     };
-    auto trial = [&](const PaletteImage& p, double lambda) {
+    auto trial = [&](const PaletteImage& p, double lambda, bool frozen) {
         Trial t;
-        const LabelChoice choice{&img, lambda};
+        const LabelChoice choice{&img, lambda, frozen};
         std::vector<uint8_t> body;
         const int version =
             encode_palette(p, body, integer, kPaletteLabelFormVersion, lambda > 0 ? &choice : nullptr);
@@ -517,7 +518,7 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
     size_t lo = first, hi = n;  // sizes before lo do not fit; hi fits (or is n)
     while (lo < hi) {
         const size_t mid = lo + (hi - lo) / 2;
-        Trial t = trial(palette_of(mid), 0.0);
+        Trial t = trial(palette_of(mid), 0.0, false);
         if (t.file.empty()) {
             lo = mid + 1;
         } else {
@@ -530,8 +531,33 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
     // may beat fewer.
     for (size_t up = 1; up <= kReducedPaletteChoiceSizes && hi >= first + up; ++up) {
         const PaletteImage& p = palette_of(hi - up);
-        for (double lambda = kReducedPaletteLambdaMin; lambda <= kReducedPaletteLambdaMax; lambda *= kReducedPaletteLambdaStep)
-            keep(trial(p, lambda));
+        for (bool frozen : {false, true}) {
+            // The grid, then between the least lambda that fits and the one
+            // below it a bisection on its logarithm (the file then fills
+            // the budget).
+            double fits = 0, below = 0;
+            for (double lambda = kReducedPaletteLambdaMin; lambda <= kReducedPaletteLambdaMax;
+                 lambda *= kReducedPaletteLambdaStep) {
+                Trial t = trial(p, lambda, frozen);
+                if (t.file.empty()) {
+                    below = lambda;
+                    continue;
+                }
+                if (fits == 0) fits = lambda;
+                keep(std::move(t));
+            }
+            if (fits == 0 || below == 0 || below > fits) continue;
+            for (int step = 0; step < kReducedPaletteLambdaRefinements; ++step) {
+                const double mid = std::sqrt(fits * below);
+                Trial t = trial(p, mid, frozen);
+                if (t.file.empty()) {
+                    below = mid;
+                } else {
+                    fits = mid;
+                    keep(std::move(t));
+                }
+            }
+        }
     }
     if (best.file.empty()) return false;
     stats = mesh_stats;

@@ -4,6 +4,7 @@
 #include <array>
 #include <cmath>
 #include <cstring>
+#include <memory>
 #include <numeric>
 #include <string>
 #include <unordered_map>
@@ -37,6 +38,7 @@ struct LabelModels {
     bool keyed;
     size_t tree_size;
     BitModel* tree_of(int west) { return tree.data() + (keyed ? size_t(west) * tree_size : 0); }
+    const BitModel* tree_of(int west) const { return tree.data() + (keyed ? size_t(west) * tree_size : 0); }
 };
 
 // Which of the neighbours agree (versions 13 and 14): W = N, N = NE, W = NW
@@ -75,7 +77,7 @@ struct LabelSite {
 // and the north label b; the coder codes it against them. Returns false on
 // a label the decoder cannot accept.
 template <class IO, class Label>
-bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& label) {
+bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& label, LabelModels* models_out = nullptr) {
     if (k <= 1) {
         for (int y = 0; y < h; ++y)
             for (int x = 0; x < w; ++x)
@@ -129,6 +131,7 @@ bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& lab
             if (!label(x, y, v)) return false;
         }
     }
+    if (models_out) *models_out = m;
     return true;
 }
 
@@ -141,6 +144,10 @@ struct LabelDecoding : RangeDecoding {
 };
 
 constexpr double kMaxChoiceBits = 12.0;
+// The share of its bits a pixel's nearest colour is priced at when the
+// pixel after it or below it has the same nearest colour: kept, it makes
+// that one cheap too (the choice sees only its own pixel's bits).
+constexpr double kContinuedShare = 0.4;
 
 // -log2(p0 / 4096) for every p0 a model can hold, in bits.
 const std::array<float, 4097>& bit_costs() {
@@ -161,26 +168,30 @@ struct LabelChoosing : LabelEncoding {
     const Image* target = nullptr;                 // the colours to approach
     size_t pixel = 0;                              // this pixel's index in its planes
     const std::vector<float>* colours = nullptr;  // by coded label
+    const std::vector<uint8_t>* nearest = nullptr;  // every pixel's nearest colour, by coded label
+    int width = 0, height = 0;
+    const LabelModels* pricing = nullptr;  // the models bits are priced with (null: as they stand)
     double lambda = 0;
     const std::array<float, 4097>& cost = bit_costs();
 
     double bits(const BitModel& mo, bool bit) const { return cost[size_t(bit ? 4096 - mo.p0 : mo.p0)]; }
     double rate(const LabelSite& s, int v) const {
-        double r = bits(s.m.same_west[size_t(s.ctx)], v == s.a);
+        const LabelModels& pm = pricing ? *pricing : s.m;
+        double r = bits(pm.same_west[size_t(s.ctx)], v == s.a);
         if (v == s.a) return r;
         if (s.b != s.a) {
-            r += bits(s.m.same_north[size_t(s.ctx)], v == s.b);
+            r += bits(pm.same_north[size_t(s.ctx)], v == s.b);
             if (v == s.b) return r;
         }
         if (s.try_c) {
-            r += bits(s.m.same_north_east[size_t(s.ctx)], v == s.c);
+            r += bits(pm.same_north_east[size_t(s.ctx)], v == s.c);
             if (v == s.c) return r;
         }
         if (s.try_d) {
-            r += bits(s.m.same_north_west[size_t(s.ctx)], v == s.d);
+            r += bits(pm.same_north_west[size_t(s.ctx)], v == s.d);
             if (v == s.d) return r;
         }
-        const BitModel* tree = s.m.tree_of(s.a);
+        const BitModel* tree = pm.tree_of(s.a);
         int node = 1;
         for (int i = s.bits - 1; i >= 0; --i) {
             const int bit = (v >> i) & 1;
@@ -205,7 +216,15 @@ struct LabelChoosing : LabelEncoding {
         // (Bits priced at most kMaxChoiceBits: a model grown sure that a
         // context never escapes would otherwise hand whole regions to a
         // neighbour's colour.)
-        auto price = [&](int v) { return error(v) + lambda * std::min(rate(s, v), kMaxChoiceBits); };
+        // A nearest colour the pixel after it or below it shares is cheap
+        // there when kept here: its bits count only in part.
+        const size_t x = pixel % size_t(width), y = pixel / size_t(width);
+        const bool continued = (x + 1 < size_t(width) && (*nearest)[pixel + 1] == current) ||
+                               (y + 1 < size_t(height) && (*nearest)[pixel + size_t(width)] == current);
+        auto price = [&](int v) {
+            const double r = std::min(rate(s, v), kMaxChoiceBits);
+            return error(v) + lambda * (v == current && continued ? kContinuedShare * r : r);
+        };
         double best_cost = price(current);
         for (int v : candidates) {
             if (v == best) continue;
@@ -375,9 +394,15 @@ void encode_body(const PaletteImage& in, int levels, bool integer_image, int ver
     for (int i = 0; i < k; ++i)
         for (int c = 0; c < nc; ++c) by_label[size_t(i) * nc + c] = in.colours[size_t(order[size_t(i)]) * nc + c];
     io.colours = &by_label;
+    std::vector<uint8_t> nearest;
     if (choice) {
         io.target = choice->target;
         io.lambda = choice->lambda;
+        nearest.resize(in.labels.size());
+        for (size_t i = 0; i < nearest.size(); ++i) nearest[i] = uint8_t(rank[in.labels[i]]);
+        io.nearest = &nearest;
+        io.width = in.width;
+        io.height = in.height;
     }
     if (levels) {
         std::vector<int32_t> sorted(level.size());
@@ -386,6 +411,20 @@ void encode_body(const PaletteImage& in, int levels, bool integer_image, int ver
         code_colour_levels(io, sorted.data(), k, nc, levels);
     }
     const size_t width = size_t(in.width);
+    std::unique_ptr<LabelModels> frozen;
+    if (choice && choice->frozen_pricing && k > 1) {
+        // A dry run of the nearest colours: its final models price the
+        // choice, so that a choice does not make the next one cheaper.
+        std::vector<uint8_t> scratch;
+        RangeEncoder dry_rc(scratch);
+        LabelEncoding dry{{dry_rc}};
+        frozen = std::make_unique<LabelModels>(k, label_bits(k), form);
+        code_labels(dry, in.width, in.height, k, form, [&](int x, int y, int v) {
+            if (v < 0) dry.current = rank[in.labels[size_t(y) * width + size_t(x)]];
+            return true;
+        }, frozen.get());
+        io.pricing = frozen.get();
+    }
     code_labels(io, in.width, in.height, k, form, [&](int x, int y, int v) {
         if (v < 0) {
             io.pixel = size_t(y) * width + size_t(x);

@@ -78,12 +78,18 @@ constexpr uint8_t kPaletteKeyedTree = 1;  // (version 15, label model byte) a tr
 // takes, of its nearest colour (its label in the PaletteImage) and the
 // labels of its neighbours W, N, NE and NW, the one of the least squared
 // error against `target` (summed over the channels) + lambda × its bits
-// under the models as they stand. Along an anti-aliased side a shade then
+// under the models as they stand (the nearest colour's bits in part when the
+// pixel after or below it has the same nearest colour). Along an anti-aliased side a shade then
 // takes its neighbour's colour where a new label would cost more than it
 // saves.
 struct LabelChoice {
     const Image* target = nullptr;  // width x height x channels of the palette image
     double lambda = 0;              // squared error a bit is worth
+    // Bits priced with the models a coding of the nearest colours ends
+    // with, instead of the adaptive models as they stand: a choice then does
+    // not make the next one cheaper (no cascade of one colour along a side;
+    // better on some drawings, worse on others, so the encoder tries both).
+    bool frozen_pricing = false;
 };
 
 int encode_palette(const PaletteImage& p, std::vector<uint8_t>& out, bool integer_image = false,
