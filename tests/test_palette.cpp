@@ -514,17 +514,25 @@ TEST(Palette, TheRateDistortionChoiceTradesErrorForBits) {
         return e;
     };
     const double base = sse(plain);
-    size_t last = plain.size();
-    for (double lambda : {0.002, 0.02}) {
-        LabelChoice choice{&img, lambda};
-        std::vector<uint8_t> body;
-        encode_palette(p, body, false, kPaletteLabelFormVersion, &choice);
-        EXPECT_LT(body.size(), last) << lambda;
-        const double saved_bits = 8.0 * (double(plain.size()) - double(body.size()));
-        EXPECT_GT(sse(body), base) << lambda;
-        EXPECT_LT(sse(body) - base, lambda * saved_bits * 1.5 + 1e-9) << lambda << " saved " << saved_bits;
-        last = body.size();
+    // Priced with the models as they stand and with the nearest colours'
+    // final ones: both trade, and differently.
+    std::vector<uint8_t> by_pricing[2];
+    for (bool frozen : {false, true}) {
+        size_t last = plain.size();
+        for (double lambda : {0.002, 0.02}) {
+            LabelChoice choice{&img, lambda, frozen};
+            std::vector<uint8_t> body;
+            encode_palette(p, body, false, kPaletteLabelFormVersion, &choice);
+            EXPECT_LT(body.size(), last) << lambda << " frozen " << frozen;
+            const double saved_bits = 8.0 * (double(plain.size()) - double(body.size()));
+            EXPECT_GT(sse(body), base) << lambda;
+            EXPECT_LT(sse(body) - base, lambda * saved_bits * 1.5 + 1e-9)
+                << lambda << " frozen " << frozen << " saved " << saved_bits;
+            last = body.size();
+            by_pricing[frozen] = body;
+        }
     }
+    EXPECT_NE(by_pricing[0], by_pricing[1]);
 }
 
 TEST(ReducedPalette, LloydsIterationsLowerTheErrorAndKeepLevels) {
