@@ -452,7 +452,8 @@ constexpr int kReducedPaletteSizes[] = {256, 181, 128, 90, 64, 45, 32, 23, 16, 1
 // The rate-distortion choice of labels: tried for this many sizes above the
 // largest that fits without it, at every lambda (squared error per bit,
 // values in [0, 1] summed over the channels) from min to max in steps of √2
-// (a grid, not a bisection: the size is not monotone in lambda).
+// (a grid first: neither the size nor the PSNR is monotone in lambda), then
+// this many bisections below the least that fits.
 constexpr size_t kReducedPaletteChoiceSizes = 3;
 constexpr double kReducedPaletteLambdaMin = 1e-4, kReducedPaletteLambdaMax = 0.013;
 constexpr double kReducedPaletteLambdaStep = 1.4142135623730951;
@@ -526,9 +527,9 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
             hi = mid;
         }
     }
-    // The sizes above it under the rate-distortion choice of labels, over
-    // lambda's grid: more colours with some shades given to a neighbour's
-    // may beat fewer.
+    // The sizes above it under the rate-distortion choice of labels, each
+    // pricing: more colours with some shades given to a neighbour's may
+    // beat fewer.
     for (size_t up = 1; up <= kReducedPaletteChoiceSizes && hi >= first + up; ++up) {
         const PaletteImage& p = palette_of(hi - up);
         for (bool frozen : {false, true}) {
