@@ -182,6 +182,7 @@ def main():
                 rows.append((name, bpp, codec, achieved, q, secs))
                 print("%-16s %.2f %-5s %.4f bpp %6.2f dB (%.1fs)" % (name, bpp, codec, achieved, q, secs), flush=True)
     shutil.rmtree(work, ignore_errors=True)
+    os.makedirs(args.out, exist_ok=True)  # (an --out of its own need not exist yet)
     path = os.path.join(args.out, "rd_results.csv")
     if args.merge and os.path.exists(path):
         # Keep the earlier rows this run did not redo.
