@@ -168,7 +168,8 @@ struct LabelChoosing : LabelEncoding {
     const Image* target = nullptr;                 // the colours to approach
     size_t pixel = 0;                              // this pixel's index in its planes
     const std::vector<float>* colours = nullptr;  // by coded label
-    const std::vector<uint8_t>* nearest = nullptr;  // every pixel's nearest colour, by coded label
+    const std::vector<uint8_t>* nearest = nullptr;  // every pixel's nearest colour (PaletteImage::labels)
+    const std::vector<int>* coded = nullptr;        // a PaletteImage label's coded label
     int width = 0, height = 0;
     const LabelModels* pricing = nullptr;  // the models bits are priced with (null: as they stand)
     double lambda = 0;
@@ -213,14 +214,14 @@ struct LabelChoosing : LabelEncoding {
         if (!target) return current;
         const int candidates[4] = {s.a, s.b, s.try_c ? s.c : s.a, s.try_d ? s.d : s.a};
         int best = current;
-        // (Bits priced at most kMaxChoiceBits: a model grown sure that a
+        // Bits priced at most kMaxChoiceBits (a model grown sure that a
         // context never escapes would otherwise hand whole regions to a
-        // neighbour's colour.)
-        // A nearest colour the pixel after it or below it shares is cheap
-        // there when kept here: its bits count only in part.
+        // neighbour's colour); a nearest colour the pixel after it or below
+        // it shares is cheap there when kept here, so its bits count in part.
+        auto nearest_at = [&](size_t i) { return (*coded)[(*nearest)[i]]; };
         const size_t x = pixel % size_t(width), y = pixel / size_t(width);
-        const bool continued = (x + 1 < size_t(width) && (*nearest)[pixel + 1] == current) ||
-                               (y + 1 < size_t(height) && (*nearest)[pixel + size_t(width)] == current);
+        const bool continued = (x + 1 < size_t(width) && nearest_at(pixel + 1) == current) ||
+                               (y + 1 < size_t(height) && nearest_at(pixel + size_t(width)) == current);
         auto price = [&](int v) {
             const double r = std::min(rate(s, v), kMaxChoiceBits);
             return error(v) + lambda * (v == current && continued ? kContinuedShare * r : r);
@@ -394,13 +395,11 @@ void encode_body(const PaletteImage& in, int levels, bool integer_image, int ver
     for (int i = 0; i < k; ++i)
         for (int c = 0; c < nc; ++c) by_label[size_t(i) * nc + c] = in.colours[size_t(order[size_t(i)]) * nc + c];
     io.colours = &by_label;
-    std::vector<uint8_t> nearest;
     if (choice) {
         io.target = choice->target;
         io.lambda = choice->lambda;
-        nearest.resize(in.labels.size());
-        for (size_t i = 0; i < nearest.size(); ++i) nearest[i] = uint8_t(rank[in.labels[i]]);
-        io.nearest = &nearest;
+        io.nearest = &in.labels;
+        io.coded = &rank;
         io.width = in.width;
         io.height = in.height;
     }
