@@ -76,6 +76,7 @@ gtri_stage(gtri_enc
   src/enc/encode_config.cpp
   src/enc/encoder.cpp
   src/enc/flat_blocks.cpp
+  src/enc/photograph_trial.cpp
   src/enc/reduced_palette.cpp
   src/enc/fit_builder.cpp
   src/enc/fit_cache.cpp

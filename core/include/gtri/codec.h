@@ -160,11 +160,12 @@ struct EncodeParams {
     // time); 1 one candidate (about 0.15 of the time), and the adaptive
     // mesh's geodesic seeds drawn at half resolution. 0: by size, 3 up to
     // 2^19 pixels (724 x 724), 2 up to 2^23 (2896 x 2896; as good as 3
-    // there), 1 above (where it is also the better). At 2 and by size, an
-    // image with under a tenth of its 8 x 8 blocks flat whose effort-1 file
-    // is a photograph's (the texture layer over four corners ahead of the
-    // mesh by 1 dB) gets that file without the search; 3 asked for by name
-    // always searches (docs/ENCODER.md, "The photograph shortcut").
+    // there), 1 above (where it is also the better). At 1, 2 and by size,
+    // an image with under a tenth of its 8 x 8 blocks flat that is a
+    // photograph at up to 512 x 512 (the texture layer over four corners
+    // ahead of effort 1's mesh by 1 dB on the image reduced) gets the layer
+    // over four corners without a mesh; 3 asked for by name always
+    // searches (docs/ENCODER.md, "The photograph shortcut").
     // bench/RESULTS.md gives each level's rate-distortion and speed.
     int effort = 0;
     // Progress: called with the share of the encode done so far (0 to 1,

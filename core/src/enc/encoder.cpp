@@ -22,9 +22,11 @@
 #include "enc/encode_config.h"
 #include "enc/encoder_testing.h"
 #include "enc/flat_blocks.h"
+#include "enc/photograph_trial.h"
 #include "enc/reduced_palette.h"
 #include "enc/texture_layer.h"
 #include "format/container.h"
+#include "format/metadata.h"
 #include "format/palette_coder.h"
 #include "gtri/codec.h"
 
@@ -352,30 +354,88 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
     return Status::success();
 }
 
+// The bytes a rate allows, or the default's (its rate for the pixels and
+// the metadata on top, as the candidate encoder counts them).
+size_t byte_budget(const EncodeInput& in, const EncodeParams& params) {
+    const int64_t pixels = int64_t(in.image->width) * in.image->height;
+    if (params.target_bpp > 0) return size_t(std::floor(params.target_bpp * double(pixels) / 8.0));
+    std::vector<uint8_t> meta;
+    write_metadata(in.metadata, kWriteVersion, meta);
+    return size_t(std::floor(default_bpp(pixels, in.image->channels) * double(pixels) / 8.0)) + meta.size();
+}
+
+// The bits a pixel the budget leaves the pixels once the metadata is paid.
+double pixel_bpp(const EncodeInput& in, const EncodeParams& params) {
+    const double pixels = double(in.image->width) * double(in.image->height);
+    std::vector<uint8_t> meta;
+    write_metadata(in.metadata, kWriteVersion, meta);
+    const size_t budget = byte_budget(in, params);
+    return double(budget > meta.size() ? budget - meta.size() : 0) * 8.0 / pixels;
+}
+
+// The layer over four corners alone, as try_texture's first trial makes
+// it: a photograph's file. False when even its coarsest step overflows.
+bool texture_over_corners(const EncodeInput& in, const EncodeParams& params, int threads,
+                          std::vector<uint8_t>& out, EncodeStats* stats) {
+    CandidateOptions o;
+    o.inner_threads = threads;
+    CandidateEncoder enc(in, four_corner_params(params), o);
+    std::vector<uint8_t> mesh_file;
+    EncodeStats st;
+    TextureTrial t;
+    if (!enc.encode(mesh_file, &st) ||
+        !add_texture_layer(mesh_file, in, byte_budget(in, params), TextureTransform::Wavelet, t))
+        return false;
+    out = std::move(t.file);
+    if (stats) {
+        *stats = std::move(st);
+        stats->bytes = out.size();
+        stats->psnr = t.psnr;
+        stats->texture_bits = t.texture_bytes * 8;
+    }
+    return true;
+}
+
 // The photograph shortcut (docs/ENCODER.md): an image with almost no flat
 // 8 x 8 block (flat_blocks.h) is first encoded as effort 1 encodes it, its
-// one mesh candidate and the layer over four corners. When the layer beats
-// that mesh by kPhotographMargin, a photograph's search ends there: the
-// searches of efforts 2 and 3 rarely find a mesh that beats the layer on
-// such images (their files were effort 1's on 37 of the 40 photograph
-// points measured; the three others lost 0.4-0.7 dB), at ten to twenty-five
-// times the time. Otherwise the search runs as before (the shortcut cost
-// about a tenth of it). Returns true when the encode is
-// decided: `out` is the file, or the callback stopped the encode.
+// one mesh candidate and the layer over four corners, on the image reduced
+// to at most kTrialPixels (photograph_trial.h) at the same bits a pixel.
+// When the layer beats that mesh by kPhotographMargin, the image is a
+// photograph and its file the layer over four corners: the searches of
+// efforts 2 and 3, and effort 1's own mesh, rarely find a mesh that beats
+// the layer on such images (docs/ENCODER.md gives the figures), at ten to
+// twenty-five times the time. Otherwise the search runs as before (the
+// trial cost a few tenths of a second). An image too small to reduce is
+// its own trial, at effort 2 and up (at effort 1 the trial would be the
+// encode). Returns true when the encode is decided: `out` is the file, or
+// the callback stopped the encode.
 constexpr double kPhotographFlatShare = 0.1;
 constexpr float kShortcutProgressShare = 0.1f;
 
 bool photograph_shortcut(const EncodeInput& in, const EncodeParams& params, int threads, ProgressMeter* progress,
                          std::vector<uint8_t>& out, EncodeStats* stats) {
+    TrialInput reduced;
+    const bool is_reduced = reduce_for_trial(in, reduced);
+    if (!is_reduced && params.effort < 2) return false;
+    const EncodeInput& trial = is_reduced ? reduced.input : in;
     EncodeParams fast = params;
     fast.effort = 1;
+    // The reduced image at the bytes a unit of length gets in the full one
+    // (factor times its bits a pixel): its edges and shapes are as long
+    // relative to its side, and that is what a mesh's bytes pay for. At the
+    // same bits a pixel, a quarter of the bytes, the layer's lead measures
+    // 0.3-0.5 dB below the full image's on most photographs; at this rate
+    // it follows it (docs/ENCODER.md).
+    if (is_reduced) fast.target_bpp = pixel_bpp(in, params) * double(reduced.factor);
     if (progress) progress->set_stage(0.0f, kShortcutProgressShare);
     std::vector<uint8_t> file;
     EncodeStats st;
     Candidate picked{};
     bool photograph = false;
-    const bool made = encode_auto(in, fast, threads, progress, file, &st, &picked) &&
-                      try_texture(in, fast, picked, threads, progress, file, &st, &photograph);
+    bool made = encode_auto(trial, fast, threads, progress, file, &st, &picked) &&
+                try_texture(trial, fast, picked, threads, progress, file, &st, &photograph);
+    if (progress && progress->stopped()) return true;
+    if (made && photograph && is_reduced) made = texture_over_corners(in, params, threads, file, &st);
     if (progress && progress->stopped()) return true;
     if (!made || !photograph) {
         if (progress) progress->set_stage(kShortcutProgressShare, 1.0f - kShortcutProgressShare);
@@ -643,7 +703,7 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             }
             if (texture && progress) progress->reserve_units(by_quality ? 1 : kTextureUnits);
             // (Effort 3 asked for by name is the whole search, always.)
-            const bool shortcut = texture && !by_quality && params.effort >= 2 && requested.effort != 3 &&
+            const bool shortcut = texture && !by_quality && requested.effort != 3 &&
                                   flat_block_share(*in.image) < kPhotographFlatShare &&
                                   photograph_shortcut(in, params, threads, progress.get(), out, stats);
             if (!shortcut) {
