@@ -77,6 +77,7 @@ private:
     bool receiving(const char* call);
     bool mark_received(size_t part);  // encodes once every part is there
     bool encode_and_write();
+    void report(const gtri::EncodeStats& stats, double seconds) const;
     bool fail();  // the image will not be written: drop the buffer
     std::string m_filename;
     gtri_plugin::WriterOptions m_options;  // checked at open()

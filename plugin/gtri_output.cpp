@@ -2,6 +2,8 @@
 #include <OpenImageIO/strutil.h>
 
 #include <algorithm>
+#include <chrono>
+#include <cstdio>
 #include <cstring>
 
 #include "file_replace.h"
@@ -182,11 +184,14 @@ bool GtriOutput::encode_and_write() {
         params.progress = [callback, data](float done) { return callback(data, done); };
     }
     std::vector<uint8_t> bytes;
-    gtri::Status s = gtri::encode(in, params, bytes);
+    gtri::EncodeStats stats;
+    const auto start = std::chrono::steady_clock::now();
+    gtri::Status s = gtri::encode(in, params, bytes, &stats);
     if (!s) {
         errorfmt("{}", s.message);
         return false;
     }
+    if (m_options.report) report(stats, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
     if (Filesystem::IOProxy* io = ioproxy()) {  // the application's own destination
         if (io->write(bytes.data(), bytes.size()) != bytes.size()) {
             errorfmt("gtri: could not write {} bytes to \"{}\"{}", bytes.size(), m_filename,
@@ -201,6 +206,17 @@ bool GtriOutput::encode_and_write() {
         return false;
     }
     return true;
+}
+
+// gtri:report: what the encode achieved, for a user at a terminal (oiiotool
+// has no channel for a plugin's news; the file itself keeps no PSNR, whose
+// bytes would be the image's).
+void GtriOutput::report(const gtri::EncodeStats& stats, double seconds) const {
+    const double bpp = double(stats.bytes) * 8.0 / (double(m_spec.width) * double(m_spec.height));
+    const std::string psnr = stats.psnr >= 99.0 ? std::string("exact") : Strutil::fmt::format("PSNR {:.2f} dB", stats.psnr);
+    // (No file name: oiiotool writes to a temporary name it renames after.)
+    std::fprintf(stderr, "gtri: wrote %dx%d in %zu bytes (%.4f bpp), %s, %u vertices, in %.2f s\n", m_spec.width,
+                 m_spec.height, stats.bytes, bpp, psnr.c_str(), stats.vertices, seconds);
 }
 
 bool GtriOutput::close() {

@@ -23,7 +23,7 @@ bool is_reader_attribute(string_view name) {
 bool is_option(string_view name) {
     for (const char* o : {"gtri:bpp", "gtri:vertices", "gtri:anisotropy", "gtri:mesh", "gtri:edges", "gtri:lines",
                           "gtri:snaps", "gtri:lattice", "gtri:effort", "gtri:metadata", "gtri:transfer", "gtri:texture",
-                          "gtri:palette"})
+                          "gtri:palette", "gtri:report"})
         if (Strutil::iequals(name, o)) return true;
     return false;
 }
@@ -40,7 +40,7 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
             return r.fail(Strutil::fmt::format(
                 "unknown option {} (the options are gtri:bpp, gtri:vertices, gtri:anisotropy, gtri:mesh, "
                 "gtri:edges, gtri:lines, gtri:snaps, gtri:lattice, gtri:effort, gtri:metadata, gtri:transfer, "
-                "gtri:texture, gtri:palette and "
+                "gtri:texture, gtri:palette, gtri:report and "
                 "compression gtri:Q)",
                 p.name()));
 
@@ -80,7 +80,7 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
 
     if (!r.on_off("gtri:edges", params.edges) || !r.on_off("gtri:lines", params.lines) ||
         !r.on_off("gtri:snaps", params.snaps) || !r.on_off("gtri:texture", params.texture) ||
-        !r.on_off("gtri:palette", params.palette))
+        !r.on_off("gtri:palette", params.palette) || !r.on_off("gtri:report", options.report))
         return false;
 
     std::string lattice = "auto";

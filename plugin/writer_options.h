@@ -16,6 +16,7 @@ namespace gtri_plugin {
 struct WriterOptions {
     gtri::EncodeParams params;
     MetadataKept metadata = MetadataKept::All;  // gtri:metadata
+    bool report = false;  // gtri:report: one line on stderr after the write (rate, PSNR, time)
 };
 
 // Reads the options of `spec` (whose width and height are the image's).

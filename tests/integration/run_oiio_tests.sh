@@ -159,6 +159,17 @@ check "gtri:effort 1 writes a file that decodes, no larger than the rate" bash -
     oiiotool $IMAGES/phantom.png --attrib gtri:bpp 0.1 --attrib gtri:effort 1 -o eff1.gtri &&
     test \$(stat -c %s eff1.gtri) -le \$((400 * 400 / 80)) && oiiotool eff1.gtri -o eff1.png"
 check "gtri:effort outside 1-3 is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:effort 4 -o eff_bad.gtri > eff.txt 2>&1; grep -q 'gtri:effort' eff.txt; test ! -e eff_bad.gtri"
+# gtri:report: one line on stderr saying the file's true size and PSNR;
+# without it the write is silent.
+oiiotool "$IMAGES/camera.png" --attrib gtri:bpp 0.1 --attrib gtri:effort 1 --attrib gtri:report 1 -o rep.gtri 2> rep.txt
+rep_bytes=$(sed -n 's/.* in \([0-9]*\) bytes .*/\1/p' rep.txt)
+rep_psnr=$(sed -n 's/.*PSNR \([0-9.]*\) dB.*/\1/p' rep.txt)
+check "gtri:report states the written file's bytes ($rep_bytes) and PSNR ($rep_psnr dB)" bash -c "
+    test \"$rep_bytes\" = \"\$(stat -c %s rep.gtri)\" &&
+    awk -v a='$rep_psnr' -v b='$(psnr_of "$IMAGES/camera.png" rep.gtri)' 'BEGIN { d = a - b; exit !(a > 20 && d < 0.01 && d > -0.01) }'"
+check "without gtri:report the write says nothing" bash -c "
+    oiiotool $IMAGES/camera.png --attrib gtri:bpp 0.1 --attrib gtri:effort 1 -o rep_quiet.gtri 2> rep_quiet.txt && test ! -s rep_quiet.txt"
+check "gtri:report with a bad value is rejected" bash -c "! oiiotool $IMAGES/phantom.png --attrib gtri:report loud -o rep_bad.gtri > rb.txt 2>&1; grep -q 'gtri:report' rb.txt; test ! -e rep_bad.gtri"
 check "compression gtri:90 is accepted" oiiotool "$IMAGES/phantom.png" --compression gtri:90 --attrib gtri:effort 1 -o q90.gtri
 check "gtri:vertices gives exactly that many" bash -c "
     oiiotool $IMAGES/phantom.png --attrib gtri:vertices 777 -o v.gtri && iinfo -v v.gtri | grep -q 'gtri:vertex_count: 777'"

@@ -501,13 +501,22 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
 
 // The reduced palette (reduced_palette.h): an image of at most
 // kReducedPaletteColours distinct pixels whose kMaxPaletteColours most
-// frequent cover kReducedPaletteCover of it (a drawing, a chart, an icon)
-// as the palette layer of K colours (its K most frequent, moved by Lloyd's
+// frequent cover kReducedPaletteCover of it and whose kReducedPaletteCore
+// most frequent cover kReducedPaletteCoreShare (a drawing, a chart, an
+// icon: a few flat colours and their anti-aliased mixes) as the palette layer of K colours (its K most frequent, moved by Lloyd's
 // iterations; levels of its type for an integer image), the largest K of
 // kReducedPaletteSizes whose file fits `budget`, over the four-corner mesh.
 // `file` and `stats` get it; false when none fits or the image is not one.
 constexpr size_t kReducedPaletteColours = 16384;
 constexpr double kReducedPaletteCover = 0.8;
+// Where the layer won (plot, pic5, horse; the held-out chart, icon, line
+// art, pie and cartoon) 16 colours hold 0.956 to 0.991 of the pixels;
+// where the mesh won at every rate (logo, pic6, smarties, aloe_depth) 0.52
+// to 0.73, on grey photographs 0.16 to 0.82 (moon): their trials, up to a
+// hundred codings of the labels, are skipped (camera upscaled to 4096²,
+// with a fifth of its blocks flat, spent four minutes in them).
+constexpr int kReducedPaletteCore = 16;
+constexpr double kReducedPaletteCoreShare = 0.9;
 constexpr int kReducedPaletteSizes[] = {256, 181, 128, 90, 64, 45, 32, 23, 16, 11, 8, 6, 4, 3, 2};
 // The rate-distortion choice of labels: tried for this many sizes above the
 // largest that fits without it, at every lambda (squared error per bit,
@@ -524,7 +533,8 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
     const Image& img = *in.image;
     ColourCounts counts;
     if (!count_colours(img, kReducedPaletteColours, counts) ||
-        covered_share(counts, kMaxPaletteColours) < kReducedPaletteCover)
+        covered_share(counts, kMaxPaletteColours) < kReducedPaletteCover ||
+        covered_share(counts, kReducedPaletteCore) < kReducedPaletteCoreShare)
         return false;
     CandidateOptions o;
     o.inner_threads = threads;
