@@ -122,15 +122,15 @@ TEST(PhotographTrial, ReducesByTheSmallestFactorToBlockMeans) {
     EXPECT_FLOAT_EQ(at(100, 4, 0), 200.0f + 8500.0f);
     EXPECT_FLOAT_EQ(at(100, 75, 0), 200.0f + 150000.0f);
     EXPECT_FLOAT_EQ(at(0, 75, 1), 0.5f + 150000.0f + 7.0f);
-    // A megapixel needs 3 (2 leaves 275,000 pixels, above 2^18).
+    // A megapixel needs 5 (4 leaves 275 x 250 = 68,750 pixels, above 2^16).
     const Image big = gtri_test::make_image(1100, 1000, 1, [](int, int, int) { return 0.5f; });
     in.image = &big;
     in.channel_types.clear();
     in.channel_names.clear();
     ASSERT_TRUE(reduce_for_trial(in, t));
-    EXPECT_EQ(t.factor, 3);
-    EXPECT_EQ(t.image.width, 367);
-    EXPECT_EQ(t.image.height, 334);
+    EXPECT_EQ(t.factor, 5);
+    EXPECT_EQ(t.image.width, 220);
+    EXPECT_EQ(t.image.height, 200);
     EXPECT_LE(int64_t(t.image.width) * t.image.height, kTrialPixels);
     // 127 rows reduce to 64 (the last row of one), 126 to 63: too few.
     const Image edge = gtri_test::make_image(300, 127, 1, [](int, int, int) { return 0.5f; });

@@ -162,7 +162,7 @@ struct EncodeParams {
     // 2^19 pixels (724 x 724), 2 up to 2^23 (2896 x 2896; as good as 3
     // there), 1 above (where it is also the better). At 1, 2 and by size,
     // an image with under a tenth of its 8 x 8 blocks flat that is a
-    // photograph at up to 512 x 512 (the texture layer over four corners
+    // photograph at up to 256 x 256 (the texture layer over four corners
     // ahead of effort 1's mesh by 1 dB on the image reduced) gets the layer
     // over four corners without a mesh; 3 asked for by name always
     // searches (docs/ENCODER.md, "The photograph shortcut").

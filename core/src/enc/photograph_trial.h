@@ -1,7 +1,8 @@
 // The photograph shortcut's low-resolution trial (docs/ENCODER.md, "The
 // photograph shortcut"): whether the texture layer over four corners beats
 // the mesh is asked of the image box-reduced by an integer factor to at
-// most kTrialPixels, at the same bits a pixel, instead of the full image.
+// most kTrialPixels (at f times the full image's bits a pixel: encoder.cpp
+// says why), instead of the full image.
 // Effort 1's mesh on the full image was nine tenths of a photograph's
 // encode; on the reduced one it costs a fixed fraction of a second at any
 // size, and the full image then gets the layer over four corners alone.
@@ -12,8 +13,10 @@
 
 namespace gtri {
 
-// The trial image's most pixels (512 x 512).
-constexpr int64_t kTrialPixels = int64_t(1) << 18;
+// The trial image's most pixels (256 x 256): a photograph of up to 512 x 512
+// is tried at half size, larger ones at most at this size (camera upscaled
+// to 1024² at 0.1 bpp in 1.35 s through oiiotool; 1.73 s with 2^18).
+constexpr int64_t kTrialPixels = int64_t(1) << 16;
 // Its fewest pixels in either direction: smaller images are tried whole.
 constexpr int kTrialMinSide = 64;
 
