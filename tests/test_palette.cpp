@@ -286,10 +286,18 @@ TEST(Palette, EncoderWritesFlatImagesExactly) {
     p.quality = 50;
     ASSERT_TRUE(encode(in, p, file, &st));
     EXPECT_EQ(st.palette_bits, 0u);
-    // Without a rate or a quality: the palette, smaller than the mesh's file.
+    // Without a rate or a quality: the palette, within the default's
+    // budget, so without the search (the progress goes from 0 to 1 at once).
     p.quality = -1;
+    std::vector<float> shares;
+    p.progress = [&](float done) {
+        shares.push_back(done);
+        return false;
+    };
     ASSERT_TRUE(encode(in, p, file, &st));
     EXPECT_GT(st.palette_bits, 0u);
+    EXPECT_EQ(shares, (std::vector<float>{0.0f, 1.0f}));
+    p.progress = nullptr;
     // A smooth image has no palette form, and gets none.
     const Image smooth = gtri_test::disc_image(64, 48);
     in.image = &smooth;

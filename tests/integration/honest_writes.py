@@ -125,10 +125,14 @@ check("file-size limit: the old file is untouched", is_old("limited.gtri"))
 check("file-size limit: no temporary file left", no_temp_files(), os.listdir("."))
 
 # A signal during the encode: the old file stays (the target is not touched
-# until the encoded file is complete).
+# until the encoded file is complete). Effort 3 by name, the whole search,
+# so that the signal lands inside the encode (the default writes camera in
+# under a second, and a process signalled after its write but before its
+# exit has rightly replaced the file).
 old_file("signal.gtri")
 proc = subprocess.Popen(["oiiotool", os.path.join(IMAGES, "camera.png"), "--attrib", "gtri:bpp", "0.2",
-                         "-o", "signal.gtri"], env=TOOL_ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+                         "--attrib", "gtri:effort", "3", "-o", "signal.gtri"],
+                        env=TOOL_ENV, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
 try:
     proc.wait(timeout=1.5)
     interrupted = False

@@ -138,7 +138,8 @@ struct EncodeParams {
     // distinct pixels (a mask, an id pass, a flat drawing) written exactly,
     // as its colours and a map of them, when that file fits: under a rate
     // before the mesh search (nothing can beat it), without a rate or a
-    // quality when it is no larger than the search's file. Not under a
+    // quality likewise when it is within the default's budget, else when
+    // it is no larger than the search's file. Not under a
     // quality (its PSNR is above every quality's window). Off: never.
     bool palette = true;
     // Vertex lattice (format version 7): the vertices on every

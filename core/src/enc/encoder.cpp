@@ -694,7 +694,10 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             const bool texture = params.texture && params.vertices <= 0;
             const bool palette = params.palette && params.vertices <= 0 && !by_quality;
             // Under a rate an exact palette file that fits ends the encode
-            // before it starts: nothing can beat it.
+            // before it starts: nothing can beat it. So does one within the
+            // default's budget (no rate, quality or vertex count): the
+            // search would fill that budget, and at best be exact too
+            // (phantom at the default in 0.5 s instead of 12.7).
             const size_t budget =
                 params.target_bpp > 0
                     ? size_t(std::floor(params.target_bpp * double(in.image->width) * double(in.image->height) / 8.0))
@@ -702,7 +705,9 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             std::vector<uint8_t> exact;
             EncodeStats exact_stats;
             const bool have_exact = palette && palette_file(in, params, threads, budget, exact, exact_stats);
-            if (have_exact && params.target_bpp > 0 && exact.size() <= budget) {
+            const bool by_default = params.target_bpp <= 0 && !by_quality && params.vertices <= 0;
+            if (have_exact && (params.target_bpp > 0 ? exact.size() <= budget
+                                                     : by_default && exact.size() <= byte_budget(in, params))) {
                 out = std::move(exact);
                 if (stats) *stats = std::move(exact_stats);
                 if (progress) {
