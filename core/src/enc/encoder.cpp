@@ -424,8 +424,8 @@ bool photograph_shortcut(const EncodeInput& in, const EncodeParams& params, int 
     // (factor times its bits a pixel): its edges and shapes are as long
     // relative to its side, and that is what a mesh's bytes pay for. At the
     // same bits a pixel, a quarter of the bytes, the layer's lead measures
-    // 0.3-0.5 dB below the full image's on most photographs; at this rate
-    // it follows it (docs/ENCODER.md).
+    // 0.2-0.8 dB below the full image's on most photographs; at this rate
+    // 0.2-0.5 below, within the margin (docs/ENCODER.md).
     if (is_reduced) fast.target_bpp = pixel_bpp(in, params) * double(reduced.factor);
     if (progress) progress->set_stage(0.0f, kShortcutProgressShare);
     std::vector<uint8_t> file;
