@@ -260,6 +260,16 @@ EncodeParams four_corner_params(const EncodeParams& params) {
     return flat;
 }
 
+// The four-corner mesh's file alone (four_corner_params): what the
+// photograph's layer and the palette layers are added to.
+bool four_corner_file(const EncodeInput& in, const EncodeParams& params, int threads, std::vector<uint8_t>& file,
+                      EncodeStats* stats) {
+    CandidateOptions o;
+    o.inner_threads = threads;
+    CandidateEncoder enc(in, four_corner_params(params), o);
+    return bool(enc.encode(file, stats));
+}
+
 // `photograph`, if given, is told whether the layer over four corners beat
 // the mesh by kPhotographMargin.
 Status try_texture(const EncodeInput& in, const EncodeParams& params, const Candidate& picked, int threads,
@@ -377,13 +387,10 @@ double pixel_bpp(const EncodeInput& in, const EncodeParams& params) {
 // it: a photograph's file. False when even its coarsest step overflows.
 bool texture_over_corners(const EncodeInput& in, const EncodeParams& params, int threads,
                           std::vector<uint8_t>& out, EncodeStats* stats) {
-    CandidateOptions o;
-    o.inner_threads = threads;
-    CandidateEncoder enc(in, four_corner_params(params), o);
     std::vector<uint8_t> mesh_file;
     EncodeStats st;
     TextureTrial t;
-    if (!enc.encode(mesh_file, &st) ||
+    if (!four_corner_file(in, params, threads, mesh_file, &st) ||
         !add_texture_layer(mesh_file, in, byte_budget(in, params), TextureTransform::Wavelet, t))
         return false;
     out = std::move(t.file);
@@ -469,11 +476,8 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
     const bool integer = integer_types(types);
     const int version = encode_palette(palette, body, integer);
     if (body.size() >= limit) return false;
-    CandidateOptions o;
-    o.inner_threads = threads;
-    CandidateEncoder enc(in, four_corner_params(params), o);
     std::vector<uint8_t> mesh;
-    if (!enc.encode(mesh, &stats)) return false;
+    if (!four_corner_file(in, params, threads, mesh, &stats)) return false;
     file = with_palette_chunk(mesh, body, version);
     Image back;
     FileInfo info;
@@ -536,12 +540,9 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
         covered_share(counts, kMaxPaletteColours) < kReducedPaletteCover ||
         covered_share(counts, kReducedPaletteCore) < kReducedPaletteCoreShare)
         return false;
-    CandidateOptions o;
-    o.inner_threads = threads;
-    CandidateEncoder enc(in, four_corner_params(params), o);
     std::vector<uint8_t> mesh;
     EncodeStats mesh_stats;
-    if (!enc.encode(mesh, &mesh_stats) || mesh.size() >= budget) return false;
+    if (!four_corner_file(in, params, threads, mesh, &mesh_stats) || mesh.size() >= budget) return false;
     const std::vector<PixelType> types = channel_types_of(in);
     const bool integer = integer_types(types);
     const bool all_8bit =
@@ -650,13 +651,11 @@ Status try_texture_for_quality(const EncodeInput& in, const EncodeParams& params
     auto rank = [&](double p) { return p < floor_psnr ? 2 : p >= ceiling ? 1 : 0; };
     const double mesh_psnr = file_psnr(out, in);
     if (mesh_psnr >= 99.0 || (progress && progress->stopped())) return Status::success();
-    CandidateOptions o;
-    o.inner_threads = threads;
-    CandidateEncoder enc(in, four_corner_params(params), o);
     std::vector<uint8_t> file;
     EncodeStats st;
     TextureTrial t;
-    const bool made = enc.encode(file, &st) && add_texture_layer_for_quality(file, in, floor_psnr, t);
+    const bool made = four_corner_file(in, params, threads, file, &st) &&
+                      add_texture_layer_for_quality(file, in, floor_psnr, t);
     if (progress) progress->unit_done();
     if (!made) return Status::success();
     const int rt = rank(t.psnr), rm = rank(mesh_psnr);
