@@ -406,7 +406,7 @@ bool texture_over_corners(const EncodeInput& in, const EncodeParams& params, int
 // The photograph shortcut (docs/ENCODER.md): an image with almost no flat
 // 8 x 8 block (flat_blocks.h) is first encoded as effort 1 encodes it, its
 // one mesh candidate and the layer over four corners, on the image reduced
-// to at most kTrialPixels (photograph_trial.h) at the same bits a pixel.
+// to at most kTrialPixels (photograph_trial.h) at f times its bits a pixel.
 // When the layer beats that mesh by kPhotographMargin, the image is a
 // photograph and its file the layer over four corners: the searches of
 // efforts 2 and 3, and effort 1's own mesh, rarely find a mesh that beats
@@ -507,8 +507,9 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
 // kReducedPaletteColours distinct pixels whose kMaxPaletteColours most
 // frequent cover kReducedPaletteCover of it and whose kReducedPaletteCore
 // most frequent cover kReducedPaletteCoreShare (a drawing, a chart, an
-// icon: a few flat colours and their anti-aliased mixes) as the palette layer of K colours (its K most frequent, moved by Lloyd's
-// iterations; levels of its type for an integer image), the largest K of
+// icon: a few flat colours and their anti-aliased mixes) as the palette
+// layer of K colours (its K most frequent, moved by Lloyd's iterations;
+// levels of its type for an integer image), the largest K of
 // kReducedPaletteSizes whose file fits `budget`, over the four-corner mesh.
 // `file` and `stats` get it; false when none fits or the image is not one.
 constexpr size_t kReducedPaletteColours = 16384;
