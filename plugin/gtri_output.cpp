@@ -191,20 +191,22 @@ bool GtriOutput::encode_and_write() {
         errorfmt("{}", s.message);
         return false;
     }
-    if (m_options.report) report(stats, std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count());
+    const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     if (Filesystem::IOProxy* io = ioproxy()) {  // the application's own destination
         if (io->write(bytes.data(), bytes.size()) != bytes.size()) {
             errorfmt("gtri: could not write {} bytes to \"{}\"{}", bytes.size(), m_filename,
                      io->error().empty() ? std::string() : ": " + io->error());
             return false;
         }
-        return true;
+    } else {
+        std::string error;
+        if (!gtri_plugin::write_file_replacing(m_filename, bytes.data(), bytes.size(), error)) {
+            errorfmt("gtri: {}", error);
+            return false;
+        }
     }
-    std::string error;
-    if (!gtri_plugin::write_file_replacing(m_filename, bytes.data(), bytes.size(), error)) {
-        errorfmt("gtri: {}", error);
-        return false;
-    }
+    // (Only once the bytes are where they belong: a failed write says so, not "wrote".)
+    if (m_options.report) report(stats, seconds);
     return true;
 }
 

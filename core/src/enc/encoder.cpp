@@ -366,21 +366,23 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
 
 // The bytes a rate allows, or the default's (its rate for the pixels and
 // the metadata on top, as the candidate encoder counts them).
+size_t metadata_bytes(const EncodeInput& in) {
+    std::vector<uint8_t> meta;
+    write_metadata(in.metadata, kWriteVersion, meta);
+    return meta.size();
+}
+
 size_t byte_budget(const EncodeInput& in, const EncodeParams& params) {
     const int64_t pixels = int64_t(in.image->width) * in.image->height;
     if (params.target_bpp > 0) return size_t(std::floor(params.target_bpp * double(pixels) / 8.0));
-    std::vector<uint8_t> meta;
-    write_metadata(in.metadata, kWriteVersion, meta);
-    return size_t(std::floor(default_bpp(pixels, in.image->channels) * double(pixels) / 8.0)) + meta.size();
+    return size_t(std::floor(default_bpp(pixels, in.image->channels) * double(pixels) / 8.0)) + metadata_bytes(in);
 }
 
 // The bits a pixel the budget leaves the pixels once the metadata is paid.
 double pixel_bpp(const EncodeInput& in, const EncodeParams& params) {
     const double pixels = double(in.image->width) * double(in.image->height);
-    std::vector<uint8_t> meta;
-    write_metadata(in.metadata, kWriteVersion, meta);
-    const size_t budget = byte_budget(in, params);
-    return double(budget > meta.size() ? budget - meta.size() : 0) * 8.0 / pixels;
+    const size_t budget = byte_budget(in, params), meta = metadata_bytes(in);
+    return double(budget > meta ? budget - meta : 0) * 8.0 / pixels;
 }
 
 // The layer over four corners alone, as try_texture's first trial makes
@@ -698,10 +700,7 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             // default's budget (no rate, quality or vertex count): the
             // search would fill that budget, and at best be exact too
             // (phantom at the default in 0.5 s instead of 12.7).
-            const size_t budget =
-                params.target_bpp > 0
-                    ? size_t(std::floor(params.target_bpp * double(in.image->width) * double(in.image->height) / 8.0))
-                    : SIZE_MAX;
+            const size_t budget = params.target_bpp > 0 ? byte_budget(in, params) : SIZE_MAX;
             std::vector<uint8_t> exact;
             EncodeStats exact_stats;
             const bool have_exact = palette && palette_file(in, params, threads, budget, exact, exact_stats);
