@@ -49,6 +49,7 @@ gtri_stage(gtri_format
   src/format/subpixel_coder.cpp
   src/format/text_coder.cpp
   src/format/texture_coder.cpp
+  src/format/logistic_mixing.cpp
   src/format/palette_coder.cpp
   src/format/value_snaps.cpp
   src/format/wedges.cpp

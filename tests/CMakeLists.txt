@@ -11,6 +11,7 @@ add_executable(gtri_unit_tests
   test_line_edges.cpp
   test_geodesic.cpp
   test_meshing.cpp
+  test_logistic_mixing.cpp
   test_range_coder.cpp
   test_sharp_edges.cpp
   test_resample.cpp

@@ -59,13 +59,13 @@ TEST(Palette, RoundTripsEveryPixelExactly) {
             PaletteImage p;
             ASSERT_TRUE(make_palette_image(img, p)) << w << "x" << h;
             EXPECT_LE(p.size(), k);
-            // Every form a writer can give: version 15's, and 14's and 13's.
-            for (int asked : {kPaletteLabelFormVersion, kPaletteLevelsVersion}) {
+            // Every form a writer can give: version 16's, 15's, and 14's and 13's.
+            for (int asked : {kPaletteMixedVersion, kPaletteLabelFormVersion, kPaletteLevelsVersion}) {
                 std::vector<uint8_t> body;
                 const int version = encode_palette(p, body, false, asked);
                 // (Floats that happen to be levels, as 0 and 1, are written as levels.)
-                if (asked == kPaletteLabelFormVersion) {
-                    EXPECT_EQ(version, kPaletteLabelFormVersion);
+                if (asked >= kPaletteLabelFormVersion) {
+                    EXPECT_EQ(version, asked);
                     if (levels == 255) {
                         EXPECT_EQ(body[varint_size(uint64_t(p.size()))], kPaletteLevels8) << k;
                     }
@@ -89,11 +89,11 @@ TEST(Palette, RoundTripsEveryPixelExactly) {
         PaletteImage p;
         ASSERT_TRUE(make_palette_image(img, p));
         std::vector<uint8_t> levels_body;
-        ASSERT_EQ(encode_palette(p, levels_body), kPaletteLabelFormVersion);
+        ASSERT_EQ(encode_palette(p, levels_body), kPaletteMixedVersion);
         PaletteImage as_floats = p;
         for (float& v : as_floats.colours) v = std::nextafter(v, 2.0f);  // (no longer levels)
         std::vector<uint8_t> float_body;
-        ASSERT_EQ(encode_palette(as_floats, float_body), kPaletteLabelFormVersion);
+        ASSERT_EQ(encode_palette(as_floats, float_body), kPaletteMixedVersion);
         EXPECT_LT(levels_body.size() + size_t(p.size()) * 3 * 3, float_body.size())
             << levels_body.size() << " against " << float_body.size();
     }
@@ -113,7 +113,8 @@ TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
     Image out;
     out.resize(48, 40, 3);
     for (auto [levels, asked] : std::vector<std::pair<int, int>>{
-             {0, kPaletteLabelFormVersion}, {255, kPaletteLabelFormVersion}, {0, 13}, {255, kPaletteLevelsVersion}}) {
+             {0, kPaletteMixedVersion}, {255, kPaletteMixedVersion}, {0, kPaletteLabelFormVersion},
+             {255, kPaletteLabelFormVersion}, {0, 13}, {255, kPaletteLevelsVersion}}) {
         const Image img = flat_regions(48, 40, 3, 9, 5, levels);
         PaletteImage p;
         ASSERT_TRUE(make_palette_image(img, p));
@@ -132,13 +133,30 @@ TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
             }
         }
     }
+    // A label model version 16 does not know: any but 0 (version 15's
+    // keyed tree, 1, included).
+    {
+        const Image img = flat_regions(48, 40, 3, 9, 5, 255);
+        PaletteImage p;
+        ASSERT_TRUE(make_palette_image(img, p));
+        std::vector<uint8_t> body;
+        ASSERT_EQ(encode_palette(p, body), kPaletteMixedVersion);
+        const size_t form = varint_size(uint64_t(p.size()));
+        for (uint8_t model : {uint8_t(1), uint8_t(2), uint8_t(0x80)}) {
+            std::vector<uint8_t> bad = body;
+            bad[form + 1] = model;
+            const Status s = decode_palette(bad.data(), bad.size(), kPaletteMixedVersion, 48, 40, 3, &out);
+            EXPECT_FALSE(s);
+            EXPECT_NE(s.message.find("unknown palette label model"), std::string::npos) << s.message;
+        }
+    }
     // A label model and a colour form version 15 does not know.
     {
         const Image img = flat_regions(48, 40, 3, 9, 5, 255);
         PaletteImage p;
         ASSERT_TRUE(make_palette_image(img, p));
         std::vector<uint8_t> body;
-        ASSERT_EQ(encode_palette(p, body), kPaletteLabelFormVersion);
+        ASSERT_EQ(encode_palette(p, body, false, kPaletteLabelFormVersion), kPaletteLabelFormVersion);
         const size_t form = varint_size(uint64_t(p.size()));
         for (uint8_t model : {uint8_t(2), uint8_t(0x81), uint8_t(0xFF)}) {
             std::vector<uint8_t> bad = body;
@@ -248,7 +266,7 @@ TEST(Palette, EncoderWritesFlatImagesExactly) {
     ASSERT_TRUE(decode(file.data(), file.size(), out, info));
     EXPECT_TRUE(same_bits(out, img));
     EXPECT_EQ(info.palette_bytes * 8, st.palette_bits);
-    EXPECT_EQ(info.version, kPaletteLabelFormVersion);
+    EXPECT_EQ(info.version, kPaletteMixedVersion);
     {
         // (Colours that are not levels: floats.)
         Container c;
@@ -351,6 +369,13 @@ TEST(Palette, VersionFifteenPaletteFilesDecodeAsRecorded) {
     expect_palette_file_is_the_crop("v15_pic5_palette64.gtri", kPaletteLabelFormVersion, "pic5.png", 120, 100);
 }
 
+TEST(Palette, VersionSixteenPaletteFilesDecodeAsRecorded) {
+    // Written by the first encoder of version 16's mixed label models through
+    // the plugin (the same crop of pic5 as version 15's, at 8 bpp): every
+    // sample of the crop.
+    expect_palette_file_is_the_crop("v16_pic5_palette64.gtri", kPaletteMixedVersion, "pic5.png", 120, 100);
+}
+
 TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {
     // The horse crop as OIIO converts 8-bit samples (level × 1/255, which
     // for about half the levels is not level / 255 in the last bit): as an
@@ -375,7 +400,7 @@ TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {
         FileInfo info;
         Image out;
         ASSERT_TRUE(decode(file.data(), file.size(), out, info));
-        EXPECT_EQ(info.version, kPaletteLabelFormVersion);
+        EXPECT_EQ(info.version, kPaletteMixedVersion);
         Container c;
         ASSERT_TRUE(parse_container(file.data(), file.size(), c));
         ASSERT_GT(c.palette_size, 2u);
@@ -470,10 +495,23 @@ TEST(Palette, VersionFifteenModelsCostLessAndTheKeyedTreeIsTheBodysChoice) {
     });
     PaletteImage p;
     ASSERT_TRUE(make_palette_image(img, p));
-    std::vector<uint8_t> v14, v15;
+    std::vector<uint8_t> v14, v15, v16;
     ASSERT_EQ(encode_palette(p, v14, false, kPaletteLevelsVersion), kPaletteLevelsVersion);
-    ASSERT_EQ(encode_palette(p, v15), kPaletteLabelFormVersion);
+    ASSERT_EQ(encode_palette(p, v15, false, kPaletteLabelFormVersion), kPaletteLabelFormVersion);
     EXPECT_LT(v15.size() * 10, v14.size() * 9) << v15.size() << " against " << v14.size();
+    // Version 16's mixed models: less again, and the same pixels.
+    ASSERT_EQ(encode_palette(p, v16), kPaletteMixedVersion);
+    EXPECT_LT(v16.size() * 10, v15.size() * 9) << v16.size() << " against " << v15.size();
+    {
+        Image out;
+        out.resize(128, 96, 3);
+        ASSERT_TRUE(decode_palette(v16.data(), v16.size(), kPaletteMixedVersion, 128, 96, 3, &out));
+        EXPECT_TRUE(same_bits(out, img));
+        // Read as version 15 the same bits are not the image.
+        if (decode_palette(v16.data(), v16.size(), kPaletteLabelFormVersion, 128, 96, 3, &out)) {
+            EXPECT_FALSE(same_bits(out, img));
+        }
+    }
     const size_t model = varint_size(uint64_t(p.size())) + 1;
     ASSERT_LT(model, v15.size());
     EXPECT_EQ(v15[model], kPaletteKeyedTree);  // (40 colours, each beside a few)
@@ -511,12 +549,12 @@ TEST(Palette, TheRateDistortionChoiceTradesErrorForBits) {
     std::vector<uint8_t> plain, none;
     encode_palette(p, plain);
     LabelChoice zero{&img, 0.0};
-    encode_palette(p, none, false, kPaletteLabelFormVersion, &zero);
+    encode_palette(p, none, false, kPaletteMixedVersion, &zero);
     EXPECT_EQ(plain, none);
     auto sse = [&](const std::vector<uint8_t>& body) {
         Image out;
         out.resize(120, 90, 3);
-        EXPECT_TRUE(decode_palette(body.data(), body.size(), kPaletteLabelFormVersion, 120, 90, 3, &out));
+        EXPECT_TRUE(decode_palette(body.data(), body.size(), kPaletteMixedVersion, 120, 90, 3, &out));
         double e = 0;
         for (size_t i = 0; i < out.data.size(); ++i) e += std::pow(double(out.data[i]) - img.data[i], 2);
         return e;
@@ -530,7 +568,7 @@ TEST(Palette, TheRateDistortionChoiceTradesErrorForBits) {
         for (double lambda : {0.002, 0.02}) {
             LabelChoice choice{&img, lambda, frozen};
             std::vector<uint8_t> body;
-            encode_palette(p, body, false, kPaletteLabelFormVersion, &choice);
+            encode_palette(p, body, false, kPaletteMixedVersion, &choice);
             EXPECT_LT(body.size(), last) << lambda << " frozen " << frozen;
             const double saved_bits = 8.0 * (double(plain.size()) - double(body.size()));
             EXPECT_GT(sse(body), base) << lambda;

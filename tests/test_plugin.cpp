@@ -312,6 +312,9 @@ TEST(Plugin, WriteImageReportsProgressAndCanBeStopped) {
         ImageSpec spec(w, h, 1, TypeDesc::UINT8);
         spec.attribute("gtri:bpp", 0.5f);
         spec.attribute("gtri:effort", 3);
+        // (No palette: its exact file fits the rate and would end the encode
+        // before the search reports anything between 0 and 1.)
+        spec.attribute("gtri:palette", "off");
         ASSERT_TRUE(out->open(name, spec)) << out->geterror();
         const bool wrote = out->write_image(TypeDesc::UINT8, px.data(), AutoStride, AutoStride, AutoStride, callback, &log);
         const bool closed = out->close();

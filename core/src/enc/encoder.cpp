@@ -562,7 +562,7 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
         const LabelChoice choice{&img, lambda, frozen};
         std::vector<uint8_t> body;
         const int version =
-            encode_palette(p, body, integer, kPaletteLabelFormVersion, lambda > 0 ? &choice : nullptr);
+            encode_palette(p, body, integer, kPaletteMixedVersion, lambda > 0 ? &choice : nullptr);
         if (mesh.size() + body.size() + 8 > budget) return t;
         std::vector<uint8_t> f = with_palette_chunk(mesh, body, version);
         if (f.size() > budget) return t;

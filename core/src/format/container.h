@@ -32,8 +32,11 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // codes a palette's colours as levels (palette_coder.h); the encoder writes
 // it for a file whose texture layer is spatial. Version 15 models a
 // palette's labels with wider contexts (palette_coder.h); the encoder writes
-// it for every file with a palette. Readers read all fifteen.
-constexpr uint8_t kVersion = 15;
+// it for every file with a palette up to version 16, which mixes three
+// contexts for each of the labels' decisions (palette_coder.h,
+// logistic_mixing.h) and is what the encoder writes for a palette now.
+// Readers read all sixteen.
+constexpr uint8_t kVersion = 16;
 constexpr uint8_t kWriteVersion = 13;  // a mesh file's, raised by a layer that needs more
 constexpr int kTextureVersion = 12;
 constexpr int kChannelTypesVersion = 13;

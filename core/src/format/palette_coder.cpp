@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "common/byte_io.h"
+#include "format/logistic_mixing.h"
 #include "format/range_coder.h"
 
 namespace gtri {
@@ -21,24 +22,100 @@ constexpr float kMaxColour = 65504.0f;
 
 // How the labels are modelled: version 13 and 14's three agreement bits and
 // one escape tree; version 15's wide context (wide_label_context) and, when
-// the body says so, an escape tree for each west label.
+// the body says so, an escape tree for each west label; version 16 mixes
+// three contexts for every decision (logistic_mixing.h).
 constexpr int kWideLabelContexts = 24 * 32;
+// Version 16's two further contexts of a flag: the wide one with five bits
+// more (the labels two rows up and three along), and the neighbours'
+// equality pattern with whether W and N repeat beyond them.
+constexpr int kWiderLabelContexts = kWideLabelContexts * 32;
+constexpr int kPatternLabelContexts = 24 * 4;
+// Version 16's new-label tree by the pair of W and N labels: hashed into
+// 2^18 counters (collisions share one, alike on both sides).
+constexpr int kPairTreeBits = 18;
+
+// The four flags, in the order they are coded: the label is W's, N's, NE's,
+// NW's, else the tree codes it.
+enum LabelFlag { kSameWest, kSameNorth, kSameNorthEast, kSameNorthWest, kLabelFlags };
 
 struct LabelForm {
-    bool wide_context = false;
-    bool keyed_tree = false;
+    bool wide_context = false;  // version 15 on
+    bool keyed_tree = false;    // version 15, when the body says so
+    bool mixed = false;         // version 16: every decision mixed (logistic_mixing.h)
+};
+
+// The contexts a pixel's label is coded in.
+struct LabelKeys {
+    int ctx = 0;      // versions 13, 14: label_context; from 15 wide_label_context
+    int wider = 0;    // (16) ctx × 32 + five bits further out
+    int pattern = 0;  // (16) the equality pattern × 4 + whether W and N repeat beyond
+};
+
+// Version 16's models of one flag.
+struct MixedFlag {
+    std::vector<MixCounter> by_ctx, by_wider, by_pattern;
+    std::array<MixWeights, 24> weights;  // by the neighbours' equality pattern
 };
 
 struct LabelModels {
     LabelModels(int k, int bits, const LabelForm& f)
-        : tree(size_t(f.keyed_tree ? k : 1) << bits), keyed(f.keyed_tree), tree_size(size_t(1) << bits) {}
-    // By the context of the neighbours' agreement (label_context).
-    std::array<BitModel, kWideLabelContexts> same_west, same_north, same_north_east, same_north_west;
-    std::vector<BitModel> tree;  // the label itself, MSB first: node m of key j at j * tree_size + m
-    bool keyed;
+        : keyed(f.keyed_tree), mixed(f.mixed), tree_size(size_t(1) << bits) {
+        if (!mixed) {
+            tree.resize((keyed ? size_t(k) : 1) * tree_size);
+            return;
+        }
+        for (MixedFlag& m : mixed_flags) {
+            m.by_ctx.resize(kWideLabelContexts);
+            m.by_wider.resize(kWiderLabelContexts);
+            m.by_pattern.resize(kPatternLabelContexts);
+        }
+        tree_by_west.resize(size_t(k) * tree_size);
+        tree_by_north.resize(size_t(k) * tree_size);
+        tree_by_pair.resize(size_t(1) << kPairTreeBits);
+    }
+    // Up to version 15: one model per flag and context, the label MSB first
+    // down a tree (node m of key j at j * tree_size + m).
+    std::array<std::array<BitModel, kWideLabelContexts>, kLabelFlags> flags;
+    std::vector<BitModel> tree;
+    bool keyed, mixed;
     size_t tree_size;
-    BitModel* tree_of(int west) { return tree.data() + (keyed ? size_t(west) * tree_size : 0); }
-    const BitModel* tree_of(int west) const { return tree.data() + (keyed ? size_t(west) * tree_size : 0); }
+    // Version 16.
+    std::array<MixedFlag, kLabelFlags> mixed_flags;
+    std::vector<MixCounter> tree_by_west, tree_by_north, tree_by_pair;
+    MixWeights tree_weights;
+
+    int flag_p0(int f, const LabelKeys& k) const {
+        if (!mixed) return flags[size_t(f)][size_t(k.ctx)].p0;
+        const MixedFlag& m = mixed_flags[size_t(f)];
+        return mixed_p0(m.by_ctx[size_t(k.ctx)], m.by_wider[size_t(k.wider)], m.by_pattern[size_t(k.pattern)],
+                        m.weights[size_t(k.ctx / 32)]);
+    }
+    void flag_update(int f, const LabelKeys& k, int bit) {
+        if (!mixed) return flags[size_t(f)][size_t(k.ctx)].update(bit);
+        MixedFlag& m = mixed_flags[size_t(f)];
+        mixed_update(m.by_ctx[size_t(k.ctx)], m.by_wider[size_t(k.wider)], m.by_pattern[size_t(k.pattern)],
+                     m.weights[size_t(k.ctx / 32)], bit);
+    }
+    // Node `node` of the new-label tree, for a pixel whose W label is a and N label b.
+    int tree_p0(int a, int b, int node) const {
+        if (!mixed) return tree[tree_index(a, node)].p0;
+        return mixed_p0(tree_by_west[size_t(a) * tree_size + size_t(node)],
+                        tree_by_north[size_t(b) * tree_size + size_t(node)], tree_by_pair[pair_index(a, b, node)],
+                        tree_weights);
+    }
+    void tree_update(int a, int b, int node, int bit) {
+        if (!mixed) return tree[tree_index(a, node)].update(bit);
+        mixed_update(tree_by_west[size_t(a) * tree_size + size_t(node)],
+                     tree_by_north[size_t(b) * tree_size + size_t(node)], tree_by_pair[pair_index(a, b, node)],
+                     tree_weights, bit);
+    }
+
+private:
+    size_t tree_index(int a, int node) const { return (keyed ? size_t(a) * tree_size : 0) + size_t(node); }
+    static size_t pair_index(int a, int b, int node) {
+        const uint32_t key = uint32_t(std::min(a, b)) << 16 | uint32_t(std::max(a, b)) << 8 | uint32_t(node);
+        return (key * 2654435761u) >> (32 - kPairTreeBits);
+    }
 };
 
 // Which of the neighbours agree (versions 13 and 14): W = N, N = NE, W = NW
@@ -68,14 +145,15 @@ inline int label_bits(int k) {
 // choice (LabelChoosing) prices each candidate with these models.
 struct LabelSite {
     LabelModels& m;
-    int ctx, bits, a, b, c, d;
+    LabelKeys keys;
+    int bits, a, b, c, d;
     bool try_c, try_d;
 };
 
-// One pass over the map for both directions: `label(x, y, a, b, tested_b)`
-// gives (encoding) or takes (decoding) the pixel's label, the west label a
-// and the north label b; the coder codes it against them. Returns false on
-// a label the decoder cannot accept.
+// One pass over the map for both directions: `label(x, y, v)` gives
+// (encoding, v < 0) or takes (v >= 0) the pixel's label; the coder codes
+// it against its neighbours W (a), N (b), NE (c) and NW (d). Returns false
+// on a label the decoder cannot accept.
 template <class IO, class Label>
 bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& label, LabelModels* models_out = nullptr) {
     if (k <= 1) {
@@ -96,34 +174,51 @@ bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& lab
             const int b = y > 0 ? up[x] : a;
             const int c = y > 0 && x + 1 < w ? up[x + 1] : b;
             const int d = y > 0 && x > 0 ? up[x - 1] : b;
-            int ctx;
+            LabelKeys keys;
             if (form.wide_context) {
                 const int ww = x > 1 ? cur[x - 2] : a;
                 const int nn = y > 1 ? up2[x] : b;
                 const int e = y > 0 && x + 2 < w ? up[x + 2] : c;
                 const int f = y > 0 && x > 1 ? up[x - 2] : d;
                 const int g = y > 1 && x + 1 < w ? up2[x + 1] : c;
-                ctx = wide_label_context(a, b, c, d, ww, nn, e, f, g);
+                keys.ctx = wide_label_context(a, b, c, d, ww, nn, e, f, g);
+                if (form.mixed) {
+                    const int nnw = y > 1 && x > 0 ? up2[x - 1] : nn;
+                    const int nnee = y > 1 && x + 2 < w ? up2[x + 2] : g;
+                    const int www = x > 2 ? cur[x - 3] : ww;
+                    const int eee = y > 0 && x + 3 < w ? up[x + 3] : e;
+                    keys.wider = keys.ctx * 32 + ((nnw == d) | (nnee == e) << 1 | (nn == a) << 2 |
+                                                  (www == ww) << 3 | (eee == e) << 4);
+                    keys.pattern = keys.ctx / 32 * 4 + ((a == ww) | (b == nn) << 1);
+                }
             } else {
-                ctx = label_context(a, b, c, d);
+                keys.ctx = label_context(a, b, c, d);
             }
             int v = 0;
             // The neighbours in turn, each once: W, N, NE, NW; else the label.
             const bool try_c = c != a && c != b, try_d = d != a && d != b && d != c;
             label(x, y, -1);  // (encoding: fetches the label into `want`)
-            const int want = io.want(LabelSite{m, ctx, bits, a, b, c, d, try_c, try_d});
-            if (io.bit(m.same_west[size_t(ctx)], want == a)) {
+            const int want = io.want(LabelSite{m, keys, bits, a, b, c, d, try_c, try_d});
+            auto flag = [&](int f, bool value) {
+                const int bit = io.bit_p0(uint32_t(m.flag_p0(f, keys)), value);
+                m.flag_update(f, keys, bit);
+                return bit;
+            };
+            if (flag(kSameWest, want == a)) {
                 v = a;
-            } else if (b != a && io.bit(m.same_north[size_t(ctx)], want == b)) {
+            } else if (b != a && flag(kSameNorth, want == b)) {
                 v = b;
-            } else if (try_c && io.bit(m.same_north_east[size_t(ctx)], want == c)) {
+            } else if (try_c && flag(kSameNorthEast, want == c)) {
                 v = c;
-            } else if (try_d && io.bit(m.same_north_west[size_t(ctx)], want == d)) {
+            } else if (try_d && flag(kSameNorthWest, want == d)) {
                 v = d;
             } else {
-                BitModel* tree = m.tree_of(a);
                 int node = 1;
-                for (int i = bits - 1; i >= 0; --i) node = 2 * node + io.bit(tree[size_t(node)], (want >> i) & 1);
+                for (int i = bits - 1; i >= 0; --i) {
+                    const int bit = io.bit_p0(uint32_t(m.tree_p0(a, b, node)), (want >> i) & 1);
+                    m.tree_update(a, b, node, bit);
+                    node = 2 * node + bit;
+                }
                 v = node - (1 << bits);
                 if (v >= k || v == a || v == b || (try_c && v == c) || (try_d && v == d)) return false;
             }
@@ -175,28 +270,27 @@ struct LabelChoosing : LabelEncoding {
     double lambda = 0;
     const std::array<float, 4097>& cost = bit_costs();
 
-    double bits(const BitModel& mo, bool bit) const { return cost[size_t(bit ? 4096 - mo.p0 : mo.p0)]; }
-    double rate(const LabelSite& s, int v) const {
-        const LabelModels& pm = pricing ? *pricing : s.m;
-        double r = bits(pm.same_west[size_t(s.ctx)], v == s.a);
+    double bits(int p0, bool bit) const { return cost[size_t(bit ? 4096 - p0 : p0)]; }
+    // The bits of label v, given the flags' P(0) at this pixel.
+    double rate(const LabelSite& s, const LabelModels& pm, const int p0[kLabelFlags], int v) const {
+        double r = bits(p0[kSameWest], v == s.a);
         if (v == s.a) return r;
         if (s.b != s.a) {
-            r += bits(pm.same_north[size_t(s.ctx)], v == s.b);
+            r += bits(p0[kSameNorth], v == s.b);
             if (v == s.b) return r;
         }
         if (s.try_c) {
-            r += bits(pm.same_north_east[size_t(s.ctx)], v == s.c);
+            r += bits(p0[kSameNorthEast], v == s.c);
             if (v == s.c) return r;
         }
         if (s.try_d) {
-            r += bits(pm.same_north_west[size_t(s.ctx)], v == s.d);
+            r += bits(p0[kSameNorthWest], v == s.d);
             if (v == s.d) return r;
         }
-        const BitModel* tree = pm.tree_of(s.a);
         int node = 1;
         for (int i = s.bits - 1; i >= 0; --i) {
             const int bit = (v >> i) & 1;
-            r += bits(tree[size_t(node)], bit);
+            r += bits(pm.tree_p0(s.a, s.b, node), bit);
             node = 2 * node + bit;
         }
         return r;
@@ -212,6 +306,9 @@ struct LabelChoosing : LabelEncoding {
     }
     int want(const LabelSite& s) const {
         if (!target) return current;
+        const LabelModels& pm = pricing ? *pricing : s.m;
+        int p0[kLabelFlags];
+        for (int f = 0; f < kLabelFlags; ++f) p0[f] = pm.flag_p0(f, s.keys);
         const int candidates[4] = {s.a, s.b, s.try_c ? s.c : s.a, s.try_d ? s.d : s.a};
         int best = current;
         // Bits priced at most kMaxChoiceBits (a model grown sure that a
@@ -223,7 +320,7 @@ struct LabelChoosing : LabelEncoding {
         const bool continued = (x + 1 < size_t(width) && nearest_at(pixel + 1) == current) ||
                                (y + 1 < size_t(height) && nearest_at(pixel + size_t(width)) == current);
         auto price = [&](int v) {
-            const double r = std::min(rate(s, v), kMaxChoiceBits);
+            const double r = std::min(rate(s, pm, p0, v), kMaxChoiceBits);
             return error(v) + lambda * (v == current && continued ? kContinuedShare * r : r);
         };
         double best_cost = price(current);
@@ -445,6 +542,10 @@ int encode_palette(const PaletteImage& in, std::vector<uint8_t>& out, bool integ
         encode_body(in, levels, integer_image, v, LabelForm{}, nullptr, out);
         return v;
     }
+    if (version >= kPaletteMixedVersion) {
+        encode_body(in, levels, integer_image, kPaletteMixedVersion, LabelForm{true, false, true}, choice, out);
+        return kPaletteMixedVersion;
+    }
     // Both escape trees; the smaller body is kept (one tree learns faster,
     // one per west label predicts the colours beside each colour better).
     std::vector<uint8_t> shared, keyed;
@@ -483,9 +584,11 @@ Status decode_palette(const uint8_t* data, size_t size, int version, int w, int 
     if (version >= kPaletteLabelFormVersion) {
         const int model = r.u8();
         if (!r.ok) return Status::failure("truncated gtri file (palette labels)");
-        if (model & ~int(kPaletteKeyedTree)) return Status::failure("corrupt gtri file: unknown palette label model");
+        const int allowed = version >= kPaletteMixedVersion ? 0 : int(kPaletteKeyedTree);
+        if (model & ~allowed) return Status::failure("corrupt gtri file: unknown palette label model");
         form.wide_context = true;
         form.keyed_tree = model & kPaletteKeyedTree;
+        form.mixed = version >= kPaletteMixedVersion;
     }
     RangeDecoder rc(data + r.pos, r.remaining());
     LabelDecoding io{{rc}};

@@ -66,11 +66,18 @@ constexpr int kPaletteLabelFormVersion = 15;
 constexpr uint8_t kPaletteFloats = 0;     // (version 15) the colours as 4-byte floats
 constexpr uint8_t kPaletteKeyedTree = 1;  // (version 15, label model byte) a tree per west label
 
+// Version 16 predicts each of the labels' decisions by mixing three
+// contexts (format/logistic_mixing.h): the flags by version 15's context,
+// a wider one (labels two rows up and three along) and the neighbours'
+// pattern alone; the new-label tree by the W label, the N label and the pair.
+// Its label model byte is 0 (no other form yet).
+constexpr int kPaletteMixedVersion = 16;
+
 // Appends the 'L' chunk's body and returns the file version it needs. For
-// `version` 15 (what the encoder writes) that is 15, with whichever escape
-// tree makes the smaller body; below it the older forms (for tests of older
-// readers): 14 when the colours are levels of 8 or 16 bits, else 13
-// (floats). A level decodes to level / 255 (or 65535) in single precision;
+// `version` 16 (what the encoder writes) that is 16; for 15 it is 15, with
+// whichever escape tree makes the smaller body; below it the older forms
+// (for tests of older readers): 14 when the colours are levels of 8 or 16
+// bits, else 13 (floats). A level decodes to level / 255 (or 65535) in single precision;
 // `integer_image` (every channel read back as 8 or 16-bit integers, which
 // cannot tell the last bit) also takes level × (1 / 255) for it, as OIIO's
 // own conversion gives it.
@@ -93,7 +100,7 @@ struct LabelChoice {
 };
 
 int encode_palette(const PaletteImage& p, std::vector<uint8_t>& out, bool integer_image = false,
-                   int version = kPaletteLabelFormVersion, const LabelChoice* choice = nullptr);
+                   int version = kPaletteMixedVersion, const LabelChoice* choice = nullptr);
 
 // Reads a body of a file of `version` for an image of w x h x channels and
 // paints every pixel of `out` (planar, allocated to that size) with its

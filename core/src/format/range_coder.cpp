@@ -17,14 +17,18 @@ void RangeEncoder::shift_low() {
 }
 
 void RangeEncoder::encode(BitModel& m, int bit) {
-    uint32_t bound = (range_ >> 12) * m.p0;
+    encode_p0(m.p0, bit);
+    m.update(bit);
+}
+
+void RangeEncoder::encode_p0(uint32_t p0, int bit) {
+    uint32_t bound = (range_ >> 12) * p0;
     if (!bit) {
         range_ = bound;
     } else {
         low_ += bound;
         range_ -= bound;
     }
-    m.update(bit);
     while (range_ < kRangeTop) {
         range_ <<= 8;
         shift_low();

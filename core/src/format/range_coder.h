@@ -44,6 +44,8 @@ public:
     // Appends s.emitted to `out` and carries on from s.
     RangeEncoder(std::vector<uint8_t>& out, const Snapshot& s);
     void encode(BitModel& m, int bit);
+    // A bit at P(0) = p0 / 4096 (1 ... 4095) from a model of the caller's.
+    void encode_p0(uint32_t p0, int bit);
     void encode_direct(uint32_t value, int nbits);  // equiprobable bits, MSB first
     void finish();
     // Bytes emitted so far plus what is pending: an estimate of the size.
@@ -63,7 +65,12 @@ public:
     RangeDecoder(const uint8_t* data, size_t size);
     // Inline: every stage of the decoder spends its time in this call.
     int decode(BitModel& m) {
-        const uint32_t bound = (range_ >> 12) * m.p0;
+        const int bit = decode_p0(m.p0);
+        m.update(bit);
+        return bit;
+    }
+    int decode_p0(uint32_t p0) {
+        const uint32_t bound = (range_ >> 12) * p0;
         int bit;
         if (code_ < bound) {
             range_ = bound;
@@ -73,7 +80,6 @@ public:
             range_ -= bound;
             bit = 1;
         }
-        m.update(bit);
         while (range_ < kRangeTop) {
             range_ <<= 8;
             code_ = (code_ << 8) | next_byte();
@@ -129,6 +135,10 @@ struct RangeEncoding {
         rc.encode(m, b);
         return b;
     }
+    int bit_p0(uint32_t p0, int b) {
+        rc.encode_p0(p0, b);
+        return b;
+    }
     bool uint(UIntModel& m, uint32_t& v) {
         encode_uint(rc, m, v);
         return true;
@@ -142,6 +152,7 @@ struct RangeEncoding {
 struct RangeDecoding {
     RangeDecoder& rc;
     int bit(BitModel& m, int) { return rc.decode(m); }
+    int bit_p0(uint32_t p0, int) { return rc.decode_p0(p0); }
     bool uint(UIntModel& m, uint32_t& v) { return decode_uint(rc, m, v); }
     bool sint(SIntModel& m, int32_t& v) { return decode_sint(rc, m, v); }
 };
