@@ -109,6 +109,28 @@ TEST(Palette, RoundTripsEveryPixelExactly) {
     EXPECT_FALSE(make_palette_image(many, p));
 }
 
+// A limit stops the coding of a body that cannot fit (0 returned) and
+// leaves one that fits as it is without it, at the limit too.
+TEST(Palette, ALimitStopsABodyThatCannotFit) {
+    const Image img = flat_regions(160, 120, 3, 60, 9, 255);
+    PaletteImage p;
+    ASSERT_TRUE(make_palette_image(img, p));
+    for (int version : {kPaletteMixedVersion, kPaletteLabelFormVersion, kPaletteLevelsVersion}) {
+        std::vector<uint8_t> whole;
+        const int v = encode_palette(p, whole, false, version);
+        ASSERT_GT(v, 0);
+        for (size_t limit : {whole.size(), whole.size() + 100}) {
+            std::vector<uint8_t> body;
+            EXPECT_EQ(encode_palette(p, body, false, version, nullptr, limit), v) << limit;
+            EXPECT_EQ(body, whole);
+        }
+        for (size_t limit : {size_t(0), whole.size() / 2, whole.size() - 8}) {
+            std::vector<uint8_t> body;
+            EXPECT_EQ(encode_palette(p, body, false, version, nullptr, limit), 0) << limit << " of " << whole.size();
+        }
+    }
+}
+
 TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
     Image out;
     out.resize(48, 40, 3);
@@ -443,6 +465,48 @@ TEST(ReducedPalette, TheMostFrequentColoursAndEachPixelsNearest) {
     for (int y = 0; y < 20; ++y)
         for (int x = 0; x < 30; ++x)
             ASSERT_EQ(p.colours[p.labels[size_t(y) * 30 + x]], flat[x / 10]) << x << "," << y;
+}
+
+// The drawing shortcut (encoder.cpp): under a rate, a drawing whose
+// reduced palette leads effort 1's mesh by more than the margin (a crop of
+// pic5 at 0.2 bpp: 40.1 against 26.4 dB) gets the palette file with no
+// search, so that its progress stays in the trial's tenth of the bar until
+// the end; the whole search, asked for by name, finds no better file; with
+// the palette off the file is a mesh.
+TEST(ReducedPalette, ADrawingFarAheadOfEffortOneSkipsTheSearch) {
+    Image pic5;
+    ASSERT_TRUE(gtri_test::load_test_image("pic5.png", pic5));
+    const Image img = gtri_test::crop(pic5, 100, 80, 160, 120);
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams p;
+    p.target_bpp = 0.2;
+    std::vector<float> shares;
+    p.progress = [&](float s) {
+        shares.push_back(s);
+        return false;
+    };
+    std::vector<uint8_t> file;
+    EncodeStats st;
+    ASSERT_TRUE(encode(in, p, file, &st));
+    EXPECT_GT(st.palette_bits, 0u);
+    EXPECT_GT(st.psnr, 38.0);
+    ASSERT_GE(shares.size(), 2u);
+    EXPECT_EQ(shares.back(), 1.0f);
+    for (size_t i = 0; i + 1 < shares.size(); ++i) EXPECT_LE(shares[i], 0.1f + 1e-6f) << i;
+    EncodeParams searched = p;
+    searched.progress = nullptr;
+    searched.effort = 3;
+    std::vector<uint8_t> full;
+    EncodeStats full_st;
+    ASSERT_TRUE(encode(in, searched, full, &full_st));
+    EXPECT_LE(full_st.psnr, st.psnr);
+    EXPECT_EQ(full, file);
+    searched.effort = 0;
+    searched.palette = false;
+    ASSERT_TRUE(encode(in, searched, full, &full_st));
+    EXPECT_EQ(full_st.palette_bits, 0u);
+    EXPECT_LT(full_st.psnr + 5.0, st.psnr);
 }
 
 TEST(ReducedPalette, ADrawingOfManyShadesGetsItsFlatColoursUnderARate) {

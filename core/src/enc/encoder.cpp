@@ -476,8 +476,8 @@ bool palette_file(const EncodeInput& in, const EncodeParams& params, int threads
     // (An image read back as integers is exact when its levels are.)
     const std::vector<PixelType> types = channel_types_of(in);
     const bool integer = integer_types(types);
-    const int version = encode_palette(palette, body, integer);
-    if (body.size() >= limit) return false;
+    const int version = encode_palette(palette, body, integer, kPaletteMixedVersion, nullptr, limit);
+    if (version == 0 || body.size() >= limit) return false;
     std::vector<uint8_t> mesh;
     if (!four_corner_file(in, params, threads, mesh, &stats)) return false;
     file = with_palette_chunk(mesh, body, version);
@@ -561,9 +561,10 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
         Trial t;
         const LabelChoice choice{&img, lambda, frozen};
         std::vector<uint8_t> body;
+        const size_t room = budget - mesh.size();  // (mesh.size() < budget)
         const int version =
-            encode_palette(p, body, integer, kPaletteMixedVersion, lambda > 0 ? &choice : nullptr);
-        if (mesh.size() + body.size() + 8 > budget) return t;
+            encode_palette(p, body, integer, kPaletteMixedVersion, lambda > 0 ? &choice : nullptr, room);
+        if (version == 0 || mesh.size() + body.size() + 8 > budget) return t;
         std::vector<uint8_t> f = with_palette_chunk(mesh, body, version);
         if (f.size() > budget) return t;
         t.file = std::move(f);
@@ -644,6 +645,33 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
     return true;
 }
 
+// The drawing shortcut (docs/ENCODER.md): under a rate, a drawing whose
+// reduced palette file (made before the search) beats effort 1's mesh by
+// kDrawingMargin is that file: on the corpus the whole search (its seeds,
+// lattices, lines and the texture layer) adds at most 10 dB to effort 1's
+// mesh on a drawing (pic5 at 0.05 bpp), while the palette's lead where it
+// wins is 13-24 dB (plot at 0.1, pic5 at 0.2), and the search takes ten
+// to thirty times the trial's time. Returns true when the encode is
+// decided (or the callback stopped it).
+constexpr double kDrawingMargin = 12.0;
+
+bool drawing_shortcut(const EncodeInput& in, const EncodeParams& params, int threads, ProgressMeter* progress,
+                      double palette_psnr) {
+    EncodeParams fast = params;
+    fast.effort = 1;
+    if (progress) progress->set_stage(0.0f, kShortcutProgressShare);
+    std::vector<uint8_t> file;
+    EncodeStats st;
+    const bool made = bool(encode_auto(in, fast, threads, progress, file, &st));
+    if (progress && progress->stopped()) return true;
+    const bool drawing = made && palette_psnr > file_psnr(file, in) + kDrawingMargin;
+    if (progress) {
+        if (drawing) progress->set_stage(0.0f, 1.0f);
+        else progress->set_stage(kShortcutProgressShare, 1.0f - kShortcutProgressShare);
+    }
+    return drawing;
+}
+
 // Under a quality: the layer over four corners at the coarsest step that
 // reaches the quality's floor, kept when it ranks above the mesh's file (in
 // the window and smaller, or in it where the mesh's is not).
@@ -717,10 +745,22 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             }
             if (texture && progress) progress->reserve_units(by_quality ? 1 : kTextureUnits);
             // (Effort 3 asked for by name is the whole search, always.)
-            const bool shortcut = texture && !by_quality && requested.effort != 3 &&
-                                  flat_block_share(*in.image) < kPhotographFlatShare &&
-                                  photograph_shortcut(in, params, threads, progress.get(), out, stats);
-            if (!shortcut) {
+            const bool shortcuts = !by_quality && requested.effort != 3;
+            const bool photograph_tried = shortcuts && texture && flat_block_share(*in.image) < kPhotographFlatShare;
+            const bool shortcut =
+                photograph_tried && photograph_shortcut(in, params, threads, progress.get(), out, stats);
+            // Under a rate, a drawing's reduced palette, before the search:
+            // taken where it beats the search, or where it leads effort 1's
+            // mesh so far that no search is run (the drawing shortcut; not
+            // after the photograph trial, whose share of the bar it would take).
+            std::vector<uint8_t> reduced;
+            EncodeStats reduced_stats;
+            const bool have_reduced = palette && !shortcut && params.target_bpp > 0 &&
+                                      !(progress && progress->stopped()) &&
+                                      reduced_palette_file(in, params, threads, budget, reduced, reduced_stats);
+            const bool drawing = have_reduced && shortcuts && !photograph_tried &&
+                                 drawing_shortcut(in, params, threads, progress.get(), reduced_stats.psnr);
+            if (!shortcut && !drawing) {
                 s = encode_auto(in, params, threads, progress.get(), out, stats, &picked);
                 if (s && texture && !(progress && progress->stopped()))
                     s = by_quality ? try_texture_for_quality(in, params, threads, progress.get(), out, stats)
@@ -731,12 +771,7 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
                 out = std::move(exact);
                 if (stats) *stats = std::move(exact_stats);
             }
-            // Under a rate, a drawing's reduced palette where it beats the search.
-            std::vector<uint8_t> reduced;
-            EncodeStats reduced_stats;
-            if (s && palette && !shortcut && params.target_bpp > 0 && !(progress && progress->stopped()) &&
-                reduced_palette_file(in, params, threads, budget, reduced, reduced_stats) &&
-                reduced_stats.psnr > (stats ? stats->psnr : file_psnr(out, in))) {
+            if (s && have_reduced && (drawing || reduced_stats.psnr > (stats ? stats->psnr : file_psnr(out, in)))) {
                 out = std::move(reduced);
                 if (stats) *stats = std::move(reduced_stats);
             }

@@ -459,8 +459,9 @@ namespace {
 
 // One body of `version` (13, 14 or 15) with `levels` (0: floats) and, from
 // version 15, the label form `form`; `choice`, if given, picks the labels.
-void encode_body(const PaletteImage& in, int levels, bool integer_image, int version, const LabelForm& form,
-                 const LabelChoice* choice, std::vector<uint8_t>& out) {
+// False (a partial body in `out`) once the labels' stream passes `limit` bytes.
+bool encode_body(const PaletteImage& in, int levels, bool integer_image, int version, const LabelForm& form,
+                 const LabelChoice* choice, size_t limit, std::vector<uint8_t>& out) {
     ByteWriter w(out);
     w.varint(uint64_t(in.size()));
     if (version >= kPaletteLabelFormVersion) w.u8(levels == 0 ? kPaletteFloats : levels == 255 ? kPaletteLevels8 : kPaletteLevels16);
@@ -521,37 +522,46 @@ void encode_body(const PaletteImage& in, int levels, bool integer_image, int ver
         }, frozen.get());
         io.pricing = frozen.get();
     }
-    code_labels(io, in.width, in.height, k, form, [&](int x, int y, int v) {
+    // (At the end of each row: a stream past the limit ends the coding; the
+    // finished stream is at least its bytes so far less one.)
+    const bool whole = code_labels(io, in.width, in.height, k, form, [&](int x, int y, int v) {
         if (v < 0) {
             io.pixel = size_t(y) * width + size_t(x);
             io.current = rank[in.labels[io.pixel]];
+            return true;
         }
-        return true;
+        return x + 1 < in.width || limit == SIZE_MAX || rc.bytes_so_far() <= limit + 1;
     });
     rc.finish();
+    return whole;
 }
 
 }  // namespace
 
 int encode_palette(const PaletteImage& in, std::vector<uint8_t>& out, bool integer_image, int version,
-                   const LabelChoice* choice) {
+                   const LabelChoice* choice, size_t limit) {
     const int levels = colour_levels(in, integer_image);
     if (version < kPaletteLabelFormVersion) {
         // (The older forms, for readers of versions 13 and 14: floats need 13.)
         const int v = levels ? kPaletteLevelsVersion : 13;
-        encode_body(in, levels, integer_image, v, LabelForm{}, nullptr, out);
-        return v;
+        return encode_body(in, levels, integer_image, v, LabelForm{}, nullptr, limit, out) ? v : 0;
     }
     if (version >= kPaletteMixedVersion) {
-        encode_body(in, levels, integer_image, kPaletteMixedVersion, LabelForm{true, false, true}, choice, out);
-        return kPaletteMixedVersion;
+        return encode_body(in, levels, integer_image, kPaletteMixedVersion, LabelForm{true, false, true}, choice,
+                           limit, out)
+                   ? kPaletteMixedVersion
+                   : 0;
     }
     // Both escape trees; the smaller body is kept (one tree learns faster,
     // one per west label predicts the colours beside each colour better).
     std::vector<uint8_t> shared, keyed;
-    encode_body(in, levels, integer_image, kPaletteLabelFormVersion, LabelForm{true, false}, choice, shared);
-    encode_body(in, levels, integer_image, kPaletteLabelFormVersion, LabelForm{true, true}, choice, keyed);
-    const std::vector<uint8_t>& best = keyed.size() < shared.size() ? keyed : shared;
+    const bool shared_whole = encode_body(in, levels, integer_image, kPaletteLabelFormVersion,
+                                          LabelForm{true, false}, choice, limit, shared);
+    const bool keyed_whole = encode_body(in, levels, integer_image, kPaletteLabelFormVersion,
+                                         LabelForm{true, true}, choice, limit, keyed);
+    if (!shared_whole && !keyed_whole) return 0;
+    const std::vector<uint8_t>& best =
+        !shared_whole || (keyed_whole && keyed.size() < shared.size()) ? keyed : shared;
     out.insert(out.end(), best.begin(), best.end());
     return kPaletteLabelFormVersion;
 }

@@ -99,8 +99,12 @@ struct LabelChoice {
     bool frozen_pricing = false;
 };
 
+// With a `limit`, the coding stops once the labels' stream passes that
+// many bytes (a body that cannot fit costs no more than the limit): the
+// return is then 0 and `out` holds a partial body.
 int encode_palette(const PaletteImage& p, std::vector<uint8_t>& out, bool integer_image = false,
-                   int version = kPaletteMixedVersion, const LabelChoice* choice = nullptr);
+                   int version = kPaletteMixedVersion, const LabelChoice* choice = nullptr,
+                   size_t limit = SIZE_MAX);
 
 // Reads a body of a file of `version` for an image of w x h x channels and
 // paints every pixel of `out` (planar, allocated to that size) with its
