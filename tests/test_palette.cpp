@@ -468,9 +468,9 @@ TEST(ReducedPalette, TheMostFrequentColoursAndEachPixelsNearest) {
 }
 
 // The drawing shortcut (encoder.cpp): under a rate, a drawing whose
-// reduced palette leads effort 1's mesh by more than the margin (a crop of
-// pic5 at 0.2 bpp: 40.1 against 26.4 dB) gets the palette file with no
-// search, so that its progress stays in the trial's tenth of the bar until
+// reduced palette reaches the floor and leads effort 1's mesh by more than
+// the margin (a crop of pic5 at 0.3 bpp: 44.9 against 28.4 dB) gets the
+// palette file with no search, so that its progress stays in the trial's tenth of the bar until
 // the end; the whole search, asked for by name, finds no better file; with
 // the palette off the file is a mesh.
 TEST(ReducedPalette, ADrawingFarAheadOfEffortOneSkipsTheSearch) {
@@ -480,7 +480,7 @@ TEST(ReducedPalette, ADrawingFarAheadOfEffortOneSkipsTheSearch) {
     EncodeInput in;
     in.image = &img;
     EncodeParams p;
-    p.target_bpp = 0.2;
+    p.target_bpp = 0.3;
     std::vector<float> shares;
     p.progress = [&](float s) {
         shares.push_back(s);
@@ -490,7 +490,7 @@ TEST(ReducedPalette, ADrawingFarAheadOfEffortOneSkipsTheSearch) {
     EncodeStats st;
     ASSERT_TRUE(encode(in, p, file, &st));
     EXPECT_GT(st.palette_bits, 0u);
-    EXPECT_GT(st.psnr, 38.0);
+    EXPECT_GT(st.psnr, 42.0);
     ASSERT_GE(shares.size(), 2u);
     EXPECT_EQ(shares.back(), 1.0f);
     for (size_t i = 0; i + 1 < shares.size(); ++i) EXPECT_LE(shares[i], 0.1f + 1e-6f) << i;

@@ -646,17 +646,20 @@ bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int
 }
 
 // The drawing shortcut (docs/ENCODER.md): under a rate, a drawing whose
-// reduced palette file (made before the search) beats effort 1's mesh by
-// kDrawingMargin is that file: on the corpus the whole search (its seeds,
-// lattices, lines and the texture layer) adds at most 10 dB to effort 1's
-// mesh on a drawing (pic5 at 0.05 bpp), while the palette's lead where it
-// wins is 13-24 dB (plot at 0.1, pic5 at 0.2), and the search takes ten
-// to thirty times the trial's time. Returns true when the encode is
-// decided (or the callback stopped it).
+// reduced palette file (made before the search) reaches kDrawingFloor and
+// beats effort 1's mesh by kDrawingMargin is that file, without the search
+// (ten to thirty times the trial's time). Where the palette wins it leads
+// effort 1 by 15-41 dB at or above the floor (pic5, plot, horse, the
+// held-out drawings); the search's largest gain over effort 1 measured on a
+// drawing is 15.6 dB (the held-out icon at 0.05 bpp, where it beats the
+// palette's 36.7 dB), but below the floor (there the search runs as before).
+// Returns true when the encode is decided (or the callback stopped it).
 constexpr double kDrawingMargin = 12.0;
+constexpr double kDrawingFloor = 40.0;
 
 bool drawing_shortcut(const EncodeInput& in, const EncodeParams& params, int threads, ProgressMeter* progress,
                       double palette_psnr) {
+    if (palette_psnr < kDrawingFloor) return false;
     EncodeParams fast = params;
     fast.effort = 1;
     if (progress) progress->set_stage(0.0f, kShortcutProgressShare);

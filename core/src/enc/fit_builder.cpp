@@ -55,6 +55,18 @@ int FitBuilder::relocation_cycles() const {
 
 void FitBuilder::sample(int count) {
     requested_samples_ = count;
+    if (params_.vertices == 4 && params_.mesh == MeshMode::Adaptive) {
+        // The four corners alone (the mesh under a photograph's texture
+        // layer or a palette layer): every sampler starts from them, so no
+        // metric, seeds or error-driven pass is needed to find them (at
+        // 2048² they were a third of a photograph's encode).
+        const int32_t w = L_.grid_w, h = L_.grid_h;
+        samples_.clear();
+        for (int32_t p : {int32_t(0), w - 1, (h - 1) * w, (h - 1) * w + w - 1})
+            if (std::find(samples_.begin(), samples_.end(), p) == samples_.end()) samples_.push_back(p);
+        constraints_.clear();
+        return;
+    }
     const double alpha = params_.anisotropy >= 0 ? params_.anisotropy
                          : params_.mesh == MeshMode::Adaptive ? 0.75 : 1.5;
     // The mesher keeps what it needs of the metric (its stencils); the
