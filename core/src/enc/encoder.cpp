@@ -242,6 +242,13 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
 // kSpatialMeshShare; the best PSNR kept.
 constexpr double kTextureMeshShare = 0.7;
 constexpr double kPhotographMargin = 1.0;  // dB
+// The margin for an image of more than kHugeImagePixels with flat blocks
+// that is not a drawing (the reduced palette's colour tests): a photograph
+// upscaled (camera at 4096², a fifth of its blocks flat) whose mesh, effort
+// 1's, took 24 of its 36 s and lost to the layer; drawings and depth maps
+// whose trial the layer led (plot at 0.1 bpp by 3.7 dB, aloe_depth at 0.05
+// by 1.9) are kept from it by the colour tests and this margin.
+constexpr double kLargePhotographMargin = 3.0;  // dB
 constexpr double kSpatialMeshShare = 0.45;
 constexpr int kTextureUnits = 3;           // of progress: one a trial
 
@@ -274,7 +281,7 @@ bool four_corner_file(const EncodeInput& in, const EncodeParams& params, int thr
 // the mesh by kPhotographMargin.
 Status try_texture(const EncodeInput& in, const EncodeParams& params, const Candidate& picked, int threads,
                    ProgressMeter* progress, std::vector<uint8_t>& out, EncodeStats* stats,
-                   bool* photograph_found = nullptr) {
+                   bool* photograph_found = nullptr, double photograph_margin = kPhotographMargin) {
     const Image& img = *in.image;
     const double pixels = double(img.width) * double(img.height);
     const size_t budget = params.target_bpp > 0
@@ -320,7 +327,7 @@ Status try_texture(const EncodeInput& in, const EncodeParams& params, const Cand
     // A photograph, where the layer over four corners beats the mesh by a
     // margin: over a mesh it does worse still (bench/TRIED.md), so the
     // second trial is skipped.
-    const bool photograph = !best.file.empty() && best_psnr > mesh_psnr + kPhotographMargin;
+    const bool photograph = !best.file.empty() && best_psnr > mesh_psnr + photograph_margin;
     if (photograph_found) *photograph_found = photograph;
     // The search's candidate again on a share of the budget, the layer in the rest.
     auto run_share = [&](double share, bool wavelet, bool spatial) {
@@ -422,7 +429,7 @@ constexpr double kPhotographFlatShare = 0.1;
 constexpr float kShortcutProgressShare = 0.1f;
 
 bool photograph_shortcut(const EncodeInput& in, const EncodeParams& params, int threads, ProgressMeter* progress,
-                         std::vector<uint8_t>& out, EncodeStats* stats) {
+                         std::vector<uint8_t>& out, EncodeStats* stats, double margin) {
     TrialInput reduced;
     const bool is_reduced = reduce_for_trial(in, reduced);
     if (!is_reduced && params.effort < 2) return false;
@@ -442,7 +449,7 @@ bool photograph_shortcut(const EncodeInput& in, const EncodeParams& params, int 
     Candidate picked{};
     bool photograph = false;
     bool made = encode_auto(trial, fast, threads, progress, file, &st, &picked) &&
-                try_texture(trial, fast, picked, threads, progress, file, &st, &photograph);
+                try_texture(trial, fast, picked, threads, progress, file, &st, &photograph, margin);
     if (progress && progress->stopped()) return true;
     if (made && photograph && is_reduced) made = texture_over_corners(in, params, threads, file, &st);
     if (progress && progress->stopped()) return true;
@@ -535,14 +542,24 @@ constexpr double kReducedPaletteLambdaMin = 1e-4, kReducedPaletteLambdaMax = 0.0
 constexpr double kReducedPaletteLambdaStep = 1.4142135623730951;
 constexpr int kReducedPaletteLambdaRefinements = 3;
 
+// The reduced palette's colour tests: whether the image is a drawing's few
+// colours and their shades (`counts` gets them).
+bool drawing_colours(const EncodeInput& in, ColourCounts& counts) {
+    return count_colours(*in.image, kReducedPaletteColours, counts) &&
+           covered_share(counts, kMaxPaletteColours) >= kReducedPaletteCover &&
+           covered_share(counts, kReducedPaletteCore) >= kReducedPaletteCoreShare;
+}
+
+bool drawing_colours(const EncodeInput& in) {
+    ColourCounts counts;
+    return drawing_colours(in, counts);
+}
+
 bool reduced_palette_file(const EncodeInput& in, const EncodeParams& params, int threads, size_t budget,
                           std::vector<uint8_t>& file, EncodeStats& stats) {
     const Image& img = *in.image;
     ColourCounts counts;
-    if (!count_colours(img, kReducedPaletteColours, counts) ||
-        covered_share(counts, kMaxPaletteColours) < kReducedPaletteCover ||
-        covered_share(counts, kReducedPaletteCore) < kReducedPaletteCoreShare)
-        return false;
+    if (!drawing_colours(in, counts)) return false;
     std::vector<uint8_t> mesh;
     EncodeStats mesh_stats;
     if (!four_corner_file(in, params, threads, mesh, &mesh_stats) || mesh.size() >= budget) return false;
@@ -749,9 +766,15 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             if (texture && progress) progress->reserve_units(by_quality ? 1 : kTextureUnits);
             // (Effort 3 asked for by name is the whole search, always.)
             const bool shortcuts = !by_quality && requested.effort != 3;
-            const bool photograph_tried = shortcuts && texture && flat_block_share(*in.image) < kPhotographFlatShare;
+            // The photograph trial: an image with few flat blocks, or a huge
+            // one that is not a drawing, at a wider margin.
+            const bool few_flat = flat_block_share(*in.image) < kPhotographFlatShare;
+            const bool photograph_tried =
+                shortcuts && texture &&
+                (few_flat || (int64_t(in.image->width) * in.image->height > kHugeImagePixels && !drawing_colours(in)));
             const bool shortcut =
-                photograph_tried && photograph_shortcut(in, params, threads, progress.get(), out, stats);
+                photograph_tried && photograph_shortcut(in, params, threads, progress.get(), out, stats,
+                                                        few_flat ? kPhotographMargin : kLargePhotographMargin);
             // Under a rate, a drawing's reduced palette, before the search:
             // taken where it beats the search, or where it leads effort 1's
             // mesh so far that no search is run (the drawing shortcut; not
