@@ -62,44 +62,44 @@ TEST(LogisticMixing, TheMixerLearnsWhichInputToTrust) {
     // One input in a context that predicts the bit, two that see noise: the
     // mixed code length comes near the informative context's and well
     // under a fixed 1/2; the decoder, mixing alike, reads every bit back.
-    std::mt19937 rng(11);
     const int n = 20000;
-    std::vector<int> ctx(n), bit(n);
+    std::vector<int> ctx(n), bit(n), noise(n);
+    std::mt19937 rng(11);
     for (int i = 0; i < n; ++i) {
         ctx[size_t(i)] = int(rng() % 8);
         bit[size_t(i)] = (rng() % 100) < (ctx[size_t(i)] < 4 ? 5u : 95u);
+        noise[size_t(i)] = int(rng() % 64);
     }
-    std::vector<uint8_t> buf;
-    {
-        RangeEncoder enc(buf);
+    // Both sides' models, and a pass over the bits with `code(p0, i)`
+    // coding (or decoding) bit i at P(0) = p0 and returning it.
+    auto pass = [&](auto&& code) {
         std::vector<MixCounter> good(8), noise1(1), noise2(64);
         MixWeights w;
         for (int i = 0; i < n; ++i) {
             MixCounter& a = good[size_t(ctx[size_t(i)])];
-            MixCounter& b = noise1[0];
-            MixCounter& c = noise2[rng() % 64];
-            enc.encode_p0(uint32_t(mixed_p0(a, b, c, w)), bit[size_t(i)]);
-            mixed_update(a, b, c, w, bit[size_t(i)]);
+            MixCounter& c = noise2[size_t(noise[size_t(i)])];
+            const int got = code(uint32_t(mixed_p0(a, noise1[0], c, w)), i);
+            mixed_update(a, noise1[0], c, w, got);
         }
+    };
+    std::vector<uint8_t> buf;
+    {
+        RangeEncoder enc(buf);
+        pass([&](uint32_t p0, int i) {
+            enc.encode_p0(p0, bit[size_t(i)]);
+            return bit[size_t(i)];
+        });
         enc.finish();
     }
     const double entropy = -(0.05 * std::log2(0.05) + 0.95 * std::log2(0.95)) * n / 8;  // bytes
     EXPECT_LT(double(buf.size()), entropy * 1.15) << buf.size() << " against " << entropy;
-    rng.seed(11);
-    for (int i = 0; i < n; ++i) {
-        rng();
-        rng();
-    }
     RangeDecoder dec(buf.data(), buf.size());
-    std::vector<MixCounter> good(8), noise1(1), noise2(64);
-    MixWeights w;
-    for (int i = 0; i < n; ++i) {
-        MixCounter& a = good[size_t(ctx[size_t(i)])];
-        MixCounter& b = noise1[0];
-        MixCounter& c = noise2[rng() % 64];
-        const int got = dec.decode_p0(uint32_t(mixed_p0(a, b, c, w)));
-        ASSERT_EQ(got, bit[size_t(i)]) << i;
-        mixed_update(a, b, c, w, got);
-    }
+    int wrong = 0;
+    pass([&](uint32_t p0, int i) {
+        const int got = dec.decode_p0(p0);
+        wrong += got != bit[size_t(i)];
+        return got;
+    });
+    EXPECT_EQ(wrong, 0);
     EXPECT_FALSE(dec.overrun());
 }
