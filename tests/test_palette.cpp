@@ -155,6 +155,18 @@ TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
             }
         }
     }
+    // The body with its label model byte (at `at`) set to each of `models`:
+    // an error that names it.
+    auto expect_unknown_model = [&](const std::vector<uint8_t>& body, size_t at, int version,
+                                    std::initializer_list<uint8_t> models) {
+        for (uint8_t model : models) {
+            std::vector<uint8_t> bad = body;
+            bad[at] = model;
+            const Status s = decode_palette(bad.data(), bad.size(), version, 48, 40, 3, &out);
+            EXPECT_FALSE(s) << int(model);
+            EXPECT_NE(s.message.find("unknown palette label model"), std::string::npos) << s.message;
+        }
+    };
     // A label model version 16 does not know: any but 0 (version 15's
     // keyed tree, 1, included).
     {
@@ -164,13 +176,7 @@ TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
         std::vector<uint8_t> body;
         ASSERT_EQ(encode_palette(p, body), kPaletteMixedVersion);
         const size_t form = varint_size(uint64_t(p.size()));
-        for (uint8_t model : {uint8_t(1), uint8_t(2), uint8_t(0x80)}) {
-            std::vector<uint8_t> bad = body;
-            bad[form + 1] = model;
-            const Status s = decode_palette(bad.data(), bad.size(), kPaletteMixedVersion, 48, 40, 3, &out);
-            EXPECT_FALSE(s);
-            EXPECT_NE(s.message.find("unknown palette label model"), std::string::npos) << s.message;
-        }
+        expect_unknown_model(body, form + 1, kPaletteMixedVersion, {1, 2, 0x80});
     }
     // A label model and a colour form version 15 does not know.
     {
@@ -180,13 +186,7 @@ TEST(Palette, DamagedBodiesAreErrorsOrExactPaints) {
         std::vector<uint8_t> body;
         ASSERT_EQ(encode_palette(p, body, false, kPaletteLabelFormVersion), kPaletteLabelFormVersion);
         const size_t form = varint_size(uint64_t(p.size()));
-        for (uint8_t model : {uint8_t(2), uint8_t(0x81), uint8_t(0xFF)}) {
-            std::vector<uint8_t> bad = body;
-            bad[form + 1] = model;
-            const Status s = decode_palette(bad.data(), bad.size(), kPaletteLabelFormVersion, 48, 40, 3, &out);
-            EXPECT_FALSE(s);
-            EXPECT_NE(s.message.find("unknown palette label model"), std::string::npos) << s.message;
-        }
+        expect_unknown_model(body, form + 1, kPaletteLabelFormVersion, {2, 0x81, 0xFF});
         std::vector<uint8_t> bad = body;
         bad[form] = 3;
         const Status s = decode_palette(bad.data(), bad.size(), kPaletteLabelFormVersion, 48, 40, 3, &out);

@@ -39,19 +39,6 @@ inline int64_t floor_shift(int64_t x, int s) {
     return x >= 0 ? x / d : -((-x + d - 1) / d);
 }
 
-// P(1) in 1/4096, and the inputs' stretches in `st`.
-inline int mixed_p1(const MixCounter& a, const MixCounter& b, const MixCounter& c, const MixWeights& w,
-                    int st[kMixInputs]) {
-    const std::array<int16_t, 4096>& t = stretch_table();
-    st[0] = t[size_t(a.p12())];
-    st[1] = t[size_t(b.p12())];
-    st[2] = t[size_t(c.p12())];
-    st[3] = kBias;
-    int64_t dot = 0;
-    for (int i = 0; i < kMixInputs; ++i) dot += int64_t(w.w[size_t(i)]) * st[i];
-    return squash(int(std::clamp<int64_t>(floor_shift(dot, 16), -kStretchLimit, kStretchLimit)));
-}
-
 }  // namespace
 
 int squash(int x) {
@@ -62,26 +49,41 @@ int squash(int x) {
 
 int stretch(int p) { return stretch_table()[size_t(std::clamp(p, 0, 4095))]; }
 
+// 1 / (n + 1/2) in 1/65536 for n = 0 ... kCounterLimit: a table rather than
+// a division at every update (the same integers).
+constexpr std::array<int32_t, kCounterLimit + 1> kCounterRates = [] {
+    std::array<int32_t, kCounterLimit + 1> r{};
+    for (int n = 0; n <= kCounterLimit; ++n) r[size_t(n)] = 131072 / (2 * n + 1);
+    return r;
+}();
+
 void MixCounter::update(int bit) {
     if (uses < kCounterLimit) ++uses;
     // 1 / (uses + 1/2) of the way to the bit, in 1/65536.
-    const int64_t rate = 131072 / (2 * int64_t(uses) + 1);
+    const int64_t rate = kCounterRates[uses];
     const int64_t target = bit ? 65535 : 0;
     const int64_t p = int64_t(p1) + floor_shift((target - int64_t(p1)) * rate, 16);
     p1 = uint16_t(std::clamp<int64_t>(p, 0, 65535));
 }
 
-int mixed_p0(const MixCounter& a, const MixCounter& b, const MixCounter& c, const MixWeights& w) {
-    int st[kMixInputs];
-    return 4096 - mixed_p1(a, b, c, w, st);
+MixPrediction mixed_prediction(const MixCounter& a, const MixCounter& b, const MixCounter& c, const MixWeights& w) {
+    const std::array<int16_t, 4096>& t = stretch_table();
+    MixPrediction pr;
+    pr.st[0] = t[size_t(a.p12())];
+    pr.st[1] = t[size_t(b.p12())];
+    pr.st[2] = t[size_t(c.p12())];
+    pr.st[3] = kBias;
+    int64_t dot = 0;
+    for (int i = 0; i < kMixInputs; ++i) dot += int64_t(w.w[size_t(i)]) * pr.st[i];
+    pr.p1 = squash(int(std::clamp<int64_t>(floor_shift(dot, 16), -kStretchLimit, kStretchLimit)));
+    return pr;
 }
 
-void mixed_update(MixCounter& a, MixCounter& b, MixCounter& c, MixWeights& w, int bit) {
-    int st[kMixInputs];
-    const int64_t err = (int64_t(bit) << 12) - mixed_p1(a, b, c, w, st);
+void mixed_update(MixCounter& a, MixCounter& b, MixCounter& c, MixWeights& w, const MixPrediction& pr, int bit) {
+    const int64_t err = (int64_t(bit) << 12) - pr.p1;
     for (int i = 0; i < kMixInputs; ++i) {
         int32_t& wi = w.w[size_t(i)];
-        wi = int32_t(std::clamp<int64_t>(wi + floor_shift(st[i] * err * kLearn, kLearnShift), -kMaxWeight, kMaxWeight));
+        wi = int32_t(std::clamp<int64_t>(wi + floor_shift(pr.st[i] * err * kLearn, kLearnShift), -kMaxWeight, kMaxWeight));
     }
     a.update(bit);
     b.update(bit);

@@ -42,10 +42,25 @@ struct MixWeights {
     std::array<int32_t, kMixInputs> w{{19661, 19661, 19661, 19661}};  // 0.3 each
 };
 
-// A decision's P(0) in 1/4096 (1 ... 4095, what the range coder takes) from
-// the counters of its three contexts and the weight set its selector picked.
-int mixed_p0(const MixCounter& a, const MixCounter& b, const MixCounter& c, const MixWeights& w);
-// After coding `bit`: the three counters and the weights learn from it.
-void mixed_update(MixCounter& a, MixCounter& b, MixCounter& c, MixWeights& w, int bit);
+// A decision's prediction: its inputs' stretches and P(1) in 1/4096, kept
+// from the prediction to the update so that the update need not mix again.
+struct MixPrediction {
+    int st[kMixInputs];
+    int p1;
+    int p0() const { return 4096 - p1; }  // P(0) in 1/4096 (1 ... 4095), what the range coder takes
+};
+
+// The prediction from the counters of a decision's three contexts and the
+// weight set its selector picked.
+MixPrediction mixed_prediction(const MixCounter& a, const MixCounter& b, const MixCounter& c, const MixWeights& w);
+inline int mixed_p0(const MixCounter& a, const MixCounter& b, const MixCounter& c, const MixWeights& w) {
+    return mixed_prediction(a, b, c, w).p0();
+}
+// After coding `bit` with prediction `pr` (made from these counters and
+// weights as they are): the three counters and the weights learn from it.
+void mixed_update(MixCounter& a, MixCounter& b, MixCounter& c, MixWeights& w, const MixPrediction& pr, int bit);
+inline void mixed_update(MixCounter& a, MixCounter& b, MixCounter& c, MixWeights& w, int bit) {
+    mixed_update(a, b, c, w, mixed_prediction(a, b, c, w), bit);
+}
 
 }  // namespace gtri

@@ -84,33 +84,41 @@ struct LabelModels {
     std::vector<MixCounter> tree_by_west, tree_by_north, tree_by_pair;
     MixWeights tree_weights;
 
-    int flag_p0(int f, const LabelKeys& k) const {
-        if (!mixed) return flags[size_t(f)][size_t(k.ctx)].p0;
+    // A flag's prediction (up to version 15 only its p1 counts: its model's).
+    MixPrediction flag_prediction(int f, const LabelKeys& k) const {
+        if (!mixed) return single(flags[size_t(f)][size_t(k.ctx)]);
         const MixedFlag& m = mixed_flags[size_t(f)];
-        return mixed_p0(m.by_ctx[size_t(k.ctx)], m.by_wider[size_t(k.wider)], m.by_pattern[size_t(k.pattern)],
-                        m.weights[size_t(k.ctx / 32)]);
+        return mixed_prediction(m.by_ctx[size_t(k.ctx)], m.by_wider[size_t(k.wider)],
+                                m.by_pattern[size_t(k.pattern)], m.weights[size_t(k.ctx / 32)]);
     }
-    void flag_update(int f, const LabelKeys& k, int bit) {
+    int flag_p0(int f, const LabelKeys& k) const { return flag_prediction(f, k).p0(); }
+    void flag_update(int f, const LabelKeys& k, const MixPrediction& pr, int bit) {
         if (!mixed) return flags[size_t(f)][size_t(k.ctx)].update(bit);
         MixedFlag& m = mixed_flags[size_t(f)];
         mixed_update(m.by_ctx[size_t(k.ctx)], m.by_wider[size_t(k.wider)], m.by_pattern[size_t(k.pattern)],
-                     m.weights[size_t(k.ctx / 32)], bit);
+                     m.weights[size_t(k.ctx / 32)], pr, bit);
     }
     // Node `node` of the new-label tree, for a pixel whose W label is a and N label b.
-    int tree_p0(int a, int b, int node) const {
-        if (!mixed) return tree[tree_index(a, node)].p0;
-        return mixed_p0(tree_by_west[size_t(a) * tree_size + size_t(node)],
-                        tree_by_north[size_t(b) * tree_size + size_t(node)], tree_by_pair[pair_index(a, b, node)],
-                        tree_weights);
+    MixPrediction tree_prediction(int a, int b, int node) const {
+        if (!mixed) return single(tree[tree_index(a, node)]);
+        return mixed_prediction(tree_by_west[size_t(a) * tree_size + size_t(node)],
+                                tree_by_north[size_t(b) * tree_size + size_t(node)],
+                                tree_by_pair[pair_index(a, b, node)], tree_weights);
     }
-    void tree_update(int a, int b, int node, int bit) {
+    int tree_p0(int a, int b, int node) const { return tree_prediction(a, b, node).p0(); }
+    void tree_update(int a, int b, int node, const MixPrediction& pr, int bit) {
         if (!mixed) return tree[tree_index(a, node)].update(bit);
         mixed_update(tree_by_west[size_t(a) * tree_size + size_t(node)],
                      tree_by_north[size_t(b) * tree_size + size_t(node)], tree_by_pair[pair_index(a, b, node)],
-                     tree_weights, bit);
+                     tree_weights, pr, bit);
     }
 
 private:
+    static MixPrediction single(const BitModel& m) {
+        MixPrediction pr{};
+        pr.p1 = 4096 - int(m.p0);
+        return pr;
+    }
     size_t tree_index(int a, int node) const { return (keyed ? size_t(a) * tree_size : 0) + size_t(node); }
     static size_t pair_index(int a, int b, int node) {
         const uint32_t key = uint32_t(std::min(a, b)) << 16 | uint32_t(std::max(a, b)) << 8 | uint32_t(node);
@@ -200,8 +208,9 @@ bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& lab
             label(x, y, -1);  // (encoding: fetches the label into `want`)
             const int want = io.want(LabelSite{m, keys, bits, a, b, c, d, try_c, try_d});
             auto flag = [&](int f, bool value) {
-                const int bit = io.bit_p0(uint32_t(m.flag_p0(f, keys)), value);
-                m.flag_update(f, keys, bit);
+                const MixPrediction pr = m.flag_prediction(f, keys);
+                const int bit = io.bit_p0(uint32_t(pr.p0()), value);
+                m.flag_update(f, keys, pr, bit);
                 return bit;
             };
             if (flag(kSameWest, want == a)) {
@@ -215,8 +224,9 @@ bool code_labels(IO& io, int w, int h, int k, const LabelForm& form, Label&& lab
             } else {
                 int node = 1;
                 for (int i = bits - 1; i >= 0; --i) {
-                    const int bit = io.bit_p0(uint32_t(m.tree_p0(a, b, node)), (want >> i) & 1);
-                    m.tree_update(a, b, node, bit);
+                    const MixPrediction pr = m.tree_prediction(a, b, node);
+                    const int bit = io.bit_p0(uint32_t(pr.p0()), (want >> i) & 1);
+                    m.tree_update(a, b, node, pr, bit);
                     node = 2 * node + bit;
                 }
                 v = node - (1 << bits);
