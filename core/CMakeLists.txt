@@ -26,6 +26,7 @@ gtri_stage(gtri_common
   src/common/crc32.cpp
   src/common/constrained_delaunay.cpp
   src/common/delaunay.cpp
+  src/common/drawing_enlarge.cpp
   src/common/mesh.cpp
   src/common/morton.cpp
   src/common/plane_resample.cpp

@@ -9,6 +9,8 @@
 #include <thread>
 
 #include "common/area_raster.h"
+#include "common/drawing_enlarge.h"
+#include "common/plane_resample.h"
 #include "common/delaunay.h"
 #include "common/raster.h"
 #include "gtri/codec.h"
@@ -251,5 +253,99 @@ TEST(Resample, SharpEdgesStaySharpWhenEnlarged) {
             EXPECT_GT(dark, 70);
             EXPECT_GT(bright, 90);
         }
+    }
+}
+
+namespace {
+
+// Two colours split by a circle's edge and a slanted line, each pixel of
+// scale·w x scale·h the exact mix of its area on either side (sampled
+// 12 x 12 per pixel): the same picture at 1x and at 4x, as a renderer draws
+// an anti-aliased drawing.
+Image two_colour_drawing(int w, int h, int scale) {
+    const int s = 12;
+    return make_image(w * scale, h * scale, 3, [&](int x, int y, int c) {
+        const float inside[3] = {0.9f, 0.2f, 0.1f}, outside[3] = {0.1f, 0.3f, 0.8f};
+        int in = 0;
+        for (int j = 0; j < s; ++j)
+            for (int i = 0; i < s; ++i) {
+                const double u = (x + (i + 0.5) / s) / scale, v = (y + (j + 0.5) / s) / scale;
+                const bool disc = (u - 0.45 * w) * (u - 0.45 * w) + (v - 0.5 * h) * (v - 0.5 * h) < 0.09 * w * w;
+                in += disc || u + 0.37 * v > 0.8 * w;
+            }
+        const float cover = float(in) / (s * s);
+        return cover * inside[c] + (1 - cover) * outside[c];
+    });
+}
+
+Image enlarged(const Image& src, int ow, int oh, bool drawing) {
+    Image out;
+    out.resize(ow, oh, src.channels);
+    if (drawing)
+        enlarge_drawing(src.data.data(), src.width, src.height, src.channels, ow, oh, out.data.data());
+    else
+        add_resampled(src.data.data(), src.width, src.height, src.channels, ow, oh, out.data.data());
+    return out;
+}
+
+}  // namespace
+
+// An anti-aliased drawing enlarged 4x: its edges steepened come closer to
+// the true 4x rendering than bilinear interpolation, every value stays in
+// its neighbourhood's range, and box-filtered back the 1x image is kept.
+TEST(DrawingEnlarge, AntiAliasedEdgesComeCloserToTheTrueRendering) {
+    const int w = 40, h = 30;
+    const Image small = two_colour_drawing(w, h, 1), truth = two_colour_drawing(w, h, 4);
+    const Image sharp = enlarged(small, 4 * w, 4 * h, true), smooth = enlarged(small, 4 * w, 4 * h, false);
+    const double gain = psnr(sharp, truth) - psnr(smooth, truth);
+    EXPECT_GT(gain, 0.8) << psnr(sharp, truth) << " against bilinear " << psnr(smooth, truth);
+    for (int c = 0; c < 3; ++c) {
+        const auto [lo, hi] = std::minmax_element(small.plane(c), small.plane(c) + w * h);
+        for (size_t i = 0; i < size_t(16 * w * h); ++i) {
+            EXPECT_GE(sharp.plane(c)[i], *lo);
+            EXPECT_LE(sharp.plane(c)[i], *hi);
+        }
+    }
+    double error = 0;
+    const Image back = box_filtered(sharp, w, h);
+    for (size_t i = 0; i < back.data.size(); ++i) error += std::fabs(back.data[i] - small.data[i]);
+    EXPECT_LT(error / double(back.data.size()), 0.01);
+}
+
+// What is not an anti-aliased step stays bilinear: a smooth ramp, a flat
+// image, and a one-pixel line (both its sides one colour).
+TEST(DrawingEnlarge, WhatIsNotAStepStaysBilinear) {
+    const Image ramp = make_image(30, 20, 2, [](int x, int y, int c) { return 0.02f * x + 0.01f * y + 0.1f * c; });
+    const Image flat = make_image(9, 7, 1, [](int, int, int) { return 0.4f; });
+    const Image line = make_image(24, 16, 1, [](int x, int, int) { return x == 11 ? 0.9f : 0.1f; });
+    for (const Image* img : {&ramp, &flat, &line})
+        for (auto [ow, oh] : std::vector<std::pair<int, int>>{{img->width * 4, img->height * 4},
+                                                              {img->width * 3 / 2, img->height},
+                                                              {img->width + 1, img->height / 2}})
+            EXPECT_EQ(enlarged(*img, ow, oh, true).data, enlarged(*img, ow, oh, false).data)
+                << img->width << "x" << img->height << " -> " << ow << "x" << oh;
+}
+
+// A palette file read larger is its exact image enlarged as a drawing.
+TEST(DrawingEnlarge, PaletteFilesReadLargerAsDrawings) {
+    // (Coverage in sixteenths: few enough colours for the palette layer.)
+    Image img = two_colour_drawing(40, 30, 1);
+    for (float& v : img.data) v = std::round(v * 16) / 16;
+    EncodeInput in;
+    in.image = &img;
+    EncodeParams params;
+    std::vector<uint8_t> file;
+    ASSERT_TRUE(encode(in, params, file));
+    Image exact;
+    FileInfo info;
+    ASSERT_TRUE(decode(file.data(), file.size(), exact, info));
+    ASSERT_GT(info.palette_bytes, 0u);
+    ASSERT_EQ(exact.data, img.data);
+    ParsedFilePtr parsed;
+    ASSERT_TRUE(parse(file.data(), file.size(), parsed));
+    for (auto [ow, oh] : std::vector<std::pair<int, int>>{{160, 120}, {61, 30}, {50, 20}}) {
+        Image read;
+        ASSERT_TRUE(render_resampled(*parsed, ow, oh, read));
+        EXPECT_EQ(read.data, enlarged(img, ow, oh, true).data) << ow << "x" << oh;
     }
 }

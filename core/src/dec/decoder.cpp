@@ -11,6 +11,7 @@
 #include "gtri/codec.h"
 #include "format/payload.h"
 #include "format/wedges.h"
+#include "common/drawing_enlarge.h"
 #include "common/plane_resample.h"
 #include "common/planes.h"
 #include "common/raster.h"
@@ -171,14 +172,18 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
     try {
         const PlaneLayout& L = f.layout;
         if (f.container.palette) {
-            // Exact at the file's size: that image box-filtered or
-            // interpolated (the rules of the texture layer, plane_resample.h).
+            // Exact at the file's size: that image box-filtered (the rule of
+            // the texture layer, plane_resample.h) or enlarged as a drawing,
+            // its anti-aliased edges kept sharp (drawing_enlarge.h).
             Image full;
             Status s = render_into(f.container, L, f.mesh, f.payload, f.wedges, render_threads(threads), false, full,
                                    mesh);
             if (!s) return s;
             allocate_image(out, out_w, out_h, L.channels);
-            add_resampled(full.data.data(), L.width, L.height, L.channels, out_w, out_h, out.data.data());
+            if (out_w <= L.width && out_h <= L.height)
+                add_resampled(full.data.data(), L.width, L.height, L.channels, out_w, out_h, out.data.data());
+            else
+                enlarge_drawing(full.data.data(), L.width, L.height, L.channels, out_w, out_h, out.data.data());
             return Status::success();
         }
         allocate_image(out, out_w, out_h, L.channels);
