@@ -256,19 +256,39 @@ std::vector<uint8_t> edge_classes(const float* base, int w, int h, int channels)
     static const float limits[kEdgeClasses - 1] = {0.5f / 255.0f, 3.0f / 255.0f, 12.0f / 255.0f, 40.0f / 255.0f};
     const size_t n = size_t(w) * size_t(h);
     std::vector<float> spread(n, 0.0f);
+    // The largest |neighbour - v| over the 3 x 3 neighbourhood (borders
+    // clamped) is max(max - v, v - min) of its extremes, found a row at a
+    // time (rounding is monotonic: the same floats as every difference).
+    std::vector<float> row_min(3 * size_t(w)), row_max(3 * size_t(w));
+    auto row_extremes = [&](const float* p, int y) {
+        const float* r = p + size_t(y) * w;
+        float* lo = row_min.data() + size_t(y % 3) * w;
+        float* hi = row_max.data() + size_t(y % 3) * w;
+        for (int x = 0; x < w; ++x) {
+            const float a = r[std::max(x - 1, 0)], b = r[x], c = r[std::min(x + 1, w - 1)];
+            lo[x] = std::min(a, std::min(b, c));
+            hi[x] = std::max(a, std::max(b, c));
+        }
+    };
     for (int c = 0; c < channels; ++c) {
         const float* p = base + size_t(c) * n;
-        for (int y = 0; y < h; ++y)
+        row_extremes(p, 0);
+        if (h > 1) row_extremes(p, 1);
+        for (int y = 0; y < h; ++y) {
+            if (y + 1 < h && y >= 1) row_extremes(p, y + 1);
+            const int ya = std::max(y - 1, 0) % 3, yb = y % 3, yc = std::min(y + 1, h - 1) % 3;
+            const float *la = row_min.data() + size_t(ya) * w, *lb = row_min.data() + size_t(yb) * w,
+                        *lc = row_min.data() + size_t(yc) * w;
+            const float *ha = row_max.data() + size_t(ya) * w, *hb = row_max.data() + size_t(yb) * w,
+                        *hc = row_max.data() + size_t(yc) * w;
+            const float* r = p + size_t(y) * w;
+            float* d = spread.data() + size_t(y) * w;
             for (int x = 0; x < w; ++x) {
-                const float v = p[size_t(y) * w + x];
-                float d = spread[size_t(y) * w + x];
-                for (int dy = -1; dy <= 1; ++dy)
-                    for (int dx = -1; dx <= 1; ++dx) {
-                        const int yy = std::clamp(y + dy, 0, h - 1), xx = std::clamp(x + dx, 0, w - 1);
-                        d = std::max(d, std::fabs(p[size_t(yy) * w + xx] - v));
-                    }
-                spread[size_t(y) * w + x] = d;
+                const float lo = std::min(la[x], std::min(lb[x], lc[x]));
+                const float hi = std::max(ha[x], std::max(hb[x], hc[x]));
+                d[x] = std::max(d[x], std::max(hi - r[x], r[x] - lo));
             }
+        }
     }
     std::vector<uint8_t> classes(n);
     for (size_t i = 0; i < n; ++i) {
@@ -397,6 +417,17 @@ Status decode_texture(const uint8_t* data, size_t size, int version, int width, 
         if (transform == TextureTransform::Spatial) add_to_prior(q, prior);
         if (rc.overrun()) return corrupt("is truncated");
         const std::vector<float> step = band_steps(levels, transform, steps[size_t(c)]);
+        float* dst = planes + size_t(c) * n;
+        if (transform == TextureTransform::Spatial) {
+            // (The samples themselves: added as they are dequantised.)
+            const float s = step[0];
+            for (size_t i = 0; i < n; ++i) {
+                const int32_t v = q[i];
+                const float add = v ? (v < 0 ? -1.0f : 1.0f) * (float(std::abs(v)) + offset) * s : 0.0f;
+                dst[i] = std::clamp(dst[i] + add, -65504.0f, 65504.0f);
+            }
+            continue;
+        }
         plane.assign(n, 0.0f);
         for (int b = 0; b < coded_bands(levels, transform); ++b) {
             const BandRect r = coded_band(width, height, levels, transform, b);
@@ -409,8 +440,7 @@ Status decode_texture(const uint8_t* data, size_t size, int version, int width, 
                     if (v) plane[i] = (v < 0 ? -1.0f : 1.0f) * (float(std::abs(v)) + off) * s;
                 }
         }
-        if (transform == TextureTransform::Wavelet) inverse_dwt97(plane.data(), width, height, levels);
-        float* dst = planes + size_t(c) * n;
+        inverse_dwt97(plane.data(), width, height, levels);
         // (Within the half range, as every decoded value: a hostile layer cannot make infinities.)
         for (size_t i = 0; i < n; ++i) dst[i] = std::clamp(dst[i] + plane[i], -65504.0f, 65504.0f);
     }
