@@ -12,6 +12,7 @@
 #include "format/payload.h"
 #include "format/wedges.h"
 #include "common/drawing_enlarge.h"
+#include "common/huge_pages.h"
 #include "common/plane_resample.h"
 #include "common/planes.h"
 #include "common/raster.h"
@@ -197,7 +198,7 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
             render_payload_area(f.mesh, f.payload, &f.wedges, out_w, out_h, render_threads(threads), out.data.data());
         if (f.container.texture) {
             // The layer at the file's size, then resampled onto the read's.
-            std::vector<float> texture(size_t(L.grid_w) * size_t(L.grid_h) * size_t(L.channels), 0.0f);
+            PixelVector<float> texture(size_t(L.grid_w) * size_t(L.grid_h) * size_t(L.channels), 0.0f);
             // (A spatial layer's contexts are the mesh's decode at the file's size.)
             std::vector<float> base;
             if (texture_transform(f.container.texture, f.container.texture_size, f.container.header.version) ==
@@ -207,7 +208,7 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
             if (!s) return s;
             if (L.grid_w != L.width || L.grid_h != L.height) {
                 // (A padded image: its own pixels only.)
-                std::vector<float> own(size_t(L.width) * size_t(L.height) * size_t(L.channels));
+                PixelVector<float> own(size_t(L.width) * size_t(L.height) * size_t(L.channels));
                 for (int c = 0; c < L.channels; ++c)
                     for (int y = 0; y < L.height; ++y)
                         for (int x = 0; x < L.width; ++x)

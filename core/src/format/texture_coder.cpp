@@ -1,5 +1,7 @@
 #include "format/texture_coder.h"
 
+#include "common/huge_pages.h"
+
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
@@ -255,7 +257,7 @@ namespace {
 std::vector<uint8_t> edge_classes(const float* base, int w, int h, int channels) {
     static const float limits[kEdgeClasses - 1] = {0.5f / 255.0f, 3.0f / 255.0f, 12.0f / 255.0f, 40.0f / 255.0f};
     const size_t n = size_t(w) * size_t(h);
-    std::vector<float> spread(n, 0.0f);
+    PixelVector<float> spread(n, 0.0f);
     // The largest |neighbour - v| over the 3 x 3 neighbourhood (borders
     // clamped) is max(max - v, v - min) of its extremes, found a row at a
     // time (rounding is monotonic: the same floats as every difference).
@@ -301,7 +303,7 @@ std::vector<uint8_t> edge_classes(const float* base, int w, int h, int channels)
 
 // A spatial layer's prior: each sample's largest magnitude over the
 // channels coded so far.
-void add_to_prior(const std::vector<int32_t>& q, std::vector<int32_t>& prior) {
+void add_to_prior(const PixelVector<int32_t>& q, PixelVector<int32_t>& prior) {
     if (prior.empty()) prior.assign(q.size(), 0);
     for (size_t i = 0; i < q.size(); ++i) prior[i] = std::max(prior[i], std::abs(q[i]));
 }
@@ -349,7 +351,7 @@ size_t encode_texture(const TextureCoefficients& t, const std::vector<int>& step
     for (int c = 0; c < t.channels; ++c) put_varint(out, uint32_t(steps[size_t(c)]));
     RangeEncoder rc(out);
     Encoding io{rc};
-    std::vector<int32_t> q(n), prior;
+    PixelVector<int32_t> q(n), prior;
     for (int c = 0; c < t.channels; ++c) {
         if (steps[size_t(c)] == 0) continue;
         const std::vector<float> step = band_steps(t.levels, t.transform, steps[size_t(c)]);
@@ -403,8 +405,10 @@ Status decode_texture(const uint8_t* data, size_t size, int version, int width, 
     const size_t n = size_t(width) * size_t(height);
     RangeDecoder rc(data + pos, size - pos);
     Decoding io{rc};
-    std::vector<int32_t> q, prior;
-    std::vector<float> plane;
+    // (Planes of the image's size in huge pages: their page faults were a
+    // third of a large photograph's decode.)
+    PixelVector<int32_t> q, prior;
+    PixelVector<float> plane;
     const std::vector<uint8_t> edges = transform == TextureTransform::Spatial
                                            ? edge_classes(base ? base : planes, width, height, channels)
                                            : std::vector<uint8_t>();
