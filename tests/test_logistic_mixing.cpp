@@ -38,14 +38,14 @@ TEST(LogisticMixing, CountersSettleOnTheFrequency) {
     // moves two thirds of the way.
     MixCounter first;
     first.update(1);
-    EXPECT_NEAR(first.p1 / 65536.0, 0.5 + 0.5 * 2.0 / 3.0, 1e-3);
+    EXPECT_NEAR(first.p1() / 65536.0, 0.5 + 0.5 * 2.0 / 3.0, 1e-3);
     std::mt19937 rng(3);
     std::bernoulli_distribution one(0.2);
     MixCounter c;
     double mean = 0;
     for (int i = 0; i < 20000; ++i) {
         c.update(one(rng));
-        if (i >= 10000) mean += c.p1 / 65536.0 / 10000;
+        if (i >= 10000) mean += c.p1() / 65536.0 / 10000;
     }
     EXPECT_NEAR(mean, 0.2, 0.02);
     // Pinned at either end, the 12-bit estimate stays a probability the range coder takes.

@@ -62,8 +62,8 @@ void MixCounter::update(int bit) {
     // 1 / (uses + 1/2) of the way to the bit, in 1/65536.
     const int64_t rate = kCounterRates[uses];
     const int64_t target = bit ? 65535 : 0;
-    const int64_t p = int64_t(p1) + floor_shift((target - int64_t(p1)) * rate, 16);
-    p1 = uint16_t(std::clamp<int64_t>(p, 0, 65535));
+    const int64_t p = int64_t(p1()) + floor_shift((target - int64_t(p1())) * rate, 16);
+    p1_from_half = uint16_t(std::clamp<int64_t>(p, 0, 65535) - 32768);
 }
 
 MixPrediction mixed_prediction(const MixCounter& a, const MixCounter& b, const MixCounter& c, const MixWeights& w) {

@@ -28,11 +28,14 @@ int stretch(int p);
 
 constexpr int kCounterLimit = 30;
 
-// An adaptive estimate of P(1) in 1/65536.
+// An adaptive estimate of P(1) in 1/65536. Its bytes are zero in its
+// initial state (P(1) = ½, no uses), so that tables of counters can start
+// as zeroed memory (common/zeroed_array.h).
 struct MixCounter {
-    uint16_t p1 = 32768;
+    uint16_t p1_from_half = 0;  // P(1) in 1/65536, less 32768 (modulo 2^16)
     uint8_t uses = 0;
-    int p12() const { return p1 < 16 ? 1 : p1 >> 4; }  // in 1/4096, 1 ... 4095
+    int p1() const { return uint16_t(p1_from_half + 32768u); }
+    int p12() const { return p1() < 16 ? 1 : p1() >> 4; }  // in 1/4096, 1 ... 4095
     void update(int bit);
 };
 

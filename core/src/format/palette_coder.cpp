@@ -10,6 +10,7 @@
 #include <unordered_map>
 
 #include "common/byte_io.h"
+#include "common/zeroed_array.h"
 #include "format/logistic_mixing.h"
 #include "format/range_coder.h"
 
@@ -53,7 +54,7 @@ struct LabelKeys {
 
 // Version 16's models of one flag.
 struct MixedFlag {
-    std::vector<MixCounter> by_ctx, by_wider, by_pattern;
+    ZeroedArray<MixCounter> by_ctx, by_wider, by_pattern;
     std::array<MixWeights, 24> weights;  // by the neighbours' equality pattern
 };
 
@@ -65,13 +66,13 @@ struct LabelModels {
             return;
         }
         for (MixedFlag& m : mixed_flags) {
-            m.by_ctx.resize(kWideLabelContexts);
-            m.by_wider.resize(kWiderLabelContexts);
-            m.by_pattern.resize(kPatternLabelContexts);
+            m.by_ctx.reset(kWideLabelContexts);
+            m.by_wider.reset(kWiderLabelContexts);
+            m.by_pattern.reset(kPatternLabelContexts);
         }
-        tree_by_west.resize(size_t(k) * tree_size);
-        tree_by_north.resize(size_t(k) * tree_size);
-        tree_by_pair.resize(size_t(1) << kPairTreeBits);
+        tree_by_west.reset(size_t(k) * tree_size);
+        tree_by_north.reset(size_t(k) * tree_size);
+        tree_by_pair.reset(size_t(1) << kPairTreeBits);
     }
     // Up to version 15: one model per flag and context, the label MSB first
     // down a tree (node m of key j at j * tree_size + m).
@@ -81,7 +82,7 @@ struct LabelModels {
     size_t tree_size;
     // Version 16.
     std::array<MixedFlag, kLabelFlags> mixed_flags;
-    std::vector<MixCounter> tree_by_west, tree_by_north, tree_by_pair;
+    ZeroedArray<MixCounter> tree_by_west, tree_by_north, tree_by_pair;
     MixWeights tree_weights;
 
     // A flag's prediction (up to version 15 only its p1 counts: its model's).
