@@ -280,8 +280,10 @@ def main(command):
     # The latest speed figures (bench/speed_bench.py's tables and what they
     # say of the targets). What was tried and lost is bench/TRIED.md.
     # And the reads at other sizes (bench/resample_bench.py's tables) and the
-    # render passes (bench/render_bench.py) and the metadata (bench/metadata_bench.py).
-    for name in ("speed_results.md", "resample_results.md", "render_results.md", "metadata_results.md"):
+    # render passes (bench/render_bench.py), the metadata (bench/metadata_bench.py)
+    # and the decode against an earlier build (bench/decode_bench.py).
+    for name in ("speed_results.md", "decode_results.md", "resample_results.md", "render_results.md",
+                 "metadata_results.md"):
         path = os.path.join(HERE, name)
         if os.path.exists(path):
             out += [open(path).read()]
