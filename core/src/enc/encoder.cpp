@@ -749,9 +749,14 @@ Status encode_file(const EncodeInput& in, const EncodeParams& requested, std::ve
             // search would fill that budget, and at best be exact too
             // (phantom at the default in 0.5 s instead of 12.7).
             const size_t budget = params.target_bpp > 0 ? byte_budget(in, params) : SIZE_MAX;
+            // (Without a rate the exact file is kept within the default's
+            // budget or no larger than the search's, which fills that
+            // budget: a body twice past it is stopped, not finished — a
+            // grey photograph's exact labels, at 4096² a second.)
+            const size_t exact_limit = params.target_bpp > 0 ? budget : 2 * byte_budget(in, params);
             std::vector<uint8_t> exact;
             EncodeStats exact_stats;
-            const bool have_exact = palette && palette_file(in, params, threads, budget, exact, exact_stats);
+            const bool have_exact = palette && palette_file(in, params, threads, exact_limit, exact, exact_stats);
             const bool by_default = params.target_bpp <= 0 && !by_quality && params.vertices <= 0;
             if (have_exact && (params.target_bpp > 0 ? exact.size() <= budget
                                                      : by_default && exact.size() <= byte_budget(in, params))) {
