@@ -144,10 +144,14 @@ def main():
     ap.add_argument("--rates", default="0.05,0.1,0.2,0.4")
     ap.add_argument("--codecs", default="gtri,gtri-noedges,j2k,webp,avif,avif2,jxl,jpeg")
     ap.add_argument("--corpus", default=os.path.join(REPO, "testimages"))
-    ap.add_argument("--out", default=os.path.join(REPO, "bench"))
+    ap.add_argument("--out", default=os.path.join(REPO, "bench"), help="the directory the CSVs are written into")
     ap.add_argument("--merge", action="store_true", help="replace only the rows this run makes in an existing CSV")
     ap.add_argument("--gtri-args", default="", help="extra oiiotool arguments for gtri, space separated")
     args = ap.parse_args()
+    # (--out names the directory of the CSVs: checked before the run, not after it.)
+    if args.out.endswith(".csv") or (os.path.exists(args.out) and not os.path.isdir(args.out)):
+        ap.error("--out is a directory (the CSVs are written into it), not " + args.out)
+    os.makedirs(args.out, exist_ok=True)
     rates = [float(r) for r in args.rates.split(",")]
     codecs = args.codecs.split(",")
     rows = []
