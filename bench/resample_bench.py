@@ -62,8 +62,15 @@ def upscale_rows(images, work):
         enlarge(g1, l4)
         o4 = os.path.join(work, name + "_ol4.png")
         enlarge(src, o4)
+        # How far the two renderings agree: the true 4x image box-filtered
+        # to 1x against the 1x original (a renderer that snaps lines to each
+        # size's pixel grid draws them apart; no enlargement of the 1x image
+        # can score far above what this allows).
+        o = np.atleast_3d(rgb(src)).astype(np.float64)
+        down = np.atleast_3d(t).astype(np.float64).reshape(o.shape[0], 4, o.shape[1], 4, -1).mean(axis=(1, 3))
         row = {"image": name, "gtri_bpp": bpp, "gtri 4x read": psnr(rgb(g4), t),
-               "gtri 1x + lanczos3": psnr(rgb(l4), t), "original + lanczos3": psnr(rgb(o4), t)}
+               "gtri 1x + lanczos3": psnr(rgb(l4), t), "original + lanczos3": psnr(rgb(o4), t),
+               "4x truth at 1x": psnr(np.round(down), o)}
         for codec in ("avif", "avif2"):
             point = bisect_point(CODECS[codec], src, BPP, work)
             if point is None:
@@ -164,8 +171,10 @@ def main():
     cmd = "GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/resample_bench.py"
     md = ["## Reads at other sizes", "", "Command: `%s`" % cmd, "",
           "### Enlarged 4x from %.1f bpp (PSNR, dB, against the true 4x rendering)" % BPP, "",
+          "The last column: the true 4x rendering box-filtered to 1x against the 1x image, how far the two "
+          "renderings agree (matplotlib snaps lines to each size's pixel grid).", "",
           table(up, ["image", "gtri_bpp", "gtri 4x read", "gtri 1x + lanczos3", "avif + lanczos3", "avif2 + lanczos3",
-                     "original + lanczos3"], fmt), "",
+                     "original + lanczos3", "4x truth at 1x"], fmt), "",
           "### MIP levels of %.1f bpp files (PSNR against the original box-downscaled)" % BPP, "",
           table(levels, ["image", "level", "size", "level psnr", "box(level 0) psnr", "difference"], fmt), "",
           "### Level cost (4096² camera, 0.1 bpp, effort 1; best of 3, both cores)", "",

@@ -91,6 +91,15 @@ static Status add_texture(const Container& c, const PlaneLayout& L, float* plane
 // `allocated`), and the mesh for the caller if asked for.
 static Status render_into(const Container& c, const PlaneLayout& L, const TriMesh& mesh, const Payload& p,
                           const Wedges& wedges, int threads, bool allocated, Image& out, Mesh* mesh_out) {
+    if (c.palette && !c.texture) {
+        // (Version 13: a palette layer holds every pixel exactly; the mesh
+        // under it need not be drawn.)
+        if (!allocated) allocate_image(out, L.width, L.height, L.channels);
+        Status s = decode_palette(c.palette, c.palette_size, c.header.version, L.width, L.height, L.channels, &out);
+        if (!s) return s;
+        if (mesh_out) *mesh_out = public_mesh(mesh, p);
+        return Status::success();
+    }
     // Rendering is the one stage of the decoder that splits between cores.
     if (renders_in_place(L)) {
         // (Here when it was not allocated aside, or that failed: out of
