@@ -30,11 +30,6 @@ struct Neighbourhood {
         y = std::clamp(y, 0, h - 1);
         return src[size_t(c) * n + size_t(y) * w + x];
     }
-    double mean(int x, int y) const {
-        double s = 0;
-        for (int c = 0; c < channels; ++c) s += at(c, x, y);
-        return s;
-    }
 };
 
 }  // namespace
@@ -45,31 +40,69 @@ void enlarge_drawing(const float* src, int src_w, int src_h, int channels, int o
     add_resampled(src, src_w, src_h, channels, out_w, out_h, dst);
     const Neighbourhood nb{src_w, src_h, channels, src, sn};
 
-    // Per source pixel: its step's A (darkest) and B (brightest) as source
-    // positions, or none, and each channel's range over the neighbourhood.
-    std::vector<int32_t> step_a(sn, -1), step_b(sn, -1);
-    std::vector<float> lo(sn * size_t(channels)), hi(sn * size_t(channels));
-    std::vector<uint8_t> partial(sn, 0);
+    // Per source pixel: the sum of its channels (its brightness), the
+    // neighbourhood's darkest (A) and brightest (B) pixel, |B - A|^2,
+    // whether it is partly covered, whether it is on a step, and for a
+    // step pixel each channel's range over the neighbourhood.
+    std::vector<double> brightness(sn);
+    for (size_t i = 0; i < sn; ++i) {
+        double sum = 0;
+        for (int c = 0; c < channels; ++c) sum += src[size_t(c) * sn + i];
+        brightness[i] = sum;
+    }
     auto t_of = [&](int x, int y, int ax, int ay, int bx, int by, double n2) {
         double dot = 0;
         for (int c = 0; c < channels; ++c)
             dot += (double(nb.at(c, x, y)) - nb.at(c, ax, ay)) * (double(nb.at(c, bx, by)) - nb.at(c, ax, ay));
         return dot / n2;
     };
-    std::vector<int32_t> cand_a(sn), cand_b(sn);
-    std::vector<double> cand_n2(sn);
+    std::vector<int32_t> side_a(sn), side_b(sn);
+    std::vector<double> contrast2(sn);
+    std::vector<uint8_t> partial(sn, 0), step(sn, 0);
+    std::vector<float> lo(sn * size_t(channels)), hi(sn * size_t(channels));
     for (int y = 0; y < src_h; ++y)
         for (int x = 0; x < src_w; ++x) {
             const size_t i = size_t(y) * src_w + x;
             int ax = x, ay = y, bx = x, by = y;
-            double amin = nb.mean(x, y), bmax = amin;
+            double amin = brightness[i], bmax = amin;
             for (int dy = -1; dy <= 1; ++dy)
                 for (int dx = -1; dx <= 1; ++dx) {
                     const int xx = std::clamp(x + dx, 0, src_w - 1), yy = std::clamp(y + dy, 0, src_h - 1);
-                    const double m = nb.mean(xx, yy);
+                    const double m = brightness[size_t(yy) * src_w + xx];
                     if (m < amin) amin = m, ax = xx, ay = yy;
                     if (m > bmax) bmax = m, bx = xx, by = yy;
                 }
+            double n2 = 0;
+            for (int c = 0; c < channels; ++c) {
+                const double d = double(nb.at(c, bx, by)) - nb.at(c, ax, ay);
+                n2 += d * d;
+            }
+            side_a[i] = ay * src_w + ax;
+            side_b[i] = by * src_w + bx;
+            contrast2[i] = n2;
+            if (n2 <= kMinContrast2) continue;
+            const double t = t_of(x, y, ax, ay, bx, by, n2);
+            partial[i] = t > kPartial && t < 1 - kPartial;
+        }
+    for (int y = 0; y < src_h; ++y)
+        for (int x = 0; x < src_w; ++x) {
+            const size_t i = size_t(y) * src_w + x;
+            const double n2 = contrast2[i];
+            if (n2 <= kMinContrast2) continue;
+            bool near_partial = false;
+            for (int dy = -1; dy <= 1 && !near_partial; ++dy)
+                for (int dx = -1; dx <= 1 && !near_partial; ++dx)
+                    near_partial = partial[size_t(std::clamp(y + dy, 0, src_h - 1)) * src_w +
+                                           size_t(std::clamp(x + dx, 0, src_w - 1))] != 0;
+            if (!near_partial) continue;
+            const int ax = side_a[i] % src_w, ay = side_a[i] / src_w;
+            const int bx = side_b[i] % src_w, by = side_b[i] / src_w;
+            for (const auto& d : {std::array<int, 2>{1, 0}, {0, 1}, {1, 1}, {1, -1}}) {
+                const double t1 = t_of(x + d[0], y + d[1], ax, ay, bx, by, n2);
+                const double t0 = t_of(x - d[0], y - d[1], ax, ay, bx, by, n2);
+                if (std::min(t0, t1) < kSideTolerance && std::max(t0, t1) > 1 - kSideTolerance) step[i] = 1;
+            }
+            if (!step[i]) continue;
             for (int c = 0; c < channels; ++c) {
                 float l = nb.at(c, x, y), u = l;
                 for (int dy = -1; dy <= 1; ++dy)
@@ -81,38 +114,6 @@ void enlarge_drawing(const float* src, int src_w, int src_h, int channels, int o
                 lo[size_t(c) * sn + i] = l;
                 hi[size_t(c) * sn + i] = u;
             }
-            double n2 = 0;
-            for (int c = 0; c < channels; ++c) {
-                const double d = double(nb.at(c, bx, by)) - nb.at(c, ax, ay);
-                n2 += d * d;
-            }
-            cand_a[i] = ay * src_w + ax;
-            cand_b[i] = by * src_w + bx;
-            cand_n2[i] = n2;
-            if (n2 <= kMinContrast2) continue;
-            const double t = t_of(x, y, ax, ay, bx, by, n2);
-            partial[i] = t > kPartial && t < 1 - kPartial;
-        }
-    for (int y = 0; y < src_h; ++y)
-        for (int x = 0; x < src_w; ++x) {
-            const size_t i = size_t(y) * src_w + x;
-            const double n2 = cand_n2[i];
-            if (n2 <= kMinContrast2) continue;
-            bool near_partial = false;
-            for (int dy = -1; dy <= 1 && !near_partial; ++dy)
-                for (int dx = -1; dx <= 1 && !near_partial; ++dx)
-                    near_partial = partial[size_t(std::clamp(y + dy, 0, src_h - 1)) * src_w +
-                                           size_t(std::clamp(x + dx, 0, src_w - 1))] != 0;
-            if (!near_partial) continue;
-            const int ax = cand_a[i] % src_w, ay = cand_a[i] / src_w;
-            const int bx = cand_b[i] % src_w, by = cand_b[i] / src_w;
-            bool step = false;
-            for (const auto& d : {std::array<int, 2>{1, 0}, {0, 1}, {1, 1}, {1, -1}}) {
-                const double t1 = t_of(x + d[0], y + d[1], ax, ay, bx, by, n2);
-                const double t0 = t_of(x - d[0], y - d[1], ax, ay, bx, by, n2);
-                if (std::min(t0, t1) < kSideTolerance && std::max(t0, t1) > 1 - kSideTolerance) step = true;
-            }
-            if (step) step_a[i] = cand_a[i], step_b[i] = cand_b[i];
         }
 
     const double k = std::clamp(std::min(double(out_w) / src_w, double(out_h) / src_h), 1.0, kMaxSteepening);
@@ -122,12 +123,12 @@ void enlarge_drawing(const float* src, int src_w, int src_h, int channels, int o
         for (int i = 0; i < out_w; ++i) {
             const int sx = std::min(int(int64_t(2 * i + 1) * src_w / (2 * int64_t(out_w))), src_w - 1);
             const size_t s = size_t(sy) * src_w + sx;
-            if (step_a[s] < 0) continue;
+            if (!step[s]) continue;
             const size_t o = size_t(j) * out_w + i;
             double n2 = 0, dot = 0;
             for (int c = 0; c < channels; ++c) {
-                a[size_t(c)] = src[size_t(c) * sn + size_t(step_a[s])];
-                d[size_t(c)] = src[size_t(c) * sn + size_t(step_b[s])] - a[size_t(c)];
+                a[size_t(c)] = src[size_t(c) * sn + size_t(side_a[s])];
+                d[size_t(c)] = src[size_t(c) * sn + size_t(side_b[s])] - a[size_t(c)];
                 n2 += d[size_t(c)] * d[size_t(c)];
                 dot += (dst[size_t(c) * on + o] - a[size_t(c)]) * d[size_t(c)];
             }
