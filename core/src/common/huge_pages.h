@@ -58,7 +58,7 @@ struct HugePageAllocator {
 
 private:
     static constexpr size_t kHuge = size_t(2) << 20;
-    static constexpr size_t kThreshold = size_t(4) << 20;
+    static constexpr size_t kThreshold = size_t(1) << 20;
 };
 
 // Marks the whole 2 MiB pages inside [p, p + bytes) for transparent huge

@@ -46,30 +46,41 @@ void render_plane(const TriMesh& m, const float* values, int w, int h, float* pl
 
 void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
                   int w, int h, float* plane, int threads, int scale) {
+    render_planes(m, corner, {values}, w, h, {plane}, threads, scale);
+}
+
+void render_planes(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner,
+                   const std::vector<const float*>& values, int w, int h, const std::vector<float*>& planes,
+                   int threads, int scale) {
+    const size_t channels = std::min(values.size(), planes.size());
     auto render_range = [&](size_t first, size_t last) {
         for (size_t t = first; t < last; ++t) {
             const auto& T = corner[t];
-            const double v0 = values[T[0]], v1 = values[T[1]], v2 = values[T[2]];
             // The edge functions as w + k a rather than stepped: the same
             // exact integers, so the same weights as raster_triangle's, in a
             // loop whose pixels do not depend on each other (it vectorises).
             raster_triangle_runs(m, int(t), w, [&](size_t p, int n, double w0, double w1, double a0, double a1, double inv) {
-                float* out = plane + p;
-                for (int k = 0; k < n; ++k) {
-                    const double b0 = (w0 + double(k) * a0) * inv, b1 = (w1 + double(k) * a1) * inv;
-                    out[k] = float(b0 * v0 + b1 * v1 + (1.0 - b0 - b1) * v2);
+                for (size_t c = 0; c < channels; ++c) {
+                    const double v0 = values[c][T[0]], v1 = values[c][T[1]], v2 = values[c][T[2]];
+                    float* out = planes[c] + p;
+                    for (int k = 0; k < n; ++k) {
+                        const double b0 = (w0 + double(k) * a0) * inv, b1 = (w1 + double(k) * a1) * inv;
+                        out[k] = float(b0 * v0 + b1 * v1 + (1.0 - b0 - b1) * v2);
+                    }
                 }
             }, scale);
         }
     };
     // Every pixel belongs to one triangle, so runs of triangles write
-    // disjoint pixels.
-    const bool small = uint64_t(w) * uint64_t(h) < (uint64_t(1) << 18);
+    // disjoint pixels. (Below 2^18 samples, a pixel counted once a channel, a
+    // second thread costs more than it saves.)
+    const bool small = uint64_t(w) * uint64_t(h) * channels < (uint64_t(1) << 18);
     for_each_triangle_run(m, small ? 1 : threads, render_range, scale);
     for (size_t v = 0; v < m.vertices.size(); ++v) {
         const Point& p = m.vertices[v];
         if (on_pixel_centre(p, scale))
-            plane[size_t(p[1] / scale) * size_t(w) + size_t(p[0] / scale)] = values[v];
+            for (size_t c = 0; c < channels; ++c)
+                planes[c][size_t(p[1] / scale) * size_t(w) + size_t(p[0] / scale)] = values[c][v];
     }
 }
 

@@ -59,6 +59,12 @@ void render_plane(const TriMesh& m, const float* values, int w, int h, float* pl
 // `threads` > 1 splits a large image between threads (the same pixels).
 void render_plane(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner, const float* values,
                   int w, int h, float* plane, int threads = 1, int scale = 1);
+// Every channel at once: values[c] and planes[c] for c < channels (each
+// plane w x h), the same pixels as render_plane on each channel (one
+// rasterisation of the mesh instead of one a channel).
+void render_planes(const TriMesh& m, const std::vector<std::array<int32_t, 3>>& corner,
+                   const std::vector<const float*>& values, int w, int h, const std::vector<float*>& planes,
+                   int threads = 1, int scale = 1);
 // Whether vertex coordinate p (in 1/scale pixel units) is a pixel centre.
 inline bool on_pixel_centre(const Point& p, int scale) { return p[0] % scale == 0 && p[1] % scale == 0; }
 

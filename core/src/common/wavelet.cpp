@@ -14,9 +14,10 @@ constexpr float kDelta = 0.443506852043971f;
 constexpr float kK = 1.230174104914001f;
 
 // The lines are transformed `cols` at a time, interleaved in a buffer
-// (sample i of line j at x[i * cols + j]): the columns 16 at a time, since a
+// (sample i of line j at x[i * cols + j]), 16 at a time: for the columns a
 // strided read of one column touches a cache line for every sample and a
-// batch uses the whole line; the rows one at a time. Every line sees the
+// batch uses the whole line; for the rows the batch makes the lifting
+// loops vectorise. Every line sees the
 // same arithmetic, element by element, however many share the buffer.
 constexpr int kColumnBatch = 16;
 
@@ -55,36 +56,56 @@ void inverse_lines(float* x, int n, int cols) {
     lift(x, n, cols, 1, -kAlpha);
 }
 
-// `cols` adjacent lines of n samples each, sample i of a line at p + i *
-// stride, forward or inverse: the interleaved samples in, the low half first
-// in the plane out (and back).
-void transform_lines(float* p, int n, size_t stride, int cols, std::vector<float>& buf, bool forward) {
+// `cols` lines of n samples each, sample i of line j at p + i * stride +
+// j * line_stride, forward or inverse: the interleaved samples in, the low
+// half first in the plane out (and back).
+void transform_lines(float* p, int n, size_t stride, size_t line_stride, int cols, std::vector<float>& buf,
+                     bool forward) {
     if (n < 2) return;
     buf.resize(size_t(n) * size_t(cols));
     float* x = buf.data();
     const int low = (n + 1) / 2;
-    auto in_plane = [&](int i) { return p + size_t((i & 1) ? low + i / 2 : i / 2) * stride; };
-    auto in_buf = [&](int i) { return x + size_t(i) * size_t(cols); };
-    if (forward) {
-        for (int i = 0; i < n; ++i) std::copy(p + size_t(i) * stride, p + size_t(i) * stride + cols, in_buf(i));
-        forward_lines(x, n, cols);
-        for (int i = 0; i < n; ++i) std::copy(in_buf(i), in_buf(i) + cols, in_plane(i));
-    } else {
-        for (int i = 0; i < n; ++i) std::copy(in_plane(i), in_plane(i) + cols, in_buf(i));
-        inverse_lines(x, n, cols);
-        for (int i = 0; i < n; ++i) std::copy(in_buf(i), in_buf(i) + cols, p + size_t(i) * stride);
+    auto plane_index = [&](int i) { return size_t((i & 1) ? low + i / 2 : i / 2); };
+    if (line_stride == 1) {  // adjacent columns: a row of the buffer at a time
+        auto in_buf = [&](int i) { return x + size_t(i) * size_t(cols); };
+        if (forward) {
+            for (int i = 0; i < n; ++i) std::copy(p + size_t(i) * stride, p + size_t(i) * stride + cols, in_buf(i));
+            forward_lines(x, n, cols);
+            for (int i = 0; i < n; ++i)
+                std::copy(in_buf(i), in_buf(i) + cols, p + plane_index(i) * stride);
+        } else {
+            for (int i = 0; i < n; ++i)
+                std::copy(p + plane_index(i) * stride, p + plane_index(i) * stride + cols, in_buf(i));
+            inverse_lines(x, n, cols);
+            for (int i = 0; i < n; ++i) std::copy(in_buf(i), in_buf(i) + cols, p + size_t(i) * stride);
+        }
+        return;
+    }
+    // Lines apart (rows, stride 1): each line read and written along itself.
+    for (int j = 0; j < cols; ++j) {
+        const float* line = p + size_t(j) * line_stride;
+        for (int i = 0; i < n; ++i)
+            x[size_t(i) * size_t(cols) + size_t(j)] = forward ? line[size_t(i) * stride] : line[plane_index(i) * stride];
+    }
+    if (forward) forward_lines(x, n, cols);
+    else inverse_lines(x, n, cols);
+    for (int j = 0; j < cols; ++j) {
+        float* line = p + size_t(j) * line_stride;
+        for (int i = 0; i < n; ++i)
+            line[(forward ? plane_index(i) : size_t(i)) * stride] = x[size_t(i) * size_t(cols) + size_t(j)];
     }
 }
 
 // One level's pass over the rows (lw samples each, lh of them) or over the
-// columns of the plane of row stride w.
+// columns of the plane of row stride w, kColumnBatch lines at a time.
 void transform_rows(float* plane, int lw, int lh, int w, std::vector<float>& buf, bool forward) {
-    for (int y = 0; y < lh; ++y) transform_lines(plane + size_t(y) * w, lw, 1, 1, buf, forward);
+    for (int y = 0; y < lh; y += kColumnBatch)
+        transform_lines(plane + size_t(y) * w, lw, 1, size_t(w), std::min(kColumnBatch, lh - y), buf, forward);
 }
 
 void transform_columns(float* plane, int lw, int lh, int w, std::vector<float>& buf, bool forward) {
     for (int x = 0; x < lw; x += kColumnBatch)
-        transform_lines(plane + x, lh, size_t(w), std::min(kColumnBatch, lw - x), buf, forward);
+        transform_lines(plane + x, lh, size_t(w), 1, std::min(kColumnBatch, lw - x), buf, forward);
 }
 
 inline int shrink(int n, int l) {

@@ -304,7 +304,6 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
     Wedges built;
     if (!known) built = build_wedges(mesh, p.sharp);
     const Wedges& wedges = known ? *known : built;
-    std::vector<float> vals(size_t(wedges.unknowns));
     // Version 9: the triangles on the moved vertices, then the pixels the
     // sharp edges cross from their rows.
     TriMesh fine;
@@ -316,12 +315,19 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
                               p.grid_h);
     }
     const bool moved = !p.offsets.empty();
-    for (size_t c = 0; c < p.values.size(); ++c) {
-        for (size_t i = 0; i < vals.size(); ++i) vals[i] = float(payload_value(p, c, p.values[c][i]));
-        render_plane(moved ? fine : mesh, wedges.corner, vals.data(), p.grid_w, p.grid_h, planes + c * gn, threads,
-                     moved ? kFineScale : 1);
-        if (p.antialias) apply_rows(rows, vals.data(), planes + c * gn);
+    const size_t channels = p.values.size();
+    std::vector<std::vector<float>> vals(channels, std::vector<float>(size_t(wedges.unknowns)));
+    std::vector<const float*> val_ptrs;
+    std::vector<float*> plane_ptrs;
+    for (size_t c = 0; c < channels; ++c) {
+        for (size_t i = 0; i < vals[c].size(); ++i) vals[c][i] = float(payload_value(p, c, p.values[c][i]));
+        val_ptrs.push_back(vals[c].data());
+        plane_ptrs.push_back(planes + c * gn);
     }
+    render_planes(moved ? fine : mesh, wedges.corner, val_ptrs, p.grid_w, p.grid_h, plane_ptrs, threads,
+                  moved ? kFineScale : 1);
+    if (p.antialias)
+        for (size_t c = 0; c < channels; ++c) apply_rows(rows, vals[c].data(), planes + c * gn);
     if (!p.line.empty()) {
         std::vector<std::vector<float>> line_values(p.line_values.size());
         for (size_t c = 0; c < p.line_values.size(); ++c)

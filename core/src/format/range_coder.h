@@ -130,6 +130,7 @@ bool decode_sint(RangeDecoder& rc, SIntModel& m, int32_t& v);
 // codes b and returns it when encoding, returns the decoded bit when
 // decoding; `uint` / `sint` code v in place and fail on a corrupt value.
 struct RangeEncoding {
+    static constexpr bool kEncodes = true;
     RangeEncoder& rc;
     int bit(BitModel& m, int b) {
         rc.encode(m, b);
@@ -150,6 +151,7 @@ struct RangeEncoding {
 };
 
 struct RangeDecoding {
+    static constexpr bool kEncodes = false;  // (the values passed in are not read)
     RangeDecoder& rc;
     int bit(BitModel& m, int) { return rc.decode(m); }
     int bit_p0(uint32_t p0, int) { return rc.decode_p0(p0); }

@@ -112,70 +112,84 @@ bool code_detail_band(IO& io, PlaneModels& m, int32_t* q, int stride, const Band
                       std::min(x >> parent_shift, pr->w - 1)];
     };
     const int parent_stride = 1 << parent_shift;
-    for (int by = 0; by < bh; ++by)
+    // Per block of a block row: whether its parent has a level (read at
+    // the block's every parent_stride-th sample) and whether it holds an
+    // edge sample (class 2 and up), found a row at a time.
+    std::vector<uint8_t> parent_any(static_cast<size_t>(bw)), edge_any(static_cast<size_t>(bw));
+    for (int by = 0; by < bh; ++by) {
+        const int y0 = by * kBlock, y1 = std::min(r.h, (by + 1) * kBlock);
+        std::fill(parent_any.begin(), parent_any.end(), uint8_t(0));
+        std::fill(edge_any.begin(), edge_any.end(), uint8_t(0));
+        if (parent)
+            for (int y = y0; y < y1; y += parent_stride) {
+                const int32_t* row = parent + size_t(std::min(y >> parent_shift, pr->h - 1)) * stride;
+                for (int bx = 0; bx < bw; ++bx) {
+                    int32_t acc = 0;
+                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); x += parent_stride)
+                        acc |= row[std::min(x >> parent_shift, pr->w - 1)];
+                    parent_any[size_t(bx)] |= uint8_t(acc != 0);
+                }
+            }
+        if (edges)
+            for (int y = y0; y < y1; ++y) {
+                const uint8_t* row = edges + size_t(y) * stride;
+                for (int bx = 0; bx < bw; ++bx) {
+                    unsigned acc = 0;
+                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); ++x) acc |= row[x] >> 1;
+                    edge_any[size_t(bx)] |= uint8_t(acc != 0);
+                }
+            }
         for (int bx = 0; bx < bw; ++bx) {
             int any = 0;
-            for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !any; ++y)
+            // (Decoding, the levels are yet to come: nothing to look at.)
+            for (int y = y0; IO::kEncodes && y < y1 && !any; ++y)
                 for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); ++x)
                     if (q[size_t(y) * stride + x]) {
                         any = 1;
                         break;
                     }
-            int parent_any = 0;
-            if (parent)
-                for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !parent_any; y += parent_stride)
-                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); x += parent_stride)
-                        if (parent_at(x, y)) {
-                            parent_any = 1;
-                            break;
-                        }
             const int ctx = (bx > 0 ? nonzero[size_t(by) * bw + bx - 1] : 0) +
-                            (by > 0 ? nonzero[size_t(by - 1) * bw + bx] : 0) + 3 * parent_any;
-            if (edges) {
-                int edge = 0;
-                for (int y = by * kBlock; y < std::min(r.h, (by + 1) * kBlock) && !edge; ++y)
-                    for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); ++x)
-                        if (edges[size_t(y) * stride + x] >= 2) {
-                            edge = 1;
-                            break;
-                        }
-                nonzero[size_t(by) * bw + bx] = uint8_t(io.bit(m.spatial_block[ctx + 6 * edge], any));
-                continue;
-            }
-            nonzero[size_t(by) * bw + bx] = uint8_t(io.bit(m.block[group][ctx], any));
+                            (by > 0 ? nonzero[size_t(by - 1) * bw + bx] : 0) + 3 * parent_any[size_t(bx)];
+            if (edges)
+                nonzero[size_t(by) * bw + bx] = uint8_t(io.bit(m.spatial_block[ctx + 6 * edge_any[size_t(bx)]], any));
+            else
+                nonzero[size_t(by) * bw + bx] = uint8_t(io.bit(m.block[group][ctx], any));
         }
+    }
     for (int y = 0; y < r.h; ++y)
-        for (int x = 0; x < r.w; ++x) {
-            if (!nonzero[size_t(y / kBlock) * bw + x / kBlock]) continue;
-            int32_t* p = q + size_t(y) * stride + x;
-            const int32_t w = x > 0 ? p[-1] : 0, ww = x > 1 ? p[-2] : 0;
-            const int32_t n = y > 0 ? p[-stride] : 0, nn = y > 1 ? p[-2 * stride] : 0;
-            const int32_t nw = x > 0 && y > 0 ? p[-stride - 1] : 0;
-            const int32_t ne = x + 1 < r.w && y > 0 ? p[-stride + 1] : 0;
-            const int s = 2 * (cap(w, 7) + cap(n, 7)) + cap(nw, 7) + cap(ne, 7) + cap(ww, 3) + cap(nn, 3);
-            const int cls = magnitude_class(s);
-            const int pc = cap(parent_at(x, y), 2);
-            const int32_t v = *p;
-            BitModel& zero = edges ? m.spatial_zero[(cls * kParentClasses + pc) * kEdgeClasses +
-                                                    edges[size_t(y) * stride + x]]
-                                   : m.zero[group][cls * kParentClasses + pc];
-            if (!io.bit(zero, v != 0)) {
-                *p = 0;
-                continue;
+        for (int bx = 0; bx < bw; ++bx) {
+            if (!nonzero[size_t(y / kBlock) * bw + bx]) continue;  // (its levels stay 0)
+            for (int x = bx * kBlock; x < std::min(r.w, (bx + 1) * kBlock); ++x) {
+                int32_t* p = q + size_t(y) * stride + x;
+                const int32_t w = x > 0 ? p[-1] : 0, ww = x > 1 ? p[-2] : 0;
+                const int32_t n = y > 0 ? p[-stride] : 0, nn = y > 1 ? p[-2 * stride] : 0;
+                const int32_t nw = x > 0 && y > 0 ? p[-stride - 1] : 0;
+                const int32_t ne = x + 1 < r.w && y > 0 ? p[-stride + 1] : 0;
+                const int s = 2 * (cap(w, 7) + cap(n, 7)) + cap(nw, 7) + cap(ne, 7) + cap(ww, 3) + cap(nn, 3);
+                const int cls = magnitude_class(s);
+                const int pc = cap(parent_at(x, y), 2);
+                const int32_t v = *p;
+                BitModel& zero = edges ? m.spatial_zero[(cls * kParentClasses + pc) * kEdgeClasses +
+                                                        edges[size_t(y) * stride + x]]
+                                       : m.zero[group][cls * kParentClasses + pc];
+                if (!io.bit(zero, v != 0)) {
+                    *p = 0;
+                    continue;
+                }
+                const int negative = io.bit(m.sign[orientation - 1][(sgn(w) + 1) * 3 + sgn(n) + 1], v < 0);
+                uint32_t mag = uint32_t(std::abs(v));
+                if (!io.bit(m.above1[group][cls], mag > 1)) {
+                    mag = 1;
+                } else if (!io.bit(m.above2[group][cls], mag > 2)) {
+                    mag = 2;
+                } else {
+                    uint32_t rest = mag - 3;
+                    if (!io.uint(m.rest[group][cls >= 4], rest)) return false;
+                    if (rest > kMaxLevel) return false;
+                    mag = rest + 3;
+                }
+                *p = negative ? -int32_t(mag) : int32_t(mag);
             }
-            const int negative = io.bit(m.sign[orientation - 1][(sgn(w) + 1) * 3 + sgn(n) + 1], v < 0);
-            uint32_t mag = uint32_t(std::abs(v));
-            if (!io.bit(m.above1[group][cls], mag > 1)) {
-                mag = 1;
-            } else if (!io.bit(m.above2[group][cls], mag > 2)) {
-                mag = 2;
-            } else {
-                uint32_t rest = mag - 3;
-                if (!io.uint(m.rest[group][cls >= 4], rest)) return false;
-                if (rest > kMaxLevel) return false;
-                mag = rest + 3;
-            }
-            *p = negative ? -int32_t(mag) : int32_t(mag);
         }
     return true;
 }
@@ -257,46 +271,57 @@ namespace {
 std::vector<uint8_t> edge_classes(const float* base, int w, int h, int channels) {
     static const float limits[kEdgeClasses - 1] = {0.5f / 255.0f, 3.0f / 255.0f, 12.0f / 255.0f, 40.0f / 255.0f};
     const size_t n = size_t(w) * size_t(h);
-    PixelVector<float> spread(n, 0.0f);
     // The largest |neighbour - v| over the 3 x 3 neighbourhood (borders
     // clamped) is max(max - v, v - min) of its extremes, found a row at a
-    // time (rounding is monotonic: the same floats as every difference).
-    std::vector<float> row_min(3 * size_t(w)), row_max(3 * size_t(w));
-    auto row_extremes = [&](const float* p, int y) {
-        const float* r = p + size_t(y) * w;
-        float* lo = row_min.data() + size_t(y % 3) * w;
-        float* hi = row_max.data() + size_t(y % 3) * w;
-        for (int x = 0; x < w; ++x) {
-            const float a = r[std::max(x - 1, 0)], b = r[x], c = r[std::min(x + 1, w - 1)];
-            lo[x] = std::min(a, std::min(b, c));
-            hi[x] = std::max(a, std::max(b, c));
+    // time (rounding is monotonic: the same floats as every difference);
+    // a row of every channel at a time, so no image-sized plane is needed.
+    const size_t ring = 3 * size_t(w);
+    std::vector<float> row_min(ring * size_t(channels)), row_max(ring * size_t(channels));
+    auto row_extremes = [&](int c, int y) {
+        const float* r = base + size_t(c) * n + size_t(y) * w;
+        float* lo = row_min.data() + size_t(c) * ring + size_t(y % 3) * w;
+        float* hi = row_max.data() + size_t(c) * ring + size_t(y % 3) * w;
+        auto at = [&](int x) {
+            const float a = r[std::max(x - 1, 0)], b = r[x], c3 = r[std::min(x + 1, w - 1)];
+            lo[x] = std::min(a, std::min(b, c3));
+            hi[x] = std::max(a, std::max(b, c3));
+        };
+        at(0);
+        for (int x = 1; x + 1 < w; ++x) {  // (no clamping inside: it vectorises)
+            lo[x] = std::min(r[x - 1], std::min(r[x], r[x + 1]));
+            hi[x] = std::max(r[x - 1], std::max(r[x], r[x + 1]));
         }
+        if (w > 1) at(w - 1);
     };
     for (int c = 0; c < channels; ++c) {
-        const float* p = base + size_t(c) * n;
-        row_extremes(p, 0);
-        if (h > 1) row_extremes(p, 1);
-        for (int y = 0; y < h; ++y) {
-            if (y + 1 < h && y >= 1) row_extremes(p, y + 1);
-            const int ya = std::max(y - 1, 0) % 3, yb = y % 3, yc = std::min(y + 1, h - 1) % 3;
-            const float *la = row_min.data() + size_t(ya) * w, *lb = row_min.data() + size_t(yb) * w,
-                        *lc = row_min.data() + size_t(yc) * w;
-            const float *ha = row_max.data() + size_t(ya) * w, *hb = row_max.data() + size_t(yb) * w,
-                        *hc = row_max.data() + size_t(yc) * w;
-            const float* r = p + size_t(y) * w;
-            float* d = spread.data() + size_t(y) * w;
+        row_extremes(c, 0);
+        if (h > 1) row_extremes(c, 1);
+    }
+    std::vector<float> spread(static_cast<size_t>(w));
+    std::vector<uint8_t> classes(n);
+    for (int y = 0; y < h; ++y) {
+        std::fill(spread.begin(), spread.end(), 0.0f);
+        const int ya = std::max(y - 1, 0) % 3, yb = y % 3, yc = std::min(y + 1, h - 1) % 3;
+        for (int c = 0; c < channels; ++c) {
+            if (y + 1 < h && y >= 1) row_extremes(c, y + 1);
+            const float* mins = row_min.data() + size_t(c) * ring;
+            const float* maxs = row_max.data() + size_t(c) * ring;
+            const float *la = mins + size_t(ya) * w, *lb = mins + size_t(yb) * w, *lc = mins + size_t(yc) * w;
+            const float *ha = maxs + size_t(ya) * w, *hb = maxs + size_t(yb) * w, *hc = maxs + size_t(yc) * w;
+            const float* r = base + size_t(c) * n + size_t(y) * w;
             for (int x = 0; x < w; ++x) {
                 const float lo = std::min(la[x], std::min(lb[x], lc[x]));
                 const float hi = std::max(ha[x], std::max(hb[x], hc[x]));
-                d[x] = std::max(d[x], std::max(hi - r[x], r[x] - lo));
+                spread[size_t(x)] = std::max(spread[size_t(x)], std::max(hi - r[x], r[x] - lo));
             }
         }
-    }
-    std::vector<uint8_t> classes(n);
-    for (size_t i = 0; i < n; ++i) {
-        int k = 0;
-        while (k < kEdgeClasses - 1 && spread[i] >= limits[k]) ++k;
-        classes[i] = uint8_t(k);
+        uint8_t* out = classes.data() + size_t(y) * w;
+        // (The limits rise: the class is how many of them the spread reaches.)
+        static_assert(kEdgeClasses == 5, "four limits");
+        for (int x = 0; x < w; ++x) {
+            const float v = spread[size_t(x)];
+            out[x] = uint8_t(int(v >= limits[0]) + int(v >= limits[1]) + int(v >= limits[2]) + int(v >= limits[3]));
+        }
     }
     return classes;
 }
@@ -418,7 +443,8 @@ Status decode_texture(const uint8_t* data, size_t size, int version, int width, 
         if (!code_plane(io, q.data(), width, height, levels, transform, prior.empty() ? nullptr : prior.data(),
                         edges.empty() ? nullptr : edges.data()))
             return corrupt("holds a level out of range");
-        if (transform == TextureTransform::Spatial) add_to_prior(q, prior);
+        // (The prior is for the channels after this one: none after the last.)
+        if (transform == TextureTransform::Spatial && c + 1 < channels) add_to_prior(q, prior);
         if (rc.overrun()) return corrupt("is truncated");
         const std::vector<float> step = band_steps(levels, transform, steps[size_t(c)]);
         float* dst = planes + size_t(c) * n;
