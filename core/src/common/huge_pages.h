@@ -1,8 +1,11 @@
-// An allocator for the per-pixel arrays of large images: blocks of 4 MiB and
-// more are 2 MiB aligned and marked for transparent huge pages, so filling a
-// 2048² array costs a few hundred page faults instead of a few hundred
-// thousand (measured: the fast-marching setup at 2048² ran 2.9x faster).
-// Elsewhere, or where the kernel declines, it is a plain aligned allocation.
+// An allocator for per-pixel arrays: blocks of 1 MiB and more are 2 MiB
+// aligned and marked for transparent huge pages, so filling a 2048² array
+// costs a few hundred page faults instead of a few hundred thousand
+// (measured: the fast-marching setup at 2048² ran 2.9x faster; on the
+// 2-core VM here a fresh 4 KiB page costs about 8 us, so even a 641 x 555
+// int plane faulted in page by page took 2.9 ms of a 14 ms decode). At most
+// one 2 MiB page more than the block is taken. Elsewhere, or where the
+// kernel declines, it is a plain aligned allocation.
 #pragma once
 #include <atomic>
 #include <cstddef>
