@@ -94,8 +94,10 @@ Status validate_request(const EncodeInput& in, const EncodeParams& requested, En
         return Status::failure("gtri: the effort must be 1, 2 or 3 (0: chosen by size), not " +
                                std::to_string(requested.effort));
     params = requested;
-    const int64_t pixels = int64_t(img.width) * img.height;
-    if (params.effort == 0) params.effort = pixels > kHugeImagePixels ? 1 : pixels > kFullSearchPixels ? 2 : 3;
+    // (By the work: a pixel for each group of up to four channels, as the
+    // search's time grows with them.)
+    const int64_t work = int64_t(img.width) * img.height * channel_groups(img.channels);
+    if (params.effort == 0) params.effort = work > kHugeImagePixels ? 1 : work > kFullSearchPixels ? 2 : 3;
     return Status::success();
 }
 

@@ -21,7 +21,10 @@ constexpr uint64_t kMaxEncodeSamples = uint64_t(1) << 28;  // pixels x channels
 // encoder refuses larger values, NaN and infinities (validate_request).
 constexpr float kMaxSampleMagnitude = 65504.0f;
 // Above 2^19 pixels (724²) the effort chosen by size is 2: as good as 3
-// there at half the time (docs/ENCODER.md, "Efforts").
+// there at half the time (docs/ENCODER.md, "Efforts"). The size counts a
+// pixel for each group of up to four channels (channel_groups), as the
+// search's time does: a 512 x 384 render of 36 passes takes effort 2 (126 s
+// through oiiotool against 230 s at 3, and 43.78 against 43.75 dB).
 constexpr int64_t kFullSearchPixels = int64_t(1) << 19;
 // Above 2^22 pixels (2048²) memory rules: `auto` runs its candidates one at
 // a time and the rate search keeps few fits.
@@ -35,9 +38,10 @@ int channel_groups(int channels);
 // candidates run one at a time and the rate search keeps few fits, neither
 // of which changes the file.
 bool memory_bound(int64_t pixels, int channels);
-// Above 2^23 pixels (2896²) the effort by size is 1 (better there, and a
-// tenth of the time), its seeds come from a quarter-resolution grid, and no
-// vertex is relocated (the relocation is serial).
+// Above 2^23 pixels (2896², counted as for kFullSearchPixels) the effort by
+// size is 1 (better there, and a tenth of the time); above 2^23 pixels of
+// the image its seeds come from a quarter-resolution grid, and no vertex is
+// relocated (the relocation is serial).
 constexpr int64_t kHugeImagePixels = int64_t(1) << 23;
 
 // --- What is asked for -----------------------------------------------------
