@@ -215,6 +215,7 @@ def channels_row(src, work, count):
     spec = inp.spec()
     px = np.asarray(inp.read_image(oiio.FLOAT), np.float32)
     inp.close()
+    os.makedirs(work, exist_ok=True)  # (also when the scenes' rows did not run)
     names, planes = [], []
     for k in range(count):
         base = k % spec.nchannels
