@@ -3,7 +3,8 @@
 // speed_bench.py reports it beside the decode through oiiotool, whose
 // start-up and image writing dominate at small sizes. With a MIP level k
 // > 0 it times parse + render_resampled at that level's size instead (what
-// the reader does for level k), beside the full decode.
+// the reader does for level k), and the render alone, beside the full
+// decode.
 //   usage: gtri_decode_probe file.gtri [repeats] [level]
 #include <algorithm>
 #include <chrono>
@@ -49,21 +50,25 @@ int main(int argc, char** argv) {
     if (level > 0 && level < 31) {
         const int w = int((int64_t(info.width) + (int64_t(1) << level) - 1) >> level);
         const int h = int((int64_t(info.height) + (int64_t(1) << level) - 1) >> level);
-        double best_level = 1e30;
+        double best_level = 1e30, best_render = 1e30;
         for (int r = 0; r < repeats; ++r) {
             gtri::Image img;
             gtri::ParsedFilePtr parsed;
             const auto t0 = std::chrono::steady_clock::now();
             gtri::Status s = gtri::parse(file.data(), file.size(), parsed);
+            const auto t1 = std::chrono::steady_clock::now();
             if (s) s = gtri::render_resampled(*parsed, w, h, img);
-            const double t = std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count();
+            const auto t2 = std::chrono::steady_clock::now();
             if (!s) {
                 std::fprintf(stderr, "%s: %s\n", argv[1], s.message.c_str());
                 return 1;
             }
-            best_level = std::min(best_level, t);
+            best_level = std::min(best_level, std::chrono::duration<double>(t2 - t0).count());
+            best_render = std::min(best_render, std::chrono::duration<double>(t2 - t1).count());
         }
-        std::printf(" level %d %dx%d %.4f s", level, w, h, best_level);
+        // (The render alone is what a reader pays for each further level:
+        // the plugin parses a file once.)
+        std::printf(" level %d %dx%d %.4f s (render %.4f s)", level, w, h, best_level, best_render);
     }
     std::printf("\n");
     return 0;

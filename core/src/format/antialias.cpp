@@ -123,13 +123,18 @@ FineTriangle::FineTriangle(const TriMesh& fine, size_t t) {
     y1 = std::max({A[1], B[1], C[1]});
 }
 
-PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
-                         const std::vector<uint32_t>& pixels, int w, int /*h*/, PixelRows* centres) {
-    // Per pixel of the list and sample (the sub-samples, then with
-    // `centres` the centre), the triangle holding it (-1: outside the
-    // image). Every triangle visits the listed pixels its bounding box
-    // meets, a row at a time (the list is sorted by row).
-    const int samples = kSamples + (centres ? 1 : 0);
+namespace {
+// The rows of antialias_rows (subsamples) and of its centres (centres),
+// either or both, into *sub and *centre_out.
+void sampled_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
+                  const std::vector<uint32_t>& pixels, int w, bool subsamples, bool centres, PixelRows* sub,
+                  PixelRows* centre_out) {
+    // Per pixel of the list and sample (the sub-samples s = 0 .. 15 and
+    // the centre s = 16, those asked for), the triangle holding it (-1:
+    // outside the image). Every triangle visits the listed pixels its
+    // bounding box meets, a row at a time (the list is sorted by row).
+    const int s_first = subsamples ? 0 : kSamples, s_end = kSamples + (centres ? 1 : 0);
+    const int samples = s_end - s_first;
     auto sample_at = [&](int64_t x, int64_t y, int s, int64_t& sx, int64_t& sy) {
         sx = x * kFineScale + (s < kSamples ? kSubOffset[s % kSubsamples] : 0);
         sy = y * kFineScale + (s < kSamples ? kSubOffset[s / kSubsamples] : 0);
@@ -168,10 +173,10 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
                 for (int k = 0; k < 3 && !apart; ++k)
                     apart = tt.edge(k, x * kFineScale, y * kFineScale) + kHalf * (std::abs(tt.a[k]) + std::abs(tt.b[k])) < 0;
                 if (apart) continue;
-                for (int s = 0; s < samples; ++s) {
+                for (int s = s_first; s < s_end; ++s) {
                     int64_t sx, sy;
                     sample_at(x, y, s, sx, sy);
-                    if (tt.inside(sx, sy)) owner[slot * size_t(samples) + size_t(s)] = int32_t(t);
+                    if (tt.inside(sx, sy)) owner[slot * size_t(samples) + size_t(s - s_first)] = int32_t(t);
                 }
             }
         }
@@ -224,7 +229,7 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
                 Group group[kSamples + 1];
                 int groups = 0, count = 0;
                 for (int s = first_sample; s < last_sample; ++s) {
-                    const int32_t t = owner[k * size_t(samples) + size_t(s)];
+                    const int32_t t = owner[k * size_t(samples) + size_t(s - s_first)];
                     if (t < 0) continue;
                     int64_t sx, sy;
                     sample_at(x, y, s, sx, sy);
@@ -253,8 +258,23 @@ PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32
         }
         return rows;
     };
-    if (centres) *centres = build(true);
-    return build(false);
+    if (centres) *centre_out = build(true);
+    if (subsamples) *sub = build(false);
+}
+}  // namespace
+
+PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
+                         const std::vector<uint32_t>& pixels, int w, int /*h*/, PixelRows* centres) {
+    PixelRows rows;
+    sampled_rows(fine, corner, pixels, w, true, centres != nullptr, &rows, centres);
+    return rows;
+}
+
+PixelRows centre_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
+                      const std::vector<uint32_t>& pixels, int w, int /*h*/) {
+    PixelRows rows;
+    sampled_rows(fine, corner, pixels, w, false, true, nullptr, &rows);
+    return rows;
 }
 
 void apply_rows(const PixelRows& rows, const float* values, float* plane) {

@@ -67,6 +67,10 @@ struct PixelRows {
 // unknown), which is what the spline without anti-aliasing gives them.
 PixelRows antialias_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
                          const std::vector<uint32_t>& pixels, int w, int h, PixelRows* centres = nullptr);
+// antialias_rows' `centres` alone (one sample a pixel, not seventeen): the spline at the
+// centres of `pixels`.
+PixelRows centre_rows(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
+                      const std::vector<uint32_t>& pixels, int w, int h);
 
 // Whether the closed segment p q (fine) meets the closed square of pixel
 // (x, y).

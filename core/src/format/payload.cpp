@@ -368,12 +368,125 @@ static std::vector<PaintedPixel> painted_line_pixels(const TriMesh& mesh, const 
         });
         ++line;
     }
-    std::stable_sort(painted.begin(), painted.end(),
-                     [](const PaintedPixel& a, const PaintedPixel& b) { return a.pixel < b.pixel; });
-    std::vector<PaintedPixel> shown;
+    // By pixel, then in paint order (line), and the last of each pixel
+    // kept, in place (a copy and a sort buffer were a third of a 4096²
+    // level's time in page faults).
+    std::sort(painted.begin(), painted.end(), [](const PaintedPixel& a, const PaintedPixel& b) {
+        return a.pixel != b.pixel ? a.pixel < b.pixel : a.line < b.line;
+    });
+    size_t shown = 0;
     for (size_t k = 0; k < painted.size(); ++k)
-        if (k + 1 == painted.size() || painted[k + 1].pixel != painted[k].pixel) shown.push_back(painted[k]);
-    return shown;
+        if (k + 1 == painted.size() || painted[k + 1].pixel != painted[k].pixel) painted[shown++] = painted[k];
+    painted.resize(shown);
+    return painted;
+}
+
+// The spline at the centre of each painted pixel (in their order; pixel k's
+// channel c at [k C + c]), as apply_rows gives it from centre_rows' rows,
+// found beside its line edge: a line's pixel centre lies in one of its
+// edge's two triangles or at one of their corners, else (near the edge's
+// ends) in a triangle around one of its end vertices; the rare rest by
+// centre_rows' sweep of every triangle (which alone took 45 ms of a 4096²
+// file's level, and its rows, stored, more in page faults).
+static std::vector<float> painted_centre_values(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
+                                                const std::vector<Edge>& edges,
+                                                const std::vector<PaintedPixel>& painted,
+                                                const std::vector<std::vector<float>>& vals, int w, int h) {
+    const size_t C = vals.size();
+    std::vector<float> out(painted.size() * C);
+    // Each vertex's triangles (CSR), each line edge's two triangles, and the
+    // triangles tried, ready for point tests, once each.
+    std::vector<uint32_t> fan_start(fine.vertices.size() + 1, 0), fan;
+    for (const auto& T : fine.tris)
+        for (int32_t v : T) ++fan_start[size_t(v) + 1];
+    for (size_t v = 0; v < fine.vertices.size(); ++v) fan_start[v + 1] += fan_start[v];
+    fan.resize(fan_start.back());
+    {
+        std::vector<uint32_t> at(fan_start.begin(), fan_start.end() - 1);
+        for (size_t t = 0; t < fine.tris.size(); ++t)
+            for (int32_t v : fine.tris[t]) fan[at[size_t(v)]++] = uint32_t(t);
+    }
+    std::vector<std::array<int32_t, 2>> beside(edges.size(), {-2, -2});
+    std::vector<int32_t> prepared(fine.tris.size(), -1);
+    std::vector<FineTriangle> triangles;
+    // The row of one pixel: its unknowns and weights as centre_rows lists
+    // them (a corner's pixel: that vertex's primary unknown; a repeated
+    // unknown merged), then its values.
+    int32_t unknown[3];
+    double weight[3];
+    int n = 0;
+    auto add = [&](int32_t u, double wgt) {
+        for (int j = 0; j < n; ++j)
+            if (unknown[j] == u) {
+                weight[j] += wgt;
+                return;
+            }
+        unknown[n] = u;
+        weight[n++] = wgt;
+    };
+    auto try_triangle = [&](int32_t t, int64_t px, int64_t py) {
+        if (t < 0) return false;
+        const auto& T = fine.tris[size_t(t)];
+        for (int c = 0; c < 3; ++c) {
+            const Point& v = fine.vertices[size_t(T[size_t(c)])];
+            if (v[0] == px && v[1] == py) {
+                n = 0;
+                add(T[size_t(c)], 1.0);
+                return true;
+            }
+        }
+        if (prepared[size_t(t)] < 0) {
+            prepared[size_t(t)] = int32_t(triangles.size());
+            triangles.emplace_back(fine, size_t(t));
+        }
+        const FineTriangle& tt = triangles[size_t(prepared[size_t(t)])];
+        if (!tt.inside(px, py)) return false;
+        const double inv = 1.0 / (double(tt.area2) * 1.0);  // (as centre_rows weighs its one sample)
+        const double b0 = double(tt.edge(0, px, py)) * inv, b1 = double(tt.edge(1, px, py)) * inv;
+        const auto& Cn = corner[size_t(t)];
+        n = 0;
+        add(Cn[0], b0);
+        add(Cn[1], b1);
+        add(Cn[2], 1.0 - b0 - b1);
+        return true;
+    };
+    std::vector<uint32_t> rest, rest_slot;  // pixels left to the sweep, and their places
+    for (size_t k = 0; k < painted.size(); ++k) {
+        const uint32_t ei = painted[k].edge;
+        const Edge& e = edges[ei];
+        if (beside[ei][0] == -2) {
+            int t0 = -1, i0 = 0;
+            beside[ei] = fine.find_edge(e[0], e[1], t0, i0) ? std::array<int32_t, 2>{t0, fine.nbr[size_t(t0)][size_t(i0)]}
+                                                             : std::array<int32_t, 2>{-1, -1};
+        }
+        const int64_t px = int64_t(painted[k].pixel % uint32_t(w)) * kFineScale;
+        const int64_t py = int64_t(painted[k].pixel / uint32_t(w)) * kFineScale;
+        bool found = try_triangle(beside[ei][0], px, py) || try_triangle(beside[ei][1], px, py);
+        for (int32_t v : {e[0], e[1]})
+            for (uint32_t f = fan_start[size_t(v)]; f < fan_start[size_t(v) + 1] && !found; ++f)
+                found = try_triangle(int32_t(fan[f]), px, py);
+        if (!found) {
+            rest.push_back(painted[k].pixel);
+            rest_slot.push_back(uint32_t(k));
+            continue;
+        }
+        for (size_t c = 0; c < C; ++c) {
+            double v = 0;
+            for (int j = 0; j < n; ++j) v += weight[j] * double(vals[c][size_t(unknown[j])]);
+            out[k * C + c] = float(v);
+        }
+    }
+    if (!rest.empty()) {
+        const PixelRows swept = centre_rows(fine, corner, rest, w, h);
+        for (size_t r = 0; r < rest.size(); ++r)
+            for (size_t c = 0; c < C; ++c) {
+                double v = 0;
+                for (uint32_t j = swept.start[r]; j < swept.start[r + 1]; ++j)
+                    v += swept.weight[j] * double(vals[c][size_t(swept.unknown[j])]);
+                out[size_t(rest_slot[r]) * C + c] = float(v);
+            }
+    }
+    return out;
 }
 
 // The spline at point (x, y) (pixels) near edge (a, b): in whichever of the
@@ -481,23 +594,20 @@ void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* kno
     }
     if (!p.line.empty()) {
         // The last line painted on a pixel is what it shows.
-        const std::vector<PaintedPixel> painted = painted_line_pixels(mesh, interior_edges(mesh), p);
-        std::vector<uint32_t> pixels, line_of;
-        for (const PaintedPixel& px : painted) {
-            pixels.push_back(px.pixel);
-            line_of.push_back(px.line);
-        }
-        PixelRows centres;
-        antialias_rows(fine, wedges.corner, pixels, p.grid_w, p.grid_h, &centres);
-        for (size_t k = 0; k < pixels.size(); ++k) {
+        const std::vector<Edge> edges = interior_edges(mesh);
+        const std::vector<PaintedPixel> painted = painted_line_pixels(mesh, edges, p);
+        const std::vector<float> centre = painted_centre_values(fine, wedges.corner, edges, painted, vals, p.grid_w,
+                                                                p.grid_h);
+        for (size_t k = 0; k < painted.size(); ++k) {
             // What the pixel showed before the line: its anti-aliased value or its centre's.
-            const auto at = std::lower_bound(aa.pixel.begin(), aa.pixel.end(), pixels[k]);
-            const bool is_aa = at != aa.pixel.end() && *at == pixels[k];
+            const uint32_t pixel = painted[k].pixel;
+            const auto at = std::lower_bound(aa.pixel.begin(), aa.pixel.end(), pixel);
+            const bool is_aa = at != aa.pixel.end() && *at == pixel;
             for (size_t c = 0; c < C; ++c) {
-                const float under = is_aa ? row_value(aa, size_t(at - aa.pixel.begin()), c) : row_value(centres, k, c);
-                delta[c] = float(payload_value(p, c, p.line_values[c][line_of[k]])) - under;
+                const float under = is_aa ? row_value(aa, size_t(at - aa.pixel.begin()), c) : centre[k * C + c];
+                delta[c] = float(payload_value(p, c, p.line_values[c][painted[k].line])) - under;
             }
-            acc.add_pixel(int(pixels[k] % uint32_t(p.grid_w)), int(pixels[k] / uint32_t(p.grid_w)), delta.data());
+            acc.add_pixel(int(pixel % uint32_t(p.grid_w)), int(pixel / uint32_t(p.grid_w)), delta.data());
         }
     }
     acc.finish();
