@@ -6,6 +6,7 @@
 #include <cmath>
 
 #include "common/delaunay.h"
+#include "common/raster.h"
 #include "format/antialias.h"
 #include "format/container.h"
 #include "format/payload.h"
@@ -225,4 +226,33 @@ TEST(AntiAlias, VersionNineFilesDecodeAsRecorded) {
     ASSERT_TRUE(read_payload(c.payload, c.payload_size, c.header.version, 64, 64, 1, p, mesh));
     EXPECT_TRUE(p.antialias);
     EXPECT_FALSE(p.offsets.empty());
+}
+
+TEST(AntiAlias, CentreRowsAreAntialiasRowsCentres) {
+    // centre_rows (one sample a pixel) gives the same rows as the centres
+    // antialias_rows computes beside its sub-samples, vertex pixels too.
+    std::mt19937 rng(11);
+    const TriMesh m = gtri_test::random_delaunay_mesh(40, 30, 60, 4);
+    const TriMesh fine = fine_mesh(m, {});
+    const Wedges w = build_wedges(m, std::vector<uint8_t>(interior_edges(m).size(), 0));
+    std::vector<uint32_t> pixels;
+    for (uint32_t p = 0; p < 40 * 30; ++p)
+        if (rng() % 3 == 0) pixels.push_back(p);
+    for (const Point& v : m.vertices) pixels.push_back(uint32_t(v[1] * 40 + v[0]));
+    std::sort(pixels.begin(), pixels.end());
+    pixels.erase(std::unique(pixels.begin(), pixels.end()), pixels.end());
+    PixelRows centres;
+    antialias_rows(fine, w.corner, pixels, 40, 30, &centres);
+    const PixelRows alone = centre_rows(fine, w.corner, pixels, 40, 30);
+    EXPECT_EQ(alone.pixel, centres.pixel);
+    EXPECT_EQ(alone.start, centres.start);
+    EXPECT_EQ(alone.unknown, centres.unknown);
+    EXPECT_EQ(alone.weight, centres.weight);
+    // And they are the spline as rendered at those centres.
+    std::vector<float> values(size_t(w.unknowns));
+    for (auto& v : values) v = float(rng() % 1000) / 1000.0f;
+    std::vector<float> rendered(40 * 30, 0.0f), rows(40 * 30, 0.0f);
+    render_plane(m, w.corner, values.data(), 40, 30, rendered.data());
+    apply_rows(alone, values.data(), rows.data());
+    for (uint32_t p : pixels) EXPECT_NEAR(rows[p], rendered[p], 1e-6) << p;
 }
