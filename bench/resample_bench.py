@@ -12,8 +12,10 @@
 2. MIP levels: each level k of a 0.2 bpp file against the original
    box-downscaled to the level's size, beside OIIO's box-filtered downscale
    of level 0 (8-bit, as the level is) against the same.
-3. Level cost: the full decode of a 4096^2 file (camera enlarged, 0.1 bpp,
-   effort 1) against parse + render of levels 1 and 2 (gtri_decode_probe).
+3. Level cost: the full decode of two 4096^2 files (camera enlarged, 0.1 bpp,
+   effort 1: the wavelet layer over four corners; aloe_depth enlarged, a
+   3,000-vertex mesh with line edges) against parse + render of levels 1
+   and 2, and against the render alone (gtri_decode_probe).
 
 usage: GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/resample_bench.py [--out DIR] [--corpus DIR]
 Writes DIR/resample_results.md (default bench/).
@@ -124,18 +126,37 @@ def psnr_float(a, b):
     return 99.0 if mse <= 1e-10 else min(99.0, 10 * np.log10(1.0 / mse))
 
 
-def cost_rows(work, probe):
+def cost_rows(work, probe, corpus):
+    """Each level's read against the full decode, of a 4096^2 photograph
+    (camera enlarged: the wavelet layer over four corners) and a 4096^2
+    mesh with line edges (aloe_depth enlarged, 3,000 vertices): parse and
+    render, and the render alone (what each further level costs a reader,
+    which parses a file once)."""
+    files = []
     src = os.path.join(work, "cam4k.png")
     run(["oiiotool", os.path.join(REPO, "testimages", "camera.png"), "--resize", "4096x4096", "-o", src])
     g = os.path.join(work, "cam4k.gtri")
     if not gtri_encode(src, g, 0.1, ["--attrib", "gtri:effort", "1"]):
         raise RuntimeError("4096^2 encode failed")
+    files.append(("camera 4096², 0.1 bpp, effort 1", g))
+    src = os.path.join(work, "aloe4k.png")
+    run(["oiiotool", os.path.join(corpus, "aloe_depth.png"), "--resize", "4096x3547", "-o", src])
+    g = os.path.join(work, "aloe4k.gtri")
+    ok, _ = run(["oiiotool", "--nosoftwareattrib", src, "--attrib", "gtri:vertices", "3000", "--attrib",
+                 "gtri:effort", "1", "--attrib", "gtri:texture", "off", "--attrib", "gtri:palette", "off", "-o", g])
+    if not ok:
+        raise RuntimeError("4096^2 mesh encode failed")
+    files.append(("aloe_depth 4096x3547, 3,000 vertices, lines", g))
     rows = []
-    for level in (1, 2):
-        out = subprocess.run([probe, g, "3", str(level)], capture_output=True, text=True, check=True).stdout.split()
-        full = float(out[out.index("decode") + 1])
-        lev = float(out[-2])
-        rows.append({"level": level, "size": out[-3], "full decode s": full, "level s": lev, "ratio": lev / full})
+    for name, g in files:
+        for level in (1, 2):
+            out = subprocess.run([probe, g, "3", str(level)], capture_output=True, text=True, check=True).stdout.split()
+            # "... decode F s level K WxH L s (render R s)"
+            full = float(out[out.index("decode") + 1])
+            at = out.index("level")
+            lev, alone = float(out[at + 3]), float(out[at + 6])
+            rows.append({"file": name, "level": level, "size": out[at + 2], "full decode s": full, "level s": lev,
+                         "ratio": lev / full, "render alone s": alone, "render ratio": alone / full})
     return rows
 
 
@@ -148,7 +169,7 @@ def table(rows, keys, fmt):
 
 def fmt(k, v):
     if isinstance(v, float):
-        return "%.3f" % v if k.endswith("bpp") or k.endswith(" s") or k == "ratio" else "%.2f" % v
+        return "%.3f" % v if k.endswith("bpp") or k.endswith(" s") or k.endswith("ratio") else "%.2f" % v
     return str(v)
 
 
@@ -167,7 +188,7 @@ def main():
             drawings.append((n, os.path.join(held, n + ".png"), os.path.join(held, n + "_4x.png")))
         up = upscale_rows(drawings, work)
         levels = level_rows([os.path.join(REPO, "testimages", n) for n in ("plot.png", "pic5.png", "camera.png")], work)
-        cost = cost_rows(work, args.probe)
+        cost = cost_rows(work, args.probe, args.corpus)
     cmd = "GTRI_PLUGIN_DIR=build/plugin /usr/bin/python3 bench/resample_bench.py"
     md = ["## Reads at other sizes", "", "Command: `%s`" % cmd, "",
           "### Enlarged 4x from %.1f bpp (PSNR, dB, against the true 4x rendering)" % BPP, "",
@@ -177,8 +198,10 @@ def main():
                      "original + lanczos3", "4x truth at 1x"], fmt), "",
           "### MIP levels of %.1f bpp files (PSNR against the original box-downscaled)" % BPP, "",
           table(levels, ["image", "level", "size", "level psnr", "box(level 0) psnr", "difference"], fmt), "",
-          "### Level cost (4096² camera, 0.1 bpp, effort 1; best of 3, both cores)", "",
-          table(cost, ["level", "size", "full decode s", "level s", "ratio"], fmt), ""]
+          "### Level cost (best of 3, both cores; level: parse and render, as a first read; render alone: "
+          "a further level of an open file)", "",
+          table(cost, ["file", "level", "size", "full decode s", "level s", "ratio", "render alone s",
+                       "render ratio"], fmt), ""]
     with open(os.path.join(args.out, "resample_results.md"), "w") as f:
         f.write("\n".join(md))
     print("\n".join(md))
