@@ -227,6 +227,17 @@ bool TriMesh::find_listed_edge(const ListedEdge& e, const std::vector<uint8_t>& 
     return true;
 }
 
+void TriMesh::vertex_triangles(std::vector<uint32_t>& start, std::vector<int32_t>& list) const {
+    start.assign(vertices.size() + 1, 0);
+    for (const auto& T : tris)
+        for (int32_t v : T) ++start[size_t(v) + 1];
+    for (size_t v = 0; v < vertices.size(); ++v) start[v + 1] += start[v];
+    list.resize(start.back());
+    std::vector<uint32_t> fill(start.begin(), start.end() - 1);
+    for (size_t t = 0; t < tris.size(); ++t)
+        for (int32_t v : tris[t]) list[fill[size_t(v)]++] = int32_t(t);
+}
+
 void TriMesh::neighbors(int v, std::vector<int32_t>& out) const {
     out.clear();
     if (v < 0 || size_t(v) >= vtri.size()) return;

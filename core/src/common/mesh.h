@@ -59,6 +59,9 @@ struct TriMesh {
     std::vector<uint8_t> border_vertices() const;
     // The vertices joined to v by an edge, in increasing index order.
     void neighbors(int v, std::vector<int32_t>& out) const;
+    // Every vertex's triangles, compressed: those of v are
+    // list[start[v] .. start[v + 1]), in increasing order.
+    void vertex_triangles(std::vector<uint32_t>& start, std::vector<int32_t>& list) const;
 
     // Canonical form: each triangle rotated to start at its smallest vertex,
     // the list sorted. Equal meshes have equal canonical lists.

@@ -34,15 +34,7 @@ public:
         for (size_t i = 0; i < edges.size(); ++i)
             if (sharp[i]) sharp_.push_back(edges[i]);
         std::sort(sharp_.begin(), sharp_.end());
-        // Triangles at each vertex (compressed).
-        at_start_.assign(mesh.vertices.size() + 1, 0);
-        for (const auto& T : mesh.tris)
-            for (int32_t v : T) ++at_start_[size_t(v) + 1];
-        for (size_t v = 0; v < mesh.vertices.size(); ++v) at_start_[v + 1] += at_start_[v];
-        at_.resize(at_start_.back());
-        std::vector<uint32_t> fill(at_start_.begin(), at_start_.end() - 1);
-        for (size_t t = 0; t < mesh.tris.size(); ++t)
-            for (int32_t v : mesh.tris[t]) at_[fill[size_t(v)]++] = int32_t(t);
+        mesh.vertex_triangles(at_start_, at_);  // the triangles at each vertex
         candidates_ = offset_candidates(mesh.vertices, edges, sharp, gw, gh);
         offsets_.assign(mesh.vertices.size(), Offset{0, 0});
     }

@@ -396,16 +396,9 @@ static std::vector<float> painted_centre_values(const TriMesh& fine, const std::
     std::vector<float> out(painted.size() * C);
     // Each vertex's triangles (CSR), each line edge's two triangles, and the
     // triangles tried, ready for point tests, once each.
-    std::vector<uint32_t> fan_start(fine.vertices.size() + 1, 0), fan;
-    for (const auto& T : fine.tris)
-        for (int32_t v : T) ++fan_start[size_t(v) + 1];
-    for (size_t v = 0; v < fine.vertices.size(); ++v) fan_start[v + 1] += fan_start[v];
-    fan.resize(fan_start.back());
-    {
-        std::vector<uint32_t> at(fan_start.begin(), fan_start.end() - 1);
-        for (size_t t = 0; t < fine.tris.size(); ++t)
-            for (int32_t v : fine.tris[t]) fan[at[size_t(v)]++] = uint32_t(t);
-    }
+    std::vector<uint32_t> fan_start;
+    std::vector<int32_t> fan;
+    fine.vertex_triangles(fan_start, fan);
     std::vector<std::array<int32_t, 2>> beside(edges.size(), {-2, -2});
     std::vector<int32_t> prepared(fine.tris.size(), -1);
     std::vector<FineTriangle> triangles;
@@ -464,7 +457,7 @@ static std::vector<float> painted_centre_values(const TriMesh& fine, const std::
         bool found = try_triangle(beside[ei][0], px, py) || try_triangle(beside[ei][1], px, py);
         for (int32_t v : {e[0], e[1]})
             for (uint32_t f = fan_start[size_t(v)]; f < fan_start[size_t(v) + 1] && !found; ++f)
-                found = try_triangle(int32_t(fan[f]), px, py);
+                found = try_triangle(fan[f], px, py);
         if (!found) {
             rest.push_back(painted[k].pixel);
             rest_slot.push_back(uint32_t(k));
