@@ -17,8 +17,8 @@ constexpr float kK = 1.230174104914001f;
 // (sample i of line j at x[i * cols + j]), 16 at a time: for the columns a
 // strided read of one column touches a cache line for every sample and a
 // batch uses the whole line; for the rows the batch makes the lifting
-// loops vectorise. Every line sees the
-// same arithmetic, element by element, however many share the buffer.
+// loops vectorise. Every line sees the same arithmetic, element by
+// element, however many share the buffer.
 constexpr int kColumnBatch = 16;
 
 // One lifting step on the samples of one parity (odd: predict, even:

@@ -1,5 +1,6 @@
 // A fixed-size array whose every element starts as all-zero bytes, taken
-// from calloc: a large block comes as fresh pages the kernel maps only when
+// from calloc, or (from 512 KiB, on Linux) from a mapping of its own marked
+// for huge pages: either way fresh pages that the kernel maps only when
 // first touched, so a model table of which a small image uses a few entries
 // costs those entries, not the table (a palette decode of a 400² drawing
 // spent 40 % of its time initialising its 2^18-entry tables). T must be

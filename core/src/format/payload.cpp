@@ -299,6 +299,21 @@ Status read_payload(const uint8_t* data, size_t size, int version, int grid_w, i
     return Status::success();
 }
 
+// Every channel's dequantised unknowns, for the renderers.
+struct ChannelValues {
+    std::vector<std::vector<float>> values;  // [channel][unknown]
+    std::vector<const float*> planes;        // values[c].data()
+};
+static ChannelValues dequantised(const Payload& p, const Wedges& wedges) {
+    ChannelValues out;
+    out.values.assign(p.values.size(), std::vector<float>(size_t(wedges.unknowns)));
+    for (size_t c = 0; c < p.values.size(); ++c) {
+        for (size_t i = 0; i < out.values[c].size(); ++i) out.values[c][i] = float(payload_value(p, c, p.values[c][i]));
+        out.planes.push_back(out.values[c].data());
+    }
+    return out;
+}
+
 void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, int threads, float* planes) {
     const size_t gn = size_t(p.grid_w) * size_t(p.grid_h);
     Wedges built;
@@ -316,39 +331,19 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
     }
     const bool moved = !p.offsets.empty();
     const size_t channels = p.values.size();
-    std::vector<std::vector<float>> vals(channels, std::vector<float>(size_t(wedges.unknowns)));
-    std::vector<const float*> val_ptrs;
+    const ChannelValues vals = dequantised(p, wedges);
     std::vector<float*> plane_ptrs;
-    for (size_t c = 0; c < channels; ++c) {
-        for (size_t i = 0; i < vals[c].size(); ++i) vals[c][i] = float(payload_value(p, c, p.values[c][i]));
-        val_ptrs.push_back(vals[c].data());
-        plane_ptrs.push_back(planes + c * gn);
-    }
-    render_planes(moved ? fine : mesh, wedges.corner, val_ptrs, p.grid_w, p.grid_h, plane_ptrs, threads,
+    for (size_t c = 0; c < channels; ++c) plane_ptrs.push_back(planes + c * gn);
+    render_planes(moved ? fine : mesh, wedges.corner, vals.planes, p.grid_w, p.grid_h, plane_ptrs, threads,
                   moved ? kFineScale : 1);
     if (p.antialias)
-        for (size_t c = 0; c < channels; ++c) apply_rows(rows, vals[c].data(), planes + c * gn);
+        for (size_t c = 0; c < channels; ++c) apply_rows(rows, vals.planes[c], planes + c * gn);
     if (!p.line.empty()) {
         std::vector<std::vector<float>> line_values(p.line_values.size());
         for (size_t c = 0; c < p.line_values.size(); ++c)
             for (int32_t q : p.line_values[c]) line_values[c].push_back(float(payload_value(p, c, q)));
         paint_lines(mesh, interior_edges(mesh), p.line, line_values, p.grid_w, p.grid_h, planes);
     }
-}
-
-// Every channel's dequantised unknowns, for the resampling renderers.
-struct ChannelValues {
-    std::vector<std::vector<float>> values;  // [channel][unknown]
-    std::vector<const float*> planes;        // values[c].data()
-};
-static ChannelValues dequantised(const Payload& p, const Wedges& wedges) {
-    ChannelValues out;
-    out.values.assign(p.values.size(), std::vector<float>(size_t(wedges.unknowns)));
-    for (size_t c = 0; c < p.values.size(); ++c) {
-        for (size_t i = 0; i < out.values[c].size(); ++i) out.values[c][i] = float(payload_value(p, c, p.values[c][i]));
-        out.planes.push_back(out.values[c].data());
-    }
-    return out;
 }
 
 // The pixels the line edges paint (render_payload's paint_lines), each
@@ -369,8 +364,8 @@ static std::vector<PaintedPixel> painted_line_pixels(const TriMesh& mesh, const 
         ++line;
     }
     // By pixel, then in paint order (line), and the last of each pixel
-    // kept, in place (a copy and a sort buffer were a third of a 4096²
-    // level's time in page faults).
+    // kept, in place (no copy or sort buffer of every painted pixel: fresh
+    // pages fault slowly).
     std::sort(painted.begin(), painted.end(), [](const PaintedPixel& a, const PaintedPixel& b) {
         return a.pixel != b.pixel ? a.pixel < b.pixel : a.line < b.line;
     });
