@@ -2,6 +2,7 @@
 
 #include "common/area_raster.h"
 #include "common/box_raster.h"
+#include "common/huge_pages.h"
 
 #include <algorithm>
 #include <memory>
@@ -353,9 +354,19 @@ struct PaintedPixel {
     uint32_t edge;   // in interior_edges order
     uint32_t line;   // in flag order (line_values' index)
 };
-static std::vector<PaintedPixel> painted_line_pixels(const TriMesh& mesh, const std::vector<Edge>& edges,
+static PixelVector<PaintedPixel> painted_line_pixels(const TriMesh& mesh, const std::vector<Edge>& edges,
                                                      const Payload& p) {
-    std::vector<PaintedPixel> painted;  // in paint order
+    // (Counted first and held in huge pages from 1 MiB: grown entry by
+    // entry, a 4096² file's 140,000 were a quarter of its level's time.)
+    size_t count = 0;
+    for (size_t i = 0; i < edges.size() && i < p.line.size(); ++i) {
+        if (!p.line[i]) continue;
+        const Point &a = mesh.vertices[size_t(edges[i][0])], &b = mesh.vertices[size_t(edges[i][1])];
+        const int64_t n = std::max(std::abs(int64_t(b[0]) - a[0]), std::abs(int64_t(b[1]) - a[1]));
+        count += size_t(std::max<int64_t>(n - 1, 0));  // (for_each_line_pixel's pixels)
+    }
+    PixelVector<PaintedPixel> painted;  // in paint order
+    painted.reserve(count);
     for (size_t i = 0, line = 0; i < edges.size() && i < p.line.size(); ++i) {
         if (!p.line[i]) continue;
         for_each_line_pixel(mesh.vertices[size_t(edges[i][0])], mesh.vertices[size_t(edges[i][1])], [&](int x, int y) {
@@ -385,7 +396,7 @@ static std::vector<PaintedPixel> painted_line_pixels(const TriMesh& mesh, const 
 // file's level, and its rows, stored, more in page faults).
 static std::vector<float> painted_centre_values(const TriMesh& fine, const std::vector<std::array<int32_t, 3>>& corner,
                                                 const std::vector<Edge>& edges,
-                                                const std::vector<PaintedPixel>& painted,
+                                                const PixelVector<PaintedPixel>& painted,
                                                 const std::vector<std::vector<float>>& vals, int w, int h) {
     const size_t C = vals.size();
     std::vector<float> out(painted.size() * C);
@@ -583,7 +594,7 @@ void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* kno
     if (!p.line.empty()) {
         // The last line painted on a pixel is what it shows.
         const std::vector<Edge> edges = interior_edges(mesh);
-        const std::vector<PaintedPixel> painted = painted_line_pixels(mesh, edges, p);
+        const PixelVector<PaintedPixel> painted = painted_line_pixels(mesh, edges, p);
         const std::vector<float> centre = painted_centre_values(fine, wedges.corner, edges, painted, vals, p.grid_w,
                                                                 p.grid_h);
         for (size_t k = 0; k < painted.size(); ++k) {
