@@ -322,13 +322,14 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
     const Wedges& wedges = known ? *known : built;
     // Version 9: the triangles on the moved vertices, then the pixels the
     // sharp edges cross from their rows.
+    // (The interior edges, listed once for the sharp edges' pixels and the lines.)
+    const std::vector<Edge> edges = p.antialias || !p.line.empty() ? interior_edges(mesh) : std::vector<Edge>();
     TriMesh fine;
     PixelRows rows;
     if (p.antialias) {
         fine = fine_mesh(mesh, p.offsets);
-        rows = antialias_rows(fine, wedges.corner,
-                              antialiased_pixels(fine, interior_edges(mesh), p.sharp, p.grid_w, p.grid_h), p.grid_w,
-                              p.grid_h);
+        rows = antialias_rows(fine, wedges.corner, antialiased_pixels(fine, edges, p.sharp, p.grid_w, p.grid_h),
+                              p.grid_w, p.grid_h);
     }
     const bool moved = !p.offsets.empty();
     const size_t channels = p.values.size();
@@ -343,7 +344,7 @@ void render_payload(const TriMesh& mesh, const Payload& p, const Wedges* known, 
         std::vector<std::vector<float>> line_values(p.line_values.size());
         for (size_t c = 0; c < p.line_values.size(); ++c)
             for (int32_t q : p.line_values[c]) line_values[c].push_back(float(payload_value(p, c, q)));
-        paint_lines(mesh, interior_edges(mesh), p.line, line_values, p.grid_w, p.grid_h, planes);
+        paint_lines(mesh, edges, p.line, line_values, p.grid_w, p.grid_h, planes);
     }
 }
 
@@ -582,9 +583,10 @@ void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* kno
         return float(v);
     };
     std::vector<float> delta(C);
+    const std::vector<Edge> edges = p.antialias || !p.line.empty() ? interior_edges(mesh) : std::vector<Edge>();
     PixelRows aa, aa_centres;
     if (p.antialias) {
-        aa = antialias_rows(fine, wedges.corner, antialiased_pixels(fine, interior_edges(mesh), p.sharp, p.grid_w, p.grid_h),
+        aa = antialias_rows(fine, wedges.corner, antialiased_pixels(fine, edges, p.sharp, p.grid_w, p.grid_h),
                             p.grid_w, p.grid_h, &aa_centres);
         for (size_t k = 0; k < aa.pixel.size(); ++k) {
             for (size_t c = 0; c < C; ++c) delta[c] = row_value(aa, k, c) - row_value(aa_centres, k, c);
@@ -593,7 +595,6 @@ void render_payload_box(const TriMesh& mesh, const Payload& p, const Wedges* kno
     }
     if (!p.line.empty()) {
         // The last line painted on a pixel is what it shows.
-        const std::vector<Edge> edges = interior_edges(mesh);
         const PixelVector<PaintedPixel> painted = painted_line_pixels(mesh, edges, p);
         const std::vector<float> centre = painted_centre_values(fine, wedges.corner, edges, painted, vals, p.grid_w,
                                                                 p.grid_h);
