@@ -27,7 +27,7 @@ int main(int argc, char** argv) {
     if (!load_probe_image(buf, img, in.alpha_channel)) return 1;
     const OIIO::ImageSpec& spec = buf.spec();
     in.image = &img;
-    const CodedImage coded(in, false, true);
+    const CodedImage coded(in, false, EncodeParams::Transfer::Auto);
     StructureParams sp;
     if (argc > 3) sp.tolerance = std::atof(argv[3]);
     const auto t0 = std::chrono::steady_clock::now();

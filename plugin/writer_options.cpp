@@ -97,10 +97,13 @@ bool writer_options_from_spec(const ImageSpec& spec, WriterOptions& options, std
     params.effort = effort == "auto" ? 0 : effort[0] - '0';
 
     std::string transfer = "auto";
-    if (!r.choice("gtri:transfer", {"auto", "linear"}, transfer,
-                  "\"auto\" (half and float colour and depth through the log transfer) or \"linear\""))
+    if (!r.choice("gtri:transfer", {"auto", "log", "linear"}, transfer,
+                  "\"auto\" (half and float colour through the PQ transfer, depth through the log transfer), "
+                  "\"log\" (colour and depth through the log transfer) or \"linear\""))
         return false;
-    params.log_transfer = transfer == "auto";
+    params.transfer = transfer == "auto" ? gtri::EncodeParams::Transfer::Auto
+                      : transfer == "log" ? gtri::EncodeParams::Transfer::Log
+                                          : gtri::EncodeParams::Transfer::Linear;
 
     std::string metadata = "all";
     if (!r.choice("gtri:metadata", {"all", "image", "none"}, metadata,

@@ -682,7 +682,7 @@ TEST(Codec, LogTransferKeepsShadowsAndHighlights) {
         in.channel_names = {"R", "G", "B", "N.x"};
         EncodeParams p;
         p.quality = 70;
-        p.log_transfer = log_transfer;
+        p.transfer = log_transfer ? EncodeParams::Transfer::Log : EncodeParams::Transfer::Linear;
         std::vector<uint8_t> file;
         Status s = encode(in, p, file);
         EXPECT_TRUE(s) << s.message;
@@ -711,6 +711,68 @@ TEST(Codec, LogTransferKeepsShadowsAndHighlights) {
     EXPECT_GT(linear_err, 0.6) << "log " << log_err << " linear " << linear_err;
 }
 
+// The PQ transfer (version 17): it round-trips over its range, 1.0 is 100
+// cd/m^2 (P(1) about 0.508), it is monotone; an HDR image's colour takes it
+// when its values lie in [0, 100], the log transfer when one does not or
+// when asked for; the PQ-coded colour decodes close to the original.
+TEST(Codec, PqTransferCodesHdrColourWithinItsRange) {
+    EXPECT_NEAR(to_pq_transfer(100.0f), 1.0f, 1e-6f);
+    EXPECT_NEAR(to_pq_transfer(1.0f), 0.50808f, 1e-4f);
+    EXPECT_LT(to_pq_transfer(0.0f), 1e-6f);
+    EXPECT_EQ(from_pq_transfer(0.0f), 0.0f);
+    EXPECT_EQ(from_pq_transfer(2.0f), 100.0f);  // clamped to the peak
+    EXPECT_EQ(from_pq_transfer(-1.0f), 0.0f);
+    float last = -1.0f;
+    for (float v : {0.0f, 1e-6f, 1e-4f, 0.002f, 0.01f, 0.5f, 1.0f, 7.5f, 40.0f, 99.0f, 100.0f}) {
+        const float t = to_pq_transfer(v);
+        EXPECT_GT(t, last) << v;
+        last = t;
+        EXPECT_NEAR(from_pq_transfer(t), v, 1e-5f * v + 1e-9f) << v;
+    }
+    auto coded = [](float top, EncodeParams::Transfer transfer, Container& c, double* shadow_error) {
+        Image img = gtri_test::make_image(64, 48, 3, [top](int x, int y, int ch) {
+            const bool lit = (x - 40) * (x - 40) + (y - 20) * (y - 20) < 12 * 12;
+            return lit ? top * (0.8f + 0.1f * float(ch)) : 0.01f * (1.0f + float(ch)) * (1.0f + float(y) / 48.0f);
+        });
+        EncodeInput in;
+        in.image = &img;
+        in.pixel_type = PixelType::Half;
+        EncodeParams p;
+        p.quality = 70;
+        p.transfer = transfer;
+        std::vector<uint8_t> file;
+        Status s = encode(in, p, file);
+        EXPECT_TRUE(s) << s.message;
+        EXPECT_TRUE(parse_container(file.data(), file.size(), c));
+        Image out;
+        FileInfo info;
+        EXPECT_TRUE(decode(file.data(), file.size(), out, info));
+        double sum = 0;
+        int n = 0;
+        for (int ch = 0; ch < 3; ++ch)
+            for (size_t i = 0; i < size_t(64 * 48); ++i)
+                if (img.plane(ch)[i] < 0.1f) {
+                    sum += std::fabs(double(out.plane(ch)[i]) / img.plane(ch)[i] - 1.0);
+                    ++n;
+                }
+        *shadow_error = sum / n;
+    };
+    Container c;
+    double err = 0;
+    coded(40.0f, EncodeParams::Transfer::Auto, c, &err);
+    EXPECT_EQ(c.header.version, kPqTransferVersion);
+    EXPECT_EQ(c.header.pq_channels, 7u);
+    EXPECT_EQ(c.header.log_channels, 0u);
+    EXPECT_LT(err, 0.2);  // the shadows kept (a few percent; linear coding loses them)
+    coded(400.0f, EncodeParams::Transfer::Auto, c, &err);  // past PQ's peak: the log transfer
+    EXPECT_EQ(c.header.pq_channels, 0u);
+    EXPECT_EQ(c.header.log_channels, 7u);
+    EXPECT_LT(c.header.version, kPqTransferVersion);
+    coded(40.0f, EncodeParams::Transfer::Log, c, &err);
+    EXPECT_EQ(c.header.pq_channels, 0u);
+    EXPECT_EQ(c.header.log_channels, 7u);
+}
+
 // Channels of different types (version 13): each kept in the file, and
 // each deciding its own coding: the log transfer for the half and float
 // colour and depth, not for the 8-bit channel of the same name family; the
@@ -736,9 +798,10 @@ TEST(Codec, ChannelTypesAreKeptAndEachDecidesItsCoding) {
     ASSERT_TRUE(s) << s.message;
     Container c;
     ASSERT_TRUE(parse_container(file.data(), file.size(), c));
-    EXPECT_EQ(c.header.version, 13);
+    EXPECT_EQ(c.header.version, kPqTransferVersion);
     EXPECT_EQ(c.header.pixel_type, PixelType::Float);  // the widest
-    EXPECT_EQ(c.header.log_channels, 0b1011u);        // R, G and Z; not the 8-bit B
+    EXPECT_EQ(c.header.pq_channels, 0b0011u);          // R and G; not the 8-bit B
+    EXPECT_EQ(c.header.log_channels, 0b1000u);         // Z
     Image out;
     FileInfo info;
     s = decode(file.data(), file.size(), out, info);

@@ -1,6 +1,7 @@
 #include <gtest/gtest.h>
 
 #include "format/container.h"
+#include "common/byte_io.h"
 #include "common/crc32.h"
 #include "format/metadata.h"
 #include "format/text_coder.h"
@@ -465,6 +466,33 @@ TEST(Container, VersionElevenLogTransferFilesDecodeAsRecorded) {
     }
 }
 
+TEST(Container, VersionSeventeenPqTransferFilesDecodeAsRecorded) {
+    // Written by the first version 17 encoder through oiiotool (a 32 x 24
+    // half RGB image from 0.002 to 40, compression gtri:70): R, G and B
+    // through the PQ transfer ('T' chunk: log mask 0, PQ mask 7); the
+    // recorded values are its three float planes, little-endian, one after
+    // the other.
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v17_hdr32.gtri");
+    const std::vector<uint8_t> raw = gtri_test::read_testimage("v17_hdr32_decoded.f32");
+    ASSERT_EQ(raw.size(), size_t(32 * 24 * 3 * 4));
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    EXPECT_EQ(c.header.version, 17);
+    EXPECT_EQ(c.header.log_channels, 0u);
+    EXPECT_EQ(c.header.pq_channels, 7u);
+    Image out;
+    FileInfo info;
+    Status s = decode(file.data(), file.size(), out, info);
+    ASSERT_TRUE(s) << s.message;
+    ASSERT_EQ(out.channels, 3);
+    for (size_t i = 0; i < out.data.size(); ++i) {
+        float want;
+        std::memcpy(&want, raw.data() + 4 * i, 4);  // (little-endian hosts)
+        // (Recorded through the plugin as half: the same values to within half's rounding.)
+        EXPECT_NEAR(out.data[i], want, 1e-3f * std::fabs(want) + 1e-7f) << "sample " << i;
+    }
+}
+
 // The 'T' chunk: a non-empty mask of existing channels, present exactly
 // with flag bit 3, and only from version 11.
 TEST(Container, HostileTransferChunksAreErrors) {
@@ -497,6 +525,69 @@ TEST(Container, HostileTransferChunksAreErrors) {
         EXPECT_FALSE(s) << says;
         EXPECT_NE(s.message.find(says), std::string::npos) << s.message;
     }
+}
+
+// Version 17's 'T' chunk: the log mask, then the PQ mask when the chunk
+// goes on; disjoint, within the channels, the PQ mask not written as 0,
+// and no second mask before version 17.
+TEST(Container, PqTransferChunksRoundTripAndHostileOnesAreErrors) {
+    auto file_with = [](uint8_t version, std::vector<uint64_t> masks) {
+        Header h;
+        h.width = 40;
+        h.height = 30;
+        h.channels = 3;
+        h.version = version;
+        h.log_channels = 1;  // (a chunk and its flag written; its body replaced below)
+        std::vector<uint8_t> file;
+        write_container(h, {}, {}, {1, 2, 3}, file);
+        std::vector<uint8_t> body;
+        for (uint64_t m : masks) ByteWriter(body).varint(m);
+        // The 'T' chunk follows the header and its CRC: tag, length, body, CRC.
+        const size_t at = 4 + 1 + 1 + 1 + 1 + 1 + 4;  // (40 and 30 take one byte each)
+        EXPECT_EQ(file[at], 'T');
+        const size_t old_len = file[at + 1];
+        std::vector<uint8_t> chunk = {uint8_t('T'), uint8_t(body.size())};
+        chunk.insert(chunk.end(), body.begin(), body.end());
+        const uint32_t crc = crc32(chunk.data() + 2, body.size(), crc32(chunk.data(), 1));
+        for (int i = 0; i < 4; ++i) chunk.push_back(uint8_t(crc >> (8 * i)));
+        file.erase(file.begin() + long(at), file.begin() + long(at + 2 + old_len + 4));
+        file.insert(file.begin() + long(at), chunk.begin(), chunk.end());
+        return file;
+    };
+    Container c;
+    std::vector<uint8_t> good = file_with(17, {1, 6});
+    ASSERT_TRUE(parse_container(good.data(), good.size(), c));
+    EXPECT_EQ(c.header.log_channels, 1u);
+    EXPECT_EQ(c.header.pq_channels, 6u);
+    good = file_with(17, {0, 7});
+    ASSERT_TRUE(parse_container(good.data(), good.size(), c));
+    EXPECT_EQ(c.header.pq_channels, 7u);
+    good = file_with(17, {5});  // a version 17 file without PQ channels
+    ASSERT_TRUE(parse_container(good.data(), good.size(), c));
+    EXPECT_EQ(c.header.pq_channels, 0u);
+    for (const auto& [file, why] : std::vector<std::pair<std::vector<uint8_t>, const char*>>{
+             {file_with(17, {3, 6}), "overlapping masks"},
+             {file_with(17, {1, 8}), "no channel 3"},
+             {file_with(17, {1, 0}), "a PQ mask of 0"},
+             {file_with(17, {0}), "no channel at all"},
+             {file_with(17, {1, 2, 4}), "a third mask"},
+             {file_with(16, {1, 6}), "a PQ mask before version 17"}}) {
+        Status s = parse_container(file.data(), file.size(), c);
+        EXPECT_FALSE(s) << why;
+        EXPECT_NE(s.message.find("bad transfer chunk"), std::string::npos) << why << ": " << s.message;
+    }
+    // The writer raises a file naming PQ channels to version 17.
+    Header h;
+    h.width = 40;
+    h.height = 30;
+    h.channels = 3;
+    h.version = 13;
+    h.pq_channels = 7;
+    std::vector<uint8_t> file;
+    write_container(h, {}, {}, {1, 2, 3}, file);
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    EXPECT_EQ(c.header.version, kPqTransferVersion);
+    EXPECT_EQ(c.header.pq_channels, 7u);
 }
 
 // The 'C' chunk: one type per channel, mixed, the header's type the widest;

@@ -422,7 +422,8 @@ TEST(Palette, IntegerImagesTakeLevelsFromEitherRounding) {
         FileInfo info;
         Image out;
         ASSERT_TRUE(decode(file.data(), file.size(), out, info));
-        EXPECT_EQ(info.version, kPaletteMixedVersion);
+        // (Float colour within [0, 100] names the PQ transfer: version 17.)
+        EXPECT_EQ(info.version, type == PixelType::UInt8 ? kPaletteMixedVersion : kPqTransferVersion);
         Container c;
         ASSERT_TRUE(parse_container(file.data(), file.size(), c));
         ASSERT_GT(c.palette_size, 2u);

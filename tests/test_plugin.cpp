@@ -510,7 +510,9 @@ TEST(Plugin, ThirtySixChannelsKeepTheirNamesAndValues) {
         ASSERT_TRUE(out->write_image(TypeDesc::FLOAT, px.data())) << out->geterror();
         ASSERT_TRUE(out->close()) << out->geterror();
     }
-    ASSERT_EQ(bytes[4], 13);  // the version written (from 11 on, more than four channels)
+    // The version written: from 11 on, more than four channels; 17, its
+    // half colour through the PQ transfer.
+    ASSERT_EQ(bytes[4], 17);
     Filesystem::IOMemReader reader(bytes.data(), bytes.size());
     const ImageSpec config = proxy_config(reader);
     auto in = ImageInput::open("mem.gtri", &config);
@@ -577,7 +579,7 @@ TEST(Plugin, PerChannelFormatsSurviveScanlinesAndTiles) {
             ASSERT_TRUE(out->write_image(TypeDesc::FLOAT, px.data())) << out->geterror();
             ASSERT_TRUE(out->close()) << out->geterror();
         }
-        ASSERT_EQ(bytes[4], 13);
+        ASSERT_EQ(bytes[4], 17);  // (its half colour through the PQ transfer)
         Filesystem::IOMemReader reader(bytes.data(), bytes.size());
         const ImageSpec config = proxy_config(reader);
         auto in = ImageInput::open("mem.gtri", &config);

@@ -152,7 +152,7 @@ TEST(Structure, CorpusSegmentsAreConstraints) {
         EncodeInput in;
         in.image = &img;
         in.alpha_channel = img.channels == 4 ? 3 : -1;
-        const CodedImage coded(in, false, true);
+        const CodedImage coded(in, false, EncodeParams::Transfer::Auto);
         const Structure s = find_structure(coded.planes, coded.layout.grid_w, coded.layout.grid_h, StructureParams());
         EXPECT_GT(s.segments.size(), 20u) << name;
         std::vector<Point> sorted = s.points;

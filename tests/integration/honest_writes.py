@@ -152,7 +152,7 @@ bad = [
     ("gtri:anisotropy", 9.0, "gtri:anisotropy"), ("gtri:effort", 0, "gtri:effort"),
     ("gtri:effort", "fast", "gtri:effort"), ("gtri:mesh", "square", "gtri:mesh"),
     ("gtri:lattice", 3, "gtri:lattice"), ("gtri:edges", "maybe", "gtri:edges"),
-    ("gtri:bbp", 0.1, "gtri:bbp"), ("oiio:threads", -2, "oiio:threads"), ("gtri:metadata", "some", "gtri:metadata"), ("gtri:transfer", "log", "gtri:transfer"),
+    ("gtri:bbp", 0.1, "gtri:bbp"), ("oiio:threads", -2, "oiio:threads"), ("gtri:metadata", "some", "gtri:metadata"), ("gtri:transfer", "gamma", "gtri:transfer"),
 ]
 for name, value, says in bad:
     b = copy_of(crop)

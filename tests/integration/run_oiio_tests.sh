@@ -206,13 +206,13 @@ check "phantom at 0.1 bpp is exact (the palette layer: idiff passes, iinfo gtri:
     idiff -fail 0 $IMAGES/phantom.png pal.gtri &&
     oiiotool $IMAGES/phantom.png --eraseattrib '.*' --attrib gtri:bpp 0.1 --attrib gtri:palette off -o nopal.gtri &&
     ! iinfo -v nopal.gtri | grep -q 'gtri:palette_bytes' && ! idiff -fail 0 $IMAGES/phantom.png nopal.gtri > /dev/null"
-# (A diagonal fill has few distinct pixels: at the default its exact palette
-# file, version 16, fits the budget; a mesh file is version 13.)
+# (Its half colour lies in [0, 100]: the file names the PQ transfer,
+# version 17, whether its exact palette or a mesh fits the budget.)
 check "per-channel types (-d R=half,...): half colour, float depth kept through gtri and back to EXR" bash -c "
     oiiotool --pattern fill:topleft=0.1,0.2,0.3,1,5:bottomright=0.9,0.5,0.1,1,50 40x30 5 --chnames R,G,B,A,Z -o t5.exr &&
     oiiotool t5.exr -d R=half,G=half,B=half,A=half,Z=float -o t5.gtri &&
     iinfo -v t5.gtri | grep -q 'channel list: R (half), G (half), B (half), A (half), Z (float)' &&
-    iinfo -v t5.gtri | grep -Eq 'gtri:version: (13|16)' &&
+    iinfo -v t5.gtri | grep -q 'gtri:version: 17' &&
     oiiotool t5.gtri -d R=half,G=half,B=half,A=half,Z=float -o t5b.exr &&
     iinfo -v t5b.exr | grep -q 'channel list: R (half), G (half), B (half), A (half), Z (float)'"
 check "the MIP chain on request: GTRI_MIPMAP=1 iinfo lists 6 levels, --selectmip 2 reads 8x6" bash -c "

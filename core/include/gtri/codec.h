@@ -123,12 +123,18 @@ struct EncodeParams {
     // nearest the image's most frequent exact values (flat colours) moved
     // onto them where that pays, so flat regions decode to their colour.
     bool snaps = true;
-    // The log transfer (format version 11): half and float colour and depth
-    // channels (named R, G, B, Y, Z, Depth, or ending in .R, .Z, ...) are
-    // fitted, quantised and measured as T(v) = sign(v) log2(1 + |v| 2^14) /
-    // log2(1 + 2^14), so their error is relative to their size; the file
-    // names them. Off: every channel linear, as before version 11.
-    bool log_transfer = true;
+    // The transfers the half and float channels are fitted, quantised and
+    // measured through, so that their error means what it looks like; the
+    // file names each channel's. Auto: colour (channels named R, G, B, Y, or
+    // ending in .R, ...) through the PQ transfer (format version 17: SMPTE
+    // ST 2084 with 1.0 = 100 cd/m^2, an HDR display's perceptual scale)
+    // when all its values lie in [0, 100], else through the log transfer;
+    // depth (Z, Depth, depth) through the log transfer (format version 11:
+    // T(v) = sign(v) log2(1 + |v| 2^14) / log2(1 + 2^14), error relative to
+    // the value). Log: colour and depth through the log transfer (what
+    // encoders before version 17 did). Linear: every channel as it is.
+    enum class Transfer { Auto, Log, Linear };
+    Transfer transfer = Transfer::Auto;
     // The texture layer (format version 12): under a rate, with MeshMode::Auto,
     // the budget also spent as a mesh plus the wavelet-coded residual of its
     // spline (the mesh on none or part of the budget), kept when its PSNR is

@@ -28,14 +28,20 @@ namespace {
 constexpr double kLogScale = 16384.0;              // 2^14: below 2^-14 the transfer is near linear
 constexpr double kLogNorm = 14.000088052430122;    // log2(1 + 2^14): T(1) = 1
 constexpr double kLogMax = 2.1427933364433684;     // T(65504)
+// SMPTE ST 2084's constants, exact in binary.
+constexpr double kPqM1 = 2610.0 / 16384.0, kPqM2 = 2523.0 / 4096.0 * 128.0;
+constexpr double kPqC1 = 3424.0 / 4096.0, kPqC2 = 2413.0 / 4096.0 * 32.0, kPqC3 = 2392.0 / 4096.0 * 32.0;
 bool has_log(const PlaneLayout& L, int c) { return (L.log_channels >> c) & 1; }
+bool has_pq(const PlaneLayout& L, int c) { return (L.pq_channels >> c) & 1; }
 
-void inverse_log_transfer(const PlaneLayout& L, Image& out) {
+void inverse_transfers(const PlaneLayout& L, Image& out) {
     const size_t n = size_t(out.width) * size_t(out.height);
     for (int c = 0; c < out.channels; ++c) {
-        if (!has_log(L, c)) continue;
         float* p = out.plane(c);
-        for (size_t i = 0; i < n; ++i) p[i] = from_log_transfer(p[i]);
+        if (has_log(L, c))
+            for (size_t i = 0; i < n; ++i) p[i] = from_log_transfer(p[i]);
+        else if (has_pq(L, c))
+            for (size_t i = 0; i < n; ++i) p[i] = from_pq_transfer(p[i]);
     }
 }
 }  // namespace
@@ -51,6 +57,22 @@ float from_log_transfer(float t) {
     return float(t < 0 ? -v : v);
 }
 
+float to_pq_transfer(float v) {
+    const double y = std::clamp(double(v) / double(kPqPeak), 0.0, 1.0);
+    const double p = std::pow(y, kPqM1);
+    return float(std::pow((kPqC1 + kPqC2 * p) / (1.0 + kPqC3 * p), kPqM2));
+}
+
+float from_pq_transfer(float t) {
+    const double q = std::pow(std::clamp(double(t), 0.0, 1.0), 1.0 / kPqM2);
+    const double y = std::pow(std::max(q - kPqC1, 0.0) / (kPqC2 - kPqC3 * q), 1.0 / kPqM1);
+    return float(std::min(y, 1.0) * double(kPqPeak));
+}
+
+float to_channel_transfer(const PlaneLayout& L, int c, float v) {
+    return has_log(L, c) ? to_log_transfer(v) : has_pq(L, c) ? to_pq_transfer(v) : v;
+}
+
 std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L) {
     const size_t gn = size_t(L.grid_w) * size_t(L.grid_h);
     std::vector<float> out(gn * size_t(L.channels));
@@ -61,7 +83,7 @@ std::vector<float> to_coded_planes(const Image& img, const PlaneLayout& L) {
             for (int x = 0; x < L.grid_w; ++x) {
                 int sx = std::min(x, L.width - 1), sy = std::min(y, L.height - 1);
                 const float v = sanitize(src[size_t(sy) * L.width + sx]);
-                dst[size_t(y) * L.grid_w + x] = has_log(L, c) ? to_log_transfer(v) : v;
+                dst[size_t(y) * L.grid_w + x] = to_channel_transfer(L, c, v);
             }
     }
     if (L.ycocg) {
@@ -112,14 +134,14 @@ void from_coded_planes(const std::vector<float>& coded, const PlaneLayout& L, Im
             for (int x = 0; x < L.width; ++x) dst[size_t(y) * L.width + x] = src[size_t(y) * L.grid_w + x];
     }
     if (L.ycocg) inverse_ycocg(out);
-    inverse_log_transfer(L, out);
+    inverse_transfers(L, out);
 }
 
 bool renders_in_place(const PlaneLayout& L) { return L.grid_w == L.width && L.grid_h == L.height; }
 
 void finish_in_place(const PlaneLayout& L, Image& out) {
     if (L.ycocg) inverse_ycocg(out);
-    inverse_log_transfer(L, out);
+    inverse_transfers(L, out);
 }
 
 double squared_error(const std::vector<float>& coded, const PlaneLayout& L, const Image& ref,
@@ -142,11 +164,11 @@ double squared_error(const std::vector<float>& coded, const PlaneLayout& L, cons
                 v[1] = Y + Cg;
                 v[2] = t - Co;
             }
-            // (Channels of the log transfer are measured in its domain.)
+            // (Channels of a transfer are measured in its domain.)
             for (int c = 0; c < L.channels; ++c) {
                 if (quantum[c] > 0) v[c] = float(std::lround(std::clamp(v[c], 0.0f, 1.0f) * quantum[c])) / quantum[c];
                 const float r = sanitize(ref.plane(c)[ri]);
-                double d = double(v[c]) - double(has_log(L, c) ? to_log_transfer(r) : r);
+                double d = double(v[c]) - double(to_channel_transfer(L, c, r));
                 sse += d * d;
             }
         }

@@ -20,6 +20,7 @@ struct PlaneLayout {
     bool ycocg = false;             // channels 0..2 coded as Y, Co, Cg
     int alpha = -1;                 // index of the alpha channel, if any
     uint64_t log_channels = 0;      // bit c: channel c coded through the log transfer
+    uint64_t pq_channels = 0;       // bit c: channel c coded through the PQ transfer (disjoint from the log's)
 };
 
 // The log transfer (format version 11, docs/FORMAT.md "Reconstruction"):
@@ -30,6 +31,19 @@ struct PlaneLayout {
 float to_log_transfer(float v);
 // The inverse, |t| clamped to T(65504) so that no value leaves the half range.
 float from_log_transfer(float t);
+
+// The PQ transfer (format version 17): SMPTE ST 2084's perceptual
+// quantiser with 1.0 = 100 cd/m^2, so 100 is its peak of 10,000 cd/m^2:
+// P(v) = ((c1 + c2 y^m1) / (1 + c3 y^m1))^m2, y = clamp(v / 100, 0, 1).
+// Float colour is fitted and quantised as P(v), where a viewer of an HDR
+// image sees its error; the encoder takes it for colour channels whose
+// values all lie in [0, kPqPeak] (the log transfer for the others).
+constexpr float kPqPeak = 100.0f;
+float to_pq_transfer(float v);
+// The inverse, t clamped to [0, 1]: values in [0, 100].
+float from_pq_transfer(float t);
+// Channel c's value v in its coded domain (its transfer's, or v itself).
+float to_channel_transfer(const PlaneLayout& L, int c, float v);
 
 PlaneLayout plan_layout(int w, int h, int channels, int alpha_channel);
 

@@ -11,7 +11,7 @@ namespace gtri {
 
 CandidateSetup::CandidateSetup(const EncodeInput& input, const EncodeParams& p, const CandidateOptions& options)
     : in(input), params(p),
-      image(options.image ? options.image : std::make_shared<const CodedImage>(input, p.snaps, p.log_transfer)),
+      image(options.image ? options.image : std::make_shared<const CodedImage>(input, p.snaps, p.transfer)),
       seed_cache(options.seeds), seed_divisor(options.seed_divisor), inner_threads(std::max(1, options.inner_threads)),
       corner_seeds(options.corner_seeds), structure(options.structure), progress(options.progress), position_shift(std::clamp(p.position_shift, 0, kMaxPositionShift)),
       relocation_gain(p.mesh == MeshMode::Adaptive ? kAdaptiveRelocationGain
@@ -28,6 +28,7 @@ CandidateSetup::CandidateSetup(const EncodeInput& input, const EncodeParams& p, 
     if (L.alpha >= 0) header.flags |= kFlagAlpha;
     if (L.ycocg) header.flags |= kFlagYCoCg;
     header.log_channels = L.log_channels;
+    header.pq_channels = L.pq_channels;
     names = input.channel_names;
     if (!names.empty() && names != standard_channel_names(img.channels)) header.flags |= kFlagCustomNames;
     std::vector<uint8_t> empty;

@@ -7,20 +7,36 @@
 
 namespace gtri {
 
-uint64_t log_transfer_channels(const EncodeInput& in) {
-    const int n = in.image->channels;
+// Every value of the plane within the PQ transfer's range [0, kPqPeak].
+static bool within_pq_range(const float* p, size_t n) {
+    for (size_t i = 0; i < n; ++i)
+        if (!(p[i] >= 0.0f && p[i] <= kPqPeak)) return false;
+    return true;
+}
+
+TransferChannels transfer_channels(const EncodeInput& in, EncodeParams::Transfer choice) {
+    TransferChannels t;
+    if (choice == EncodeParams::Transfer::Linear) return t;
+    const Image& img = *in.image;
+    const int n = img.channels;
     const std::vector<std::string> names = in.channel_names.empty() ? standard_channel_names(n) : in.channel_names;
-    uint64_t mask = 0;
     for (int c = 0; c < n; ++c) {
         const PixelType type = channel_type(in, c);
         if (type != PixelType::Half && type != PixelType::Float) continue;
+        if (c == in.alpha_channel) continue;
         const std::string& name = names[size_t(c)];
         const size_t dot = name.rfind('.');
         const std::string last = dot == std::string::npos ? name : name.substr(dot + 1);
-        for (const char* kind : {"R", "G", "B", "Y", "Z", "Depth", "depth"})
-            if (last == kind && c != in.alpha_channel) mask |= uint64_t(1) << c;
+        const uint64_t bit = uint64_t(1) << c;
+        if (last == "R" || last == "G" || last == "B" || last == "Y") {
+            const bool pq = choice == EncodeParams::Transfer::Auto &&
+                            within_pq_range(img.plane(c), size_t(img.width) * size_t(img.height));
+            (pq ? t.pq : t.log) |= bit;
+        } else if (last == "Z" || last == "Depth" || last == "depth") {
+            t.log |= bit;
+        }
     }
-    return mask;
+    return t;
 }
 
 std::vector<PixelType> channel_types_of(const EncodeInput& in) {
@@ -29,10 +45,12 @@ std::vector<PixelType> channel_types_of(const EncodeInput& in) {
     return types;
 }
 
-CodedImage::CodedImage(const EncodeInput& in, bool snaps, bool log_transfer) {
+CodedImage::CodedImage(const EncodeInput& in, bool snaps, EncodeParams::Transfer transfer) {
     const Image& img = *in.image;
     layout = plan_layout(img.width, img.height, img.channels, in.alpha_channel);
-    layout.log_channels = log_transfer ? log_transfer_channels(in) : 0;
+    const TransferChannels t = transfer_channels(in, transfer);
+    layout.log_channels = t.log;
+    layout.pq_channels = t.pq;
     coded = to_coded_planes(img, layout);
     const size_t gn = size_t(layout.grid_w) * size_t(layout.grid_h);
     for (int c = 0; c < layout.channels; ++c) planes.push_back(coded.data() + size_t(c) * gn);

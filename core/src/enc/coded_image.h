@@ -15,12 +15,16 @@
 
 namespace gtri {
 
-// The channels of a half or float image that the log transfer codes
-// (planes.h): those whose name, or its last part after a dot, is R, G, B,
-// Y (colour) or Z, Depth, depth (distance), alpha never: their error
-// matters relative to their size. Data channels (normals, ids, mattes)
-// stay linear.
-uint64_t log_transfer_channels(const EncodeInput& in);
+// The channels of a half or float image that each transfer codes
+// (planes.h), by their names, the name or its last part after a dot:
+// colour (R, G, B, Y) through the PQ transfer when every value of the
+// channel lies in [0, kPqPeak] and the choice is Auto, else, like depth (Z,
+// Depth, depth), through the log transfer; alpha never. Data channels
+// (normals, ids, mattes) stay linear.
+struct TransferChannels {
+    uint64_t log = 0, pq = 0;
+};
+TransferChannels transfer_channels(const EncodeInput& in, EncodeParams::Transfer choice);
 
 // Each channel's pixel type (EncodeInput::channel_types, else pixel_type).
 std::vector<PixelType> channel_types_of(const EncodeInput& in);
@@ -35,7 +39,7 @@ struct CodedImage {
     // Per coded channel, its most frequent exact values (value_snaps.h);
     // empty when snaps are off.
     std::vector<std::vector<FrequentValue>> frequent;
-    CodedImage(const EncodeInput& in, bool snaps, bool log_transfer);
+    CodedImage(const EncodeInput& in, bool snaps, EncodeParams::Transfer transfer);
 };
 
 // The adaptive mesh's geodesic seeds do not depend on the sharp edges, and

@@ -99,7 +99,7 @@ Status encode_auto(const EncodeInput& in, const EncodeParams& params, int thread
     // so that memory stays that of one.
     const bool large = pixels > kLargeImagePixels;
     SeedCache adaptive_seeds(plan.densest_seed_divisor);
-    const auto image = std::make_shared<const CodedImage>(in, params.snaps, params.log_transfer);
+    const auto image = std::make_shared<const CodedImage>(in, params.snaps, params.transfer);
     auto options_for = [&](size_t k, int inner_threads) {
         CandidateOptions o;
         o.seeds = &adaptive_seeds;

@@ -22,6 +22,7 @@ PlaneLayout plane_layout_of(const Header& h) {
     PlaneLayout L = plan_layout(int(h.width), int(h.height), h.channels, (h.flags & kFlagAlpha) ? h.channels - 1 : -1);
     L.ycocg = (h.flags & kFlagYCoCg) != 0;
     L.log_channels = h.log_channels;
+    L.pq_channels = h.pq_channels;
     return L;
 }
 
@@ -62,12 +63,14 @@ void write_container(const Header& h, const std::vector<std::string>& names,
     ByteWriter w(out);
     size_t start = out.size();
     w.bytes(kMagic, 4);
-    w.u8(h.version);
+    // (A file naming PQ channels is of version 17 at least, whatever the caller's.)
+    w.u8(h.pq_channels ? std::max(h.version, uint8_t(kPqTransferVersion)) : h.version);
     w.varint(h.width);
     w.varint(h.height);
     // Channel count - 1: its low 3 bits in bits 0-2, the high 3 in bits 5-7 (version 11).
     w.u8(uint8_t(((h.channels - 1) & 7) | (uint8_t(h.pixel_type) << 3) | (((h.channels - 1) >> 3) << 5)));
-    uint8_t flags = uint8_t(h.log_channels ? h.flags | kFlagLogTransfer : h.flags & ~kFlagLogTransfer);
+    const bool transfer = h.log_channels || h.pq_channels;
+    uint8_t flags = uint8_t(transfer ? h.flags | kFlagLogTransfer : h.flags & ~kFlagLogTransfer);
     flags = uint8_t(h.channel_types.empty() ? flags & ~kFlagChannelTypes : flags | kFlagChannelTypes);
     w.u8(flags);
     w.u32le(crc32(out.data() + start, out.size() - start));
@@ -77,9 +80,11 @@ void write_container(const Header& h, const std::vector<std::string>& names,
         for (const std::string& s : names) bw.str(s);
         write_chunk(out, 'N', body);
     }
-    if (h.log_channels) {
+    if (transfer) {
         std::vector<uint8_t> body;
-        ByteWriter(body).varint(h.log_channels);
+        ByteWriter bw(body);
+        bw.varint(h.log_channels);
+        if (h.pq_channels) bw.varint(h.pq_channels);  // (a reader refuses it below version 17)
         write_chunk(out, 'T', body);
     }
     if (!h.channel_types.empty()) {
@@ -203,6 +208,7 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
     c.palette_size = 0;
     bool have_names = false, have_meta = false, have_transfer = false;
     h.log_channels = 0;
+    h.pq_channels = 0;
     h.channel_types.clear();
     while (r.remaining() > 0) {
         uint8_t tag = uint8_t(r.u8());
@@ -224,12 +230,19 @@ Status parse_container(const uint8_t* data, size_t size, Container& c) {
             if (!nr.ok || nr.remaining()) return Status::failure("corrupt gtri file: bad names chunk");
             have_names = true;
         } else if (tag == 'T') {
-            // Which channels the log transfer codes: a mask of existing channels, not empty.
+            // Which channels the log transfer codes and (version 17, when
+            // the chunk goes on) the PQ transfer: masks of existing
+            // channels, disjoint, not both empty.
             ByteReader tr(body, size_t(len));
             h.log_channels = tr.varint();
+            if (h.version >= kPqTransferVersion && tr.ok && tr.remaining()) {
+                h.pq_channels = tr.varint();
+                if (h.pq_channels == 0) tr.ok = false;  // (written only when not empty)
+            }
             const uint64_t all = h.channels >= 64 ? ~uint64_t(0) : (uint64_t(1) << h.channels) - 1;
-            if (have_transfer || !(h.flags & kFlagLogTransfer) || !tr.ok || tr.remaining() || h.log_channels == 0 ||
-                (h.log_channels & ~all))
+            const uint64_t any = h.log_channels | h.pq_channels;
+            if (have_transfer || !(h.flags & kFlagLogTransfer) || !tr.ok || tr.remaining() || any == 0 ||
+                (any & ~all) || (h.log_channels & h.pq_channels))
                 return Status::failure("corrupt gtri file: bad transfer chunk");
             have_transfer = true;
         } else if (tag == 'C') {

@@ -35,8 +35,10 @@ constexpr uint8_t kMagic[4] = {'G', 'T', 'R', 'I'};
 // it for every file with a palette up to version 16, which mixes three
 // contexts for each of the labels' decisions (palette_coder.h,
 // logistic_mixing.h) and is what the encoder writes for a palette now.
-// Readers read all sixteen.
-constexpr uint8_t kVersion = 16;
+// Version 17 adds the PQ transfer (planes.h): the 'T' chunk may name the
+// channels it codes after the log transfer's; the encoder writes it for a
+// file with such channels. Readers read all seventeen.
+constexpr uint8_t kVersion = 17;
 constexpr uint8_t kWriteVersion = 13;  // a mesh file's, raised by a layer that needs more
 constexpr int kTextureVersion = 12;
 constexpr int kChannelTypesVersion = 13;
@@ -49,6 +51,7 @@ constexpr uint64_t kMaxPixels = uint64_t(1) << 28;  // 16384 x 16384
 constexpr int kMaxChannels = 64;
 constexpr int kMaxChannelsBefore11 = 4;  // versions 1 to 10
 constexpr int kManyChannelsVersion = 11;
+constexpr int kPqTransferVersion = 17;
 // Samples (pixels x channels) a file may hold: the decoded image's floats.
 constexpr uint64_t kMaxSamples = uint64_t(1) << 30;
 constexpr size_t kMaxMetaItems = 4096;
@@ -70,7 +73,7 @@ enum HeaderFlags : uint8_t {
     kFlagCustomNames = 1 << 0,  // an 'N' chunk carries the channel names
     kFlagAlpha = 1 << 1,        // the last channel is alpha
     kFlagYCoCg = 1 << 2,        // channels 0..2 are coded as Y, Co, Cg
-    kFlagLogTransfer = 1 << 3,  // some channels coded through the log transfer: a 'T' chunk says which (version 11)
+    kFlagLogTransfer = 1 << 3,  // some channels coded through a transfer: a 'T' chunk says which (version 11; PQ, 17)
     kFlagChannelTypes = 1 << 4, // channels of different pixel types: a 'C' chunk lists them (version 13)
 };
 
@@ -80,9 +83,11 @@ struct Header {
     PixelType pixel_type = PixelType::UInt8;
     uint8_t flags = 0;
     uint8_t version = kMinVersion;
-    // Bit c: channel c is coded through the log transfer (planes.h). Written
-    // as the 'T' chunk, kFlagLogTransfer set exactly when it is not 0.
+    // Bit c: channel c is coded through the log transfer, or the PQ transfer
+    // (version 17; planes.h); disjoint. Written as the 'T' chunk,
+    // kFlagLogTransfer set exactly when either is not 0.
     uint64_t log_channels = 0;
+    uint64_t pq_channels = 0;
     // Empty: every channel is pixel_type. Else one per channel, not all the
     // same, and pixel_type is the widest of them (the largest PixelType):
     // the 'C' chunk, kFlagChannelTypes set exactly when it is not empty.
