@@ -93,8 +93,10 @@ void expect_levels_are_the_filtered_decode(const std::vector<uint8_t>& file) {
 }  // namespace
 
 TEST(Resample, SmallerReadsAreTheDecodeBoxFiltered) {
+    // (v11_hdr32 and v17_hdr32: HDR colour through the log and the PQ
+    // transfer, averaged as the values read, not as the transfer's.)
     for (const char* name : {"v14_pic5crop64.gtri", "v9_drawing64.gtri", "v8_pic5crop64.gtri", "v5_pic5crop64.gtri",
-                             "v2_phantom64.gtri"}) {
+                             "v2_phantom64.gtri", "v11_hdr32.gtri", "v17_hdr32.gtri"}) {
         SCOPED_TRACE(name);
         expect_levels_are_the_filtered_decode(read_testimage(name));
     }

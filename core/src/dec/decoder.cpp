@@ -181,16 +181,21 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
                                "x" + std::to_string(out_h));
     try {
         const PlaneLayout& L = f.layout;
-        if (f.container.palette) {
-            // Exact at the file's size: that image box-filtered (the rule of
-            // the texture layer, plane_resample.h) or enlarged as a drawing,
-            // its anti-aliased edges kept sharp (drawing_enlarge.h).
+        const bool smaller = out_w <= L.width && out_h <= L.height;
+        // A palette file is exact at the file's size: that image
+        // box-filtered (the rule of the texture layer, plane_resample.h) or
+        // enlarged as a drawing, its anti-aliased edges kept sharp
+        // (drawing_enlarge.h). Channels of a transfer are box-filtered as
+        // the values a reader gets, the light a MIP level averages, not as
+        // the transfer's (the mean of a highlight and a shadow through PQ
+        // or log is far darker): the file's size decoded first.
+        if (f.container.palette || (smaller && (L.log_channels || L.pq_channels))) {
             Image full;
             Status s = render_into(f.container, L, f.mesh, f.payload, f.wedges, render_threads(threads), false, full,
                                    mesh);
             if (!s) return s;
             allocate_image(out, out_w, out_h, L.channels);
-            if (out_w <= L.width && out_h <= L.height)
+            if (smaller)
                 add_resampled(full.data.data(), L.width, L.height, L.channels, out_w, out_h, out.data.data());
             else
                 enlarge_drawing(full.data.data(), L.width, L.height, L.channels, out_w, out_h, out.data.data());
@@ -200,7 +205,7 @@ Status render_resampled(const ParsedFile& f, int out_w, int out_h, Image& out, M
         // No larger in either direction: the decode box-filtered, as OIIO
         // would filter it; else the spline's own means, sharp edges where
         // they are.
-        if (out_w <= L.width && out_h <= L.height)
+        if (smaller)
             render_payload_box(f.mesh, f.payload, &f.wedges, L.width, L.height, out_w, out_h, render_threads(threads),
                                out.data.data());
         else
