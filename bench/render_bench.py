@@ -120,7 +120,26 @@ def beauty_row(src, work, target_only=False):
     gsize, gdb = (reached[bpp][1], reached[bpp][0]) if bpp else (None, max(v[0] for v in reached.values()))
     return {"dwaa bytes": os.path.getsize(dw), "dwaa PQ dB": dwaa_db, "gtri bytes": gsize, "gtri PQ dB": gdb,
             "ratio": gsize / os.path.getsize(dw) if gsize else None, "zip bytes": os.path.getsize(zp),
-            "PQ dB at a third": reached[third][0]}
+            "PQ dB at a third": reached[third][0],
+            "j2k PQ dB at a third": j2k_pq_db(ref, reached[third][1], work)}
+
+
+def j2k_pq_db(ref, size, work):
+    """OpenJPEG's PQ-space PSNR at `size` bytes (its rate control, -r),
+    coding the 16-bit PQ image of `ref` (what a user picking JPEG 2000 for
+    HDR would write)."""
+    h, w = ref.shape[:2]
+    src, j2k, back = (os.path.join(work, n) for n in ("beauty_pq16.png", "beauty.j2k", "beauty_j2k.png"))
+    out = oiio.ImageOutput.create(src)
+    out.open(src, oiio.ImageSpec(w, h, 3, oiio.UINT16))
+    out.write_image(np.round(pq(ref) * 65535).astype(np.uint16))
+    out.close()
+    ok, _ = run(["opj_compress", "-i", src, "-o", j2k, "-I", "-r", "%g" % (w * h * 3 * 2 / size)])
+    ok = ok and run(["opj_decompress", "-i", j2k, "-o", back])[0]
+    if not ok:
+        return None
+    mse = np.mean((pixels(back) - pq(ref)) ** 2)
+    return 99.0 if mse == 0 else min(99.0, 10 * np.log10(1.0 / mse))
 
 
 def depth_row(src, work, target_only=False):
@@ -322,7 +341,9 @@ def main():
     if beauty:
         parts += ["### Beauty: gtri at the PQ-space PSNR of OpenEXR DWAA:45", "",
                   table(beauty, ["scene", "dwaa bytes", "dwaa PQ dB", "gtri bytes", "gtri PQ dB", "ratio",
-                                 "PQ dB at a third", "zip bytes"]), ""]
+                                 "PQ dB at a third", "j2k PQ dB at a third", "zip bytes"]), "",
+                  "(j2k: OpenJPEG, `opj_compress -I -r`, on the 16-bit PQ image, at the size of gtri's file at a third "
+                  "of DWAA's.)", ""]
     if depth:
         parts += ["### Depth: gtri and zfp at 0.1 % RMS relative error", "",
                   table(depth, ["scene", "zfp bytes", "gtri bytes", "gtri rel rms %", "ratio to zfp",
