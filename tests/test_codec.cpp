@@ -732,7 +732,7 @@ TEST(Codec, PqTransferCodesHdrColourWithinItsRange) {
     auto coded = [](float top, EncodeParams::Transfer transfer, Container& c, double* shadow_error) {
         Image img = gtri_test::make_image(64, 48, 3, [top](int x, int y, int ch) {
             const bool lit = (x - 40) * (x - 40) + (y - 20) * (y - 20) < 12 * 12;
-            return lit ? top * (0.8f + 0.1f * float(ch)) : 0.01f * (1.0f + float(ch)) * (1.0f + float(y) / 48.0f);
+            return lit ? top * (0.2f + 0.4f * float(ch)) : 0.01f * (1.0f + float(ch)) * (1.0f + float(y) / 48.0f);
         });
         EncodeInput in;
         in.image = &img;
@@ -764,7 +764,9 @@ TEST(Codec, PqTransferCodesHdrColourWithinItsRange) {
     EXPECT_EQ(c.header.pq_channels, 7u);
     EXPECT_EQ(c.header.log_channels, 0u);
     EXPECT_LT(err, 0.2);  // the shadows kept (a few percent; linear coding loses them)
-    coded(400.0f, EncodeParams::Transfer::Auto, c, &err);  // past PQ's peak: the log transfer
+    // Green and blue past PQ's peak, red within it (highlights of 150, 250
+    // and 50): the log transfer, for the three colour channels together.
+    coded(250.0f, EncodeParams::Transfer::Auto, c, &err);
     EXPECT_EQ(c.header.pq_channels, 0u);
     EXPECT_EQ(c.header.log_channels, 7u);
     EXPECT_LT(c.header.version, kPqTransferVersion);

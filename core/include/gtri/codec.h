@@ -128,7 +128,7 @@ struct EncodeParams {
     // file names each channel's. Auto: colour (channels named R, G, B, Y, or
     // ending in .R, ...) through the PQ transfer (format version 17: SMPTE
     // ST 2084 with 1.0 = 100 cd/m^2, an HDR display's perceptual scale)
-    // when all its values lie in [0, 100], else through the log transfer;
+    // when all the colour values lie in [0, 100], else through the log transfer;
     // depth (Z, Depth, depth) through the log transfer (format version 11:
     // T(v) = sign(v) log2(1 + |v| 2^14) / log2(1 + 2^14), error relative to
     // the value). Log: colour and depth through the log transfer (what

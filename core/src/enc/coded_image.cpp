@@ -20,6 +20,7 @@ TransferChannels transfer_channels(const EncodeInput& in, EncodeParams::Transfer
     const Image& img = *in.image;
     const int n = img.channels;
     const std::vector<std::string> names = in.channel_names.empty() ? standard_channel_names(n) : in.channel_names;
+    uint64_t colour = 0;
     for (int c = 0; c < n; ++c) {
         const PixelType type = channel_type(in, c);
         if (type != PixelType::Half && type != PixelType::Float) continue;
@@ -28,14 +29,16 @@ TransferChannels transfer_channels(const EncodeInput& in, EncodeParams::Transfer
         const size_t dot = name.rfind('.');
         const std::string last = dot == std::string::npos ? name : name.substr(dot + 1);
         const uint64_t bit = uint64_t(1) << c;
-        if (last == "R" || last == "G" || last == "B" || last == "Y") {
-            const bool pq = choice == EncodeParams::Transfer::Auto &&
-                            within_pq_range(img.plane(c), size_t(img.width) * size_t(img.height));
-            (pq ? t.pq : t.log) |= bit;
-        } else if (last == "Z" || last == "Depth" || last == "depth") {
-            t.log |= bit;
-        }
+        if (last == "R" || last == "G" || last == "B" || last == "Y") colour |= bit;
+        else if (last == "Z" || last == "Depth" || last == "depth") t.log |= bit;
     }
+    // The colour channels take one transfer together (R, G and B are coded
+    // as Y, Co, Cg of their transfer's values): PQ when every value of
+    // every one of them lies in its range.
+    bool pq = choice == EncodeParams::Transfer::Auto;
+    for (int c = 0; pq && c < n; ++c)
+        if ((colour >> c) & 1) pq = within_pq_range(img.plane(c), size_t(img.width) * size_t(img.height));
+    (pq ? t.pq : t.log) |= colour;
     return t;
 }
 

@@ -17,8 +17,8 @@ namespace gtri {
 
 // The channels of a half or float image that each transfer codes
 // (planes.h), by their names, the name or its last part after a dot:
-// colour (R, G, B, Y) through the PQ transfer when every value of the
-// channel lies in [0, kPqPeak] and the choice is Auto, else, like depth (Z,
+// colour (R, G, B, Y) through the PQ transfer when every value of every
+// colour channel lies in [0, kPqPeak] and the choice is Auto, else, like depth (Z,
 // Depth, depth), through the log transfer; alpha never. Data channels
 // (normals, ids, mattes) stay linear.
 struct TransferChannels {
