@@ -660,6 +660,20 @@ TEST(Codec, DefaultBudgetGrowsWithChannelGroups) {
     EXPECT_GT(sizes[1], sizes[0] + 400);
 }
 
+// The mean relative error of the first three channels' shadows (the
+// samples below 0.1) of a decode `out` of `img`.
+static double shadow_error_of(const Image& img, const Image& out) {
+    double sum = 0;
+    int n = 0;
+    for (int ch = 0; ch < 3; ++ch)
+        for (size_t i = 0; i < size_t(img.width) * size_t(img.height); ++i)
+            if (img.plane(ch)[i] < 0.1f) {
+                sum += std::fabs(double(out.plane(ch)[i]) / img.plane(ch)[i] - 1.0);
+                ++n;
+            }
+    return sum / n;
+}
+
 // The log transfer: a half image's colour from 0.002 to 40 keeps its
 // shadows (error relative to the value), where linear coding at the same
 // quality loses them; normals stay linear; the transfer round-trips.
@@ -692,15 +706,7 @@ TEST(Codec, LogTransferKeepsShadowsAndHighlights) {
         Image out;
         FileInfo info;
         EXPECT_TRUE(decode(file.data(), file.size(), out, info));
-        double sum = 0;
-        int n = 0;
-        for (int ch = 0; ch < 3; ++ch)
-            for (size_t i = 0; i < size_t(64 * 48); ++i)
-                if (img.plane(ch)[i] < 0.1f) {
-                    sum += std::fabs(double(out.plane(ch)[i]) / img.plane(ch)[i] - 1.0);
-                    ++n;
-                }
-        return sum / n;  // the mean relative error in the shadows
+        return shadow_error_of(img, out);
     };
     uint64_t mask_log = 0, mask_linear = 0;
     const double log_err = shadow_error(true, mask_log), linear_err = shadow_error(false, mask_linear);
@@ -747,15 +753,7 @@ TEST(Codec, PqTransferCodesHdrColourWithinItsRange) {
         Image out;
         FileInfo info;
         EXPECT_TRUE(decode(file.data(), file.size(), out, info));
-        double sum = 0;
-        int n = 0;
-        for (int ch = 0; ch < 3; ++ch)
-            for (size_t i = 0; i < size_t(64 * 48); ++i)
-                if (img.plane(ch)[i] < 0.1f) {
-                    sum += std::fabs(double(out.plane(ch)[i]) / img.plane(ch)[i] - 1.0);
-                    ++n;
-                }
-        *shadow_error = sum / n;
+        *shadow_error = shadow_error_of(img, out);
     };
     Container c;
     double err = 0;

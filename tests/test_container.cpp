@@ -441,18 +441,12 @@ TEST(Container, VersionElevenFilesDecodeAsRecorded) {
     EXPECT_LE(differ, 4) << "the recorded decoder's pixels";
 }
 
-TEST(Container, VersionElevenLogTransferFilesDecodeAsRecorded) {
-    // Written by the first version 11 encoder through oiiotool (a 32 x 24
-    // half RGB image from 0.002 to 40, 60 vertices, the adaptive mesh): R, G
-    // and B through the log transfer (flag bit 3, 'T' chunk 7); the recorded
-    // values are its three float planes, little-endian, one after the other.
-    const std::vector<uint8_t> file = gtri_test::read_testimage("v11_hdr32.gtri");
-    const std::vector<uint8_t> raw = gtri_test::read_testimage("v11_hdr32_decoded.f32");
+// A 32 x 24 RGB golden file decodes to the float planes recorded in
+// `recorded` (little-endian, one after the other), recorded through the
+// plugin as half: the same values to within half's rounding.
+static void expect_decodes_to_recorded_floats(const std::vector<uint8_t>& file, const char* recorded) {
+    const std::vector<uint8_t> raw = gtri_test::read_testimage(recorded);
     ASSERT_EQ(raw.size(), size_t(32 * 24 * 3 * 4));
-    Container c;
-    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
-    EXPECT_EQ(c.header.log_channels, 7u);
-    EXPECT_TRUE(c.header.flags & kFlagLogTransfer);
     Image out;
     FileInfo info;
     Status s = decode(file.data(), file.size(), out, info);
@@ -461,9 +455,21 @@ TEST(Container, VersionElevenLogTransferFilesDecodeAsRecorded) {
     for (size_t i = 0; i < out.data.size(); ++i) {
         float want;
         std::memcpy(&want, raw.data() + 4 * i, 4);  // (little-endian hosts)
-        // (Recorded through the plugin as half: the same values to within half's rounding.)
         EXPECT_NEAR(out.data[i], want, 1e-3f * std::fabs(want) + 1e-7f) << "sample " << i;
     }
+}
+
+TEST(Container, VersionElevenLogTransferFilesDecodeAsRecorded) {
+    // Written by the first version 11 encoder through oiiotool (a 32 x 24
+    // half RGB image from 0.002 to 40, 60 vertices, the adaptive mesh): R, G
+    // and B through the log transfer (flag bit 3, 'T' chunk 7); the recorded
+    // values are its three float planes, little-endian, one after the other.
+    const std::vector<uint8_t> file = gtri_test::read_testimage("v11_hdr32.gtri");
+    Container c;
+    ASSERT_TRUE(parse_container(file.data(), file.size(), c));
+    EXPECT_EQ(c.header.log_channels, 7u);
+    EXPECT_TRUE(c.header.flags & kFlagLogTransfer);
+    expect_decodes_to_recorded_floats(file, "v11_hdr32_decoded.f32");
 }
 
 TEST(Container, VersionSeventeenPqTransferFilesDecodeAsRecorded) {
@@ -473,24 +479,12 @@ TEST(Container, VersionSeventeenPqTransferFilesDecodeAsRecorded) {
     // recorded values are its three float planes, little-endian, one after
     // the other.
     const std::vector<uint8_t> file = gtri_test::read_testimage("v17_hdr32.gtri");
-    const std::vector<uint8_t> raw = gtri_test::read_testimage("v17_hdr32_decoded.f32");
-    ASSERT_EQ(raw.size(), size_t(32 * 24 * 3 * 4));
     Container c;
     ASSERT_TRUE(parse_container(file.data(), file.size(), c));
     EXPECT_EQ(c.header.version, 17);
     EXPECT_EQ(c.header.log_channels, 0u);
     EXPECT_EQ(c.header.pq_channels, 7u);
-    Image out;
-    FileInfo info;
-    Status s = decode(file.data(), file.size(), out, info);
-    ASSERT_TRUE(s) << s.message;
-    ASSERT_EQ(out.channels, 3);
-    for (size_t i = 0; i < out.data.size(); ++i) {
-        float want;
-        std::memcpy(&want, raw.data() + 4 * i, 4);  // (little-endian hosts)
-        // (Recorded through the plugin as half: the same values to within half's rounding.)
-        EXPECT_NEAR(out.data[i], want, 1e-3f * std::fabs(want) + 1e-7f) << "sample " << i;
-    }
+    expect_decodes_to_recorded_floats(file, "v17_hdr32_decoded.f32");
 }
 
 // The 'T' chunk: a non-empty mask of existing channels, present exactly
